@@ -1,0 +1,134 @@
+//! The JSON lines the studies print (`rummage grid-study --json`), one record per line.
+
+use std::collections::BTreeMap;
+
+use serde::{Deserialize, Serialize};
+
+/// One exploration of one placement (`--per-placement`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GridRunLine {
+    /// Object cells, 0-based, row-major, row 0 nearest the camera.
+    pub placement: Vec<usize>,
+    /// Actions executed.
+    pub actions: usize,
+    /// Cells still unknown at the end.
+    pub unknown: u64,
+    /// Whether every cell became known.
+    pub complete: bool,
+    /// `explored`, `no_moves_left`, `no_informative_sequence` or `action_cap`.
+    pub end: String,
+    /// Planning time of the whole exploration, milliseconds.
+    pub plan_ms: f64,
+    /// The horizon of every plan executed, in order.
+    pub horizons: Vec<usize>,
+}
+
+/// The summary of every placement with one object count.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GridSummaryLine {
+    /// Grid rows.
+    pub rows: usize,
+    /// Grid columns.
+    pub cols: usize,
+    /// Objects per placement.
+    pub objects: usize,
+    /// `adaptive`, `fixed`, `greedy` or `random`.
+    pub planner: String,
+    /// H0 (adaptive), H (fixed, random) or 1 (greedy).
+    pub horizon: usize,
+    /// Placements explored.
+    pub placements: usize,
+    /// Mean actions per exploration.
+    pub mean_actions: f64,
+    /// Mean cells left unknown.
+    pub mean_unknown: f64,
+    /// Share of explorations that made every cell known.
+    pub complete_fraction: f64,
+    /// Mean planning time of a whole exploration, milliseconds.
+    pub mean_plan_ms: f64,
+    /// How many plans each horizon produced, over every placement (keys are horizons).
+    pub horizon_use: BTreeMap<String, usize>,
+    /// How many explorations ended each way (every end named, zero counts included).
+    pub ends: BTreeMap<String, usize>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{Encoding, decode, encode};
+
+    fn summary() -> GridSummaryLine {
+        GridSummaryLine {
+            rows: 3,
+            cols: 4,
+            objects: 2,
+            planner: "adaptive".into(),
+            horizon: 2,
+            placements: 1,
+            mean_actions: 1.5,
+            mean_unknown: 0.0,
+            complete_fraction: 1.0,
+            mean_plan_ms: 0.25,
+            horizon_use: BTreeMap::from([("2".into(), 1)]),
+            ends: BTreeMap::from([("explored".into(), 1)]),
+        }
+    }
+
+    #[test]
+    fn summary_json_golden() {
+        let json = String::from_utf8(encode(&summary(), Encoding::Json).unwrap()).unwrap();
+        assert_eq!(
+            json,
+            r#"{"rows":3,"cols":4,"objects":2,"planner":"adaptive","horizon":2,"placements":1,"mean_actions":1.5,"mean_unknown":0.0,"complete_fraction":1.0,"mean_plan_ms":0.25,"horizon_use":{"2":1},"ends":{"explored":1}}"#
+        );
+    }
+
+    #[test]
+    fn run_line_roundtrips_in_both_encodings() {
+        let line = GridRunLine {
+            placement: vec![0, 5, 11],
+            actions: 3,
+            unknown: 0,
+            complete: true,
+            end: "explored".into(),
+            plan_ms: 0.125,
+            horizons: vec![2, 2, 3],
+        };
+        for encoding in [Encoding::Bincode, Encoding::Json] {
+            let bytes = encode(&line, encoding).unwrap();
+            assert_eq!(decode::<GridRunLine>(&bytes, encoding).unwrap(), line);
+        }
+    }
+
+    #[test]
+    fn run_line_bincode_golden() {
+        let line = GridRunLine {
+            placement: vec![1, 2],
+            actions: 1,
+            unknown: 0,
+            complete: true,
+            end: "ok".into(),
+            plan_ms: 0.5,
+            horizons: vec![1],
+        };
+        let bytes = encode(&line, Encoding::Bincode).unwrap();
+        // varint lengths and integers, a bool byte, an f64 in little-endian.
+        let expected: Vec<u8> = [
+            vec![2, 1, 2, 1, 0, 1, 2, b'o', b'k'],
+            0.5f64.to_le_bytes().to_vec(),
+            vec![1, 1],
+        ]
+        .concat();
+        assert_eq!(bytes, expected);
+    }
+
+    #[test]
+    fn trailing_bytes_are_an_error() {
+        let mut bytes = encode(&summary(), Encoding::Bincode).unwrap();
+        bytes.push(0);
+        assert!(matches!(
+            decode::<GridSummaryLine>(&bytes, Encoding::Bincode),
+            Err(crate::CodecError::TrailingBytes(1))
+        ));
+    }
+}

@@ -1,0 +1,23 @@
+//! Dispatch of a parsed `rummage` command line.
+
+use std::io::Write;
+
+use super::args::{Cli, Command};
+use super::error::CliError;
+use super::grid_study;
+
+/// Runs one `rummage` command, writing its report to standard output.
+pub fn run(cli: &Cli) -> Result<(), CliError> {
+    let stdout = std::io::stdout();
+    let mut out = stdout.lock();
+    run_to(cli, &mut out)?;
+    out.flush()?;
+    Ok(())
+}
+
+/// Runs one `rummage` command, writing its report to `out`.
+pub fn run_to(cli: &Cli, out: &mut dyn Write) -> Result<(), CliError> {
+    match &cli.command {
+        Command::GridStudy(args) => grid_study::run(args, out),
+    }
+}

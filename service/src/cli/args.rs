@@ -1,0 +1,134 @@
+//! The `rummage` command line: arguments only, no behaviour.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand, ValueEnum};
+
+/// Rummage: plan which objects a robot should move so that its camera sees what they hide.
+#[derive(Debug, Parser)]
+#[command(name = "rummage", version, about, long_about = None, propagate_version = true)]
+pub struct Cli {
+    /// What to do.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Explore seeded grid worlds (paper Sections III-IV) and summarise each object count.
+    ///
+    /// Each placement is explored until every cell is known, no move is left, or (fixed,
+    /// greedy) no sequence reveals anything. Placements are drawn from --seed, so every
+    /// planner sees the same ones. Example:
+    ///
+    ///   rummage grid-study --rows 3 --cols 4 --objects 2-10 --placements 50 --horizon 2 --json
+    #[command(name = "grid-study")]
+    GridStudy(GridStudyArgs),
+}
+
+/// Planners to compare.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PlannerKind {
+    /// Algorithm 1: grow the horizon from --horizon while nothing is revealed.
+    Adaptive,
+    /// The best sequence within --horizon, never grown; stops at zero gain.
+    Fixed,
+    /// A uniformly random valid sequence of --horizon actions (seeded).
+    Random,
+    /// Fixed with a horizon of 1.
+    Greedy,
+}
+
+/// `rummage grid-study`.
+#[derive(Debug, Args)]
+pub struct GridStudyArgs {
+    /// Grid rows (row 0 is nearest the camera); rows x cols at most 64.
+    #[arg(long, default_value_t = 3)]
+    pub rows: usize,
+    /// Grid columns.
+    #[arg(long, default_value_t = 4)]
+    pub cols: usize,
+    /// Object counts: `N` or an inclusive range `A-B`.
+    #[arg(long, default_value = "2-10", value_parser = parse_objects, conflicts_with = "placements_file")]
+    pub objects: ObjectCounts,
+    /// Random placements per object count.
+    #[arg(long, default_value_t = 50, conflicts_with = "placements_file")]
+    pub placements: usize,
+    /// A JSON array of placements, each an array of 0-based row-major cell indices.
+    #[arg(long, value_name = "FILE")]
+    pub placements_file: Option<PathBuf>,
+    /// H0 for adaptive, H for fixed and random (greedy always uses 1).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=16))]
+    pub horizon: u16,
+    /// Largest horizon the adaptive planner may grow to (default: known objects + 1).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=64))]
+    pub max_horizon: Option<u16>,
+    /// The planner.
+    #[arg(long, value_enum, default_value_t = PlannerKind::Adaptive)]
+    pub planner: PlannerKind,
+    /// Seed of every random choice (placements, random planner).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Actions an exploration may execute before it gives up (`action_cap`).
+    #[arg(long, default_value_t = 200)]
+    pub max_actions: usize,
+    /// Beliefs one search may expand before it settles for the best sequence found.
+    #[arg(long, default_value_t = 5_000_000)]
+    pub max_expansions: u64,
+    /// One JSON line per object count (and per placement with --per-placement).
+    #[arg(long)]
+    pub json: bool,
+    /// With --json: one line per exploration before each summary line.
+    #[arg(long, requires = "json")]
+    pub per_placement: bool,
+    /// Write figures (SVG and PNG) into DIR.
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
+    /// Run exactly the paper's setups (Figs. 2-5) instead; figures go to --plot
+    /// (default `paper-figures/`).
+    #[arg(long)]
+    pub paper_figures: bool,
+}
+
+/// Object counts from `--objects`, in increasing order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ObjectCounts(pub Vec<usize>);
+
+fn parse_objects(text: &str) -> Result<ObjectCounts, String> {
+    let number = |s: &str| {
+        s.trim()
+            .parse::<usize>()
+            .map_err(|_| format!("`{s}` is not a whole number of objects"))
+    };
+    match text.split_once('-') {
+        None => Ok(ObjectCounts(vec![number(text)?])),
+        Some((a, b)) => {
+            let (a, b) = (number(a)?, number(b)?);
+            if a > b {
+                return Err(format!("the range {a}-{b} is empty"));
+            }
+            Ok(ObjectCounts((a..=b).collect()))
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn objects_parse_as_numbers_and_ranges() {
+        assert_eq!(parse_objects("5").unwrap().0, vec![5]);
+        assert_eq!(parse_objects("2-4").unwrap().0, vec![2, 3, 4]);
+        assert!(parse_objects("4-2").is_err());
+        assert!(parse_objects("x").is_err());
+        assert!(parse_objects("-3").is_err());
+    }
+
+    #[test]
+    fn cli_is_well_formed() {
+        use clap::CommandFactory;
+        Cli::command().debug_assert();
+    }
+}

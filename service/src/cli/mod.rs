@@ -1,0 +1,11 @@
+//! The `rummage` command line, kept out of the binary so tests drive the same code.
+
+mod app;
+mod args;
+mod error;
+mod grid_study;
+mod progress;
+
+pub use app::{run, run_to};
+pub use args::{Cli, Command, GridStudyArgs, ObjectCounts, PlannerKind};
+pub use error::CliError;

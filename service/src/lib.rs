@@ -1,0 +1,9 @@
+//! Rummage's engine and service.
+//!
+//! The engine layers (`planner`, and later `perception` and `world`) do no I/O and know
+//! nothing of Zenoh or tokio; `study` runs seeded experiments on the engine; `cli` holds the
+//! `rummage` command line, whose binary only parses arguments and calls [`cli::run`].
+
+pub mod cli;
+pub mod planner;
+pub mod study;

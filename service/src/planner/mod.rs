@@ -1,0 +1,14 @@
+//! Planning: Algorithm 1 (adaptive horizon) over any [`ExplorationModel`], and its worlds.
+
+mod explorer;
+pub mod grid;
+mod horizon;
+mod model;
+mod reach;
+mod search;
+
+pub use explorer::{Environment, ExplorationEnd, ExplorationReport, ExploreConfig, explore};
+pub use horizon::{Plan, PlanDecision, Strategy, plan};
+pub use model::{ExplorationModel, Gain, ObjectKey};
+pub use reach::{Reach, informative_reachable};
+pub use search::{BestSequence, SearchLimits, SearchOutcome, best_sequence};

@@ -1,0 +1,66 @@
+//! The contract between Algorithm 1 and any world it explores under partial observation.
+//!
+//! The planner never sees geometry. It sees a *belief* (what is known free, known
+//! occupied and still unknown), the actions valid in a belief, and a prediction of the
+//! belief after an action made under the paper's planning assumption: unknown space
+//! holds nothing new. The grid world (paper III) and the shelf world (paper V) both
+//! implement [`ExplorationModel`], so there is exactly one search for both.
+
+use std::fmt::Debug;
+use std::hash::Hash;
+
+/// Information gain: a count of unknown units (cells, target samples) made known.
+pub type Gain = u64;
+
+/// Identifies the object an action moves, for the no-consecutive-moves rule (paper V-A d).
+pub type ObjectKey = u32;
+
+/// A world explored by moving objects, seen through a belief.
+///
+/// Implementations must make [`ExplorationModel::gain`] a function of the two beliefs only,
+/// and a belief must carry everything that decides its future (knowledge retained so far
+/// included): the search relies on both to expand no belief twice.
+pub trait ExplorationModel {
+    /// What is known about the world, as a value the search can hash and compare.
+    type Belief: Clone + Eq + Hash + Debug;
+    /// One manipulation: which object goes where.
+    type Action: Clone + Eq + Debug;
+
+    /// Units still unknown in `belief`. Cost: the implementation's, typically O(units / 64).
+    fn unknown(&self, belief: &Self::Belief) -> u64;
+
+    /// Appends to `out` every action valid in `belief`, always in the same order for the
+    /// same belief (the order is the last tie-break of the search).
+    fn actions(&self, belief: &Self::Belief, out: &mut Vec<Self::Action>);
+
+    /// The object `action` moves, named as in the belief before it.
+    fn object(&self, action: &Self::Action) -> ObjectKey;
+
+    /// The same object, named as in the belief after `action`. Models whose objects keep
+    /// their identity (the shelf) keep the default; the grid names an object by its cell.
+    fn object_after(&self, action: &Self::Action) -> ObjectKey {
+        self.object(action)
+    }
+
+    /// The belief after `action`, predicted as if unknown space held nothing new.
+    fn predict(&self, belief: &Self::Belief, action: &Self::Action) -> Self::Belief;
+
+    /// Units unknown in `before` that are known in `after` (each counted once).
+    fn gain(&self, before: &Self::Belief, after: &Self::Belief) -> Gain {
+        self.unknown(before).saturating_sub(self.unknown(after))
+    }
+
+    /// An upper bound on the gain that `remaining` more actions can add to `belief`.
+    /// The default (everything still unknown) is always valid; a tighter bound prunes more.
+    fn gain_bound(&self, belief: &Self::Belief, remaining: usize) -> Gain {
+        let _ = remaining;
+        self.unknown(belief)
+    }
+
+    /// How open a belief leaves the scene: the number of objects that stay visible and so
+    /// movable. Higher wins ties between sequences of equal gain and length.
+    fn openness(&self, belief: &Self::Belief) -> u32;
+
+    /// The default horizon cap of the adaptive search: the number of known objects + 1.
+    fn default_horizon_cap(&self, belief: &Self::Belief) -> usize;
+}

@@ -1,0 +1,61 @@
+//! Whether any sequence of valid actions, of any length, can reveal anything: a
+//! breadth-first closure over the beliefs reachable from the root.
+//!
+//! The closure ignores the no-consecutive-moves rule, so it reaches a superset of what the
+//! search reaches: when even the superset reveals nothing, no horizon can help, and the
+//! planner says so instead of reporting that its horizon cap ran out.
+
+use rustc_hash::FxHashSet;
+
+use super::model::ExplorationModel;
+
+/// What the closure found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reach {
+    /// Some belief `depth` actions away reveals something (a lower bound on the horizon the
+    /// search needs).
+    Informative {
+        /// Actions to the nearest informative belief, ignoring the consecutive-moves rule.
+        depth: usize,
+    },
+    /// Every reachable belief was visited and none reveals anything.
+    Closed {
+        /// Beliefs visited.
+        beliefs: u64,
+    },
+    /// The budget ran out before either was shown.
+    Unknown,
+}
+
+/// Explores at most `max_beliefs` beliefs reachable from `root`, nearest first.
+pub fn informative_reachable<M: ExplorationModel>(model: &M, root: &M::Belief, max_beliefs: u64) -> Reach {
+    let mut seen: FxHashSet<M::Belief> = FxHashSet::default();
+    seen.insert(root.clone());
+    let mut layer = vec![root.clone()];
+    let mut actions = Vec::new();
+    let mut depth = 0;
+    while !layer.is_empty() {
+        depth += 1;
+        let mut next = Vec::new();
+        for belief in &layer {
+            actions.clear();
+            model.actions(belief, &mut actions);
+            for action in &actions {
+                let child = model.predict(belief, action);
+                if model.gain(root, &child) > 0 {
+                    return Reach::Informative { depth };
+                }
+                if seen.insert(child.clone()) {
+                    if seen.len() as u64 >= max_beliefs {
+                        return Reach::Unknown;
+                    }
+                    next.push(child);
+                }
+            }
+        }
+        layer = next;
+    }
+    Reach::Closed {
+        beliefs: seen.len() as u64,
+    }
+}
