@@ -5,6 +5,8 @@
 //! private to `rummage-service` and are converted at its boundary.
 #![warn(missing_docs)]
 
+mod bytes;
+pub mod cloud;
 pub mod codec;
 pub mod study;
 
