@@ -8,6 +8,7 @@
 mod bytes;
 pub mod cloud;
 pub mod codec;
+pub mod perception;
 pub mod study;
 
 pub use codec::{CodecError, Encoding, decode, encode};

@@ -5,5 +5,9 @@
 //! `rummage` command line, whose binary only parses arguments and calls [`cli::run`].
 
 pub mod cli;
+pub mod math;
+pub mod perception;
+pub mod picture;
 pub mod planner;
 pub mod study;
+pub mod wire;

@@ -25,6 +25,13 @@ pub enum Command {
     ///   rummage grid-study --rows 3 --cols 4 --objects 2-10 --placements 50 --horizon 2 --json
     #[command(name = "grid-study")]
     GridStudy(GridStudyArgs),
+    /// Find the support and the objects on it in one cloud file (PCD or PLY).
+    ///
+    /// Positions are in the support frame: z along the support normal (up), y along the
+    /// camera's view projected on the support, x = y × z, origin under the camera. Example:
+    ///
+    ///   rummage perceive scene.pcd --max-range 1.1 --json
+    Perceive(PerceiveArgs),
 }
 
 /// Planners to compare.
@@ -94,6 +101,104 @@ pub struct GridStudyArgs {
 /// Object counts from `--objects`, in increasing order.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct ObjectCounts(pub Vec<usize>);
+
+/// `rummage perceive`.
+#[derive(Debug, Args)]
+pub struct PerceiveArgs {
+    /// The cloud: a .pcd (ascii, binary, binary_compressed) or .ply file.
+    pub file: PathBuf,
+    /// `auto` (points within --max-range of the camera) or a box
+    /// `xmin,ymin,zmin,xmax,ymax,zmax` in metres, in the camera frame (or the world frame
+    /// with --camera-pose).
+    #[arg(long, default_value = "auto", value_parser = parse_workspace)]
+    pub workspace: WorkspaceArg,
+    /// Range limit of `--workspace auto`, metres.
+    #[arg(long, default_value_t = 1.5)]
+    pub max_range: f32,
+    /// The camera's pose in the world, `x,y,z,qx,qy,qz,qw`; "up" is then the world's +z.
+    #[arg(long, value_parser = parse_pose)]
+    pub camera_pose: Option<PoseArg>,
+    /// Clouds with more points are refused.
+    #[arg(long, default_value_t = 5_000_000)]
+    pub max_points: usize,
+    /// Seed of the plane search.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Largest gap between two points of one object, metres.
+    #[arg(long, default_value_t = 0.02)]
+    pub cluster_tolerance: f32,
+    /// Fewest points in an object.
+    #[arg(long, default_value_t = 500)]
+    pub min_cluster_points: usize,
+    /// Pixel radius searched for neighbours in an organized cloud.
+    #[arg(long, default_value_t = 2)]
+    pub pixel_radius: usize,
+    /// Voxel edge of the downsampled object points, metres.
+    #[arg(long, default_value_t = 0.01)]
+    pub voxel: f32,
+    /// Run perception N times and report the median time of each stage.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub repeat: u32,
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+    /// Draw the camera image with the object boxes beside a top view, as PNG.
+    #[arg(long, value_name = "OUT.png")]
+    pub picture: Option<PathBuf>,
+}
+
+/// `--workspace`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WorkspaceArg {
+    /// Within --max-range.
+    Auto,
+    /// A box: min then max corner.
+    Box([f32; 6]),
+}
+
+/// `--camera-pose`: translation then quaternion (x, y, z, w).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseArg(pub [f32; 7]);
+
+fn parse_numbers<const N: usize>(text: &str, what: &str) -> Result<[f32; N], String> {
+    let values: Vec<f32> = text
+        .split(',')
+        .map(|s| {
+            s.trim()
+                .parse::<f32>()
+                .map_err(|_| format!("`{s}` is not a number"))
+        })
+        .collect::<Result<_, _>>()?;
+    let values: [f32; N] = values
+        .try_into()
+        .map_err(|v: Vec<f32>| format!("{what} needs {N} comma-separated numbers, got {}", v.len()))?;
+    if values.iter().any(|v| !v.is_finite()) {
+        return Err(format!("{what} must be finite"));
+    }
+    Ok(values)
+}
+
+fn parse_workspace(text: &str) -> Result<WorkspaceArg, String> {
+    if text.eq_ignore_ascii_case("auto") {
+        return Ok(WorkspaceArg::Auto);
+    }
+    let b = parse_numbers::<6>(text, "a workspace box")?;
+    if b[0] >= b[3] || b[1] >= b[4] || b[2] >= b[5] {
+        return Err("a workspace box needs xmin < xmax, ymin < ymax and zmin < zmax".into());
+    }
+    Ok(WorkspaceArg::Box(b))
+}
+
+fn parse_pose(text: &str) -> Result<PoseArg, String> {
+    let p = parse_numbers::<7>(text, "a camera pose")?;
+    let norm = (p[3] * p[3] + p[4] * p[4] + p[5] * p[5] + p[6] * p[6]).sqrt();
+    if (norm - 1.0).abs() > 1e-3 {
+        return Err(format!(
+            "the quaternion of a camera pose must have unit length (it has {norm:.4})"
+        ));
+    }
+    Ok(PoseArg(p))
+}
 
 fn parse_objects(text: &str) -> Result<ObjectCounts, String> {
     let number = |s: &str| {

@@ -4,6 +4,10 @@ use std::path::PathBuf;
 
 use thiserror::Error;
 
+use rummage_client::cloud::CloudFileError;
+
+use crate::perception::PerceptionError;
+use crate::picture::PictureError;
 use crate::planner::grid::GridError;
 use crate::study::plot::PlotError;
 
@@ -29,9 +33,31 @@ pub enum CliError {
         /// What the JSON parser said.
         message: String,
     },
+    /// An input file could not be read.
+    #[error("cannot read {path}: {source}")]
+    Unreadable {
+        /// The file.
+        path: PathBuf,
+        /// What the file system said.
+        source: std::io::Error,
+    },
+    /// A cloud file is not a valid PCD or PLY file.
+    #[error("{path}: {source}")]
+    CloudFile {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        source: CloudFileError,
+    },
+    /// Perception refused the cloud.
+    #[error("{0}")]
+    Perception(#[from] PerceptionError),
     /// A figure could not be written.
     #[error("{0}")]
     Plot(#[from] PlotError),
+    /// A picture could not be written.
+    #[error("{0}")]
+    Picture(#[from] PictureError),
     /// Standard output could not be written.
     #[error("cannot write output: {0}")]
     Output(#[from] std::io::Error),
@@ -43,8 +69,11 @@ impl CliError {
         match self {
             CliError::Grid(_)
             | CliError::PlacementsUnreadable { .. }
-            | CliError::PlacementsMalformed { .. } => 2,
-            CliError::Plot(_) | CliError::Output(_) => 1,
+            | CliError::PlacementsMalformed { .. }
+            | CliError::Unreadable { .. }
+            | CliError::CloudFile { .. }
+            | CliError::Perception(_) => 2,
+            CliError::Plot(_) | CliError::Picture(_) | CliError::Output(_) => 1,
         }
     }
 }

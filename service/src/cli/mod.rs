@@ -2,10 +2,12 @@
 
 mod app;
 mod args;
+mod config;
 mod error;
 mod grid_study;
+mod perceive;
 mod progress;
 
 pub use app::{run, run_to};
-pub use args::{Cli, Command, GridStudyArgs, ObjectCounts, PlannerKind};
+pub use args::{Cli, Command, GridStudyArgs, ObjectCounts, PerceiveArgs, PlannerKind, PoseArg, WorkspaceArg};
 pub use error::CliError;

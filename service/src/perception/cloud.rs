@@ -1,0 +1,198 @@
+//! Decoding a PointCloud2 (the wire layout) into camera-frame points, checking every size
+//! and offset so that bad input is an error, never a panic.
+
+use rummage_schemas::cloud::{PointCloud2, PointField, datatype};
+
+use super::error::PerceptionError;
+use crate::math::Point3;
+
+/// Points in the camera frame, one per pixel for an organized cloud; invalid ones NaN.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CameraCloud {
+    /// Points per row.
+    pub width: usize,
+    /// Rows (1 when unorganized).
+    pub height: usize,
+    /// `width * height` points, row-major; NaN where the sensor saw nothing.
+    pub points: Vec<Point3>,
+    /// Colour per point when the cloud has `rgb` or `rgba`.
+    pub colours: Option<Vec<[u8; 3]>>,
+    /// Points that are finite.
+    pub valid: usize,
+}
+
+impl CameraCloud {
+    /// Whether the points keep the camera's pixel grid.
+    pub fn is_organized(&self) -> bool {
+        self.height > 1
+    }
+
+    /// Points in the cloud.
+    pub fn len(&self) -> usize {
+        self.points.len()
+    }
+
+    /// Whether the cloud has no points.
+    pub fn is_empty(&self) -> bool {
+        self.points.is_empty()
+    }
+}
+
+fn malformed(message: impl Into<String>) -> PerceptionError {
+    PerceptionError::MalformedCloud(message.into())
+}
+
+/// Reads one float field of every point.
+struct FloatField {
+    offset: usize,
+    wide: bool,
+}
+
+impl FloatField {
+    fn new(cloud: &PointCloud2, name: &'static str) -> Result<Self, PerceptionError> {
+        let field = cloud.field(name).ok_or(PerceptionError::BadField {
+            field: name,
+            problem: "missing".into(),
+        })?;
+        let wide = match field.datatype {
+            datatype::FLOAT32 => false,
+            datatype::FLOAT64 => true,
+            other => {
+                return Err(PerceptionError::BadField {
+                    field: name,
+                    problem: format!("datatype {other} is not float32 or float64"),
+                });
+            }
+        };
+        check_fits(cloud, field, if wide { 8 } else { 4 })?;
+        Ok(Self {
+            offset: field.offset as usize,
+            wide,
+        })
+    }
+
+    fn read(&self, point: &[u8], big_endian: bool) -> f32 {
+        let o = self.offset;
+        if self.wide {
+            let b: [u8; 8] = [
+                point[o],
+                point[o + 1],
+                point[o + 2],
+                point[o + 3],
+                point[o + 4],
+                point[o + 5],
+                point[o + 6],
+                point[o + 7],
+            ];
+            (if big_endian {
+                f64::from_be_bytes(b)
+            } else {
+                f64::from_le_bytes(b)
+            }) as f32
+        } else {
+            let b = [point[o], point[o + 1], point[o + 2], point[o + 3]];
+            if big_endian {
+                f32::from_be_bytes(b)
+            } else {
+                f32::from_le_bytes(b)
+            }
+        }
+    }
+}
+
+fn check_fits(cloud: &PointCloud2, field: &PointField, size: u32) -> Result<(), PerceptionError> {
+    if u64::from(field.offset) + u64::from(size) > u64::from(cloud.point_step) {
+        return Err(malformed(format!(
+            "field `{}` at offset {} does not fit in a point of {} bytes",
+            field.name, field.offset, cloud.point_step
+        )));
+    }
+    Ok(())
+}
+
+/// Decodes `cloud`, refusing more than `max_points` points.
+pub fn decode(cloud: &PointCloud2, max_points: usize) -> Result<CameraCloud, PerceptionError> {
+    let (width, height) = (cloud.width as usize, cloud.height as usize);
+    let total = width
+        .checked_mul(height)
+        .ok_or_else(|| malformed("width x height overflows"))?;
+    if total > max_points {
+        return Err(PerceptionError::TooManyPoints {
+            points: total,
+            cap: max_points,
+        });
+    }
+    let step = cloud.point_step as usize;
+    if step == 0 && total > 0 {
+        return Err(malformed("point_step is 0"));
+    }
+    if (cloud.row_step as usize) < width * step {
+        return Err(malformed(format!(
+            "row_step {} is shorter than width {width} x point_step {step}",
+            cloud.row_step
+        )));
+    }
+    let needed = cloud.row_step as usize * height;
+    if cloud.data.len() < needed {
+        return Err(malformed(format!(
+            "data holds {} bytes, row_step x height needs {needed}",
+            cloud.data.len()
+        )));
+    }
+    let (x, y, z) = (
+        FloatField::new(cloud, "x")?,
+        FloatField::new(cloud, "y")?,
+        FloatField::new(cloud, "z")?,
+    );
+    let colour = ["rgb", "rgba"]
+        .iter()
+        .filter_map(|n| cloud.field(n))
+        .find(|f| matches!(f.datatype, datatype::FLOAT32 | datatype::UINT32 | datatype::INT32))
+        .map(|f| check_fits(cloud, f, 4).map(|()| f.offset as usize))
+        .transpose()?;
+
+    let big = cloud.is_bigendian;
+    let fast = !big && !x.wide && !y.wide && !z.wide;
+    let nan = Point3::new(f32::NAN, f32::NAN, f32::NAN);
+    let mut points = vec![nan; total];
+    let mut colours = colour.map(|_| vec![[0u8; 3]; total]);
+    let mut valid = 0;
+    let rows = cloud.data.chunks(cloud.row_step.max(1) as usize).take(height);
+    for (row, bytes) in rows.enumerate() {
+        for (col, point) in bytes[..width * step].chunks_exact(step.max(1)).enumerate() {
+            let i = row * width + col;
+            let p = if fast {
+                let f = |o: usize| {
+                    let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
+                    f32::from_le_bytes(bytes)
+                };
+                Point3::new(f(x.offset), f(y.offset), f(z.offset))
+            } else {
+                Point3::new(x.read(point, big), y.read(point, big), z.read(point, big))
+            };
+            if p.x.is_finite() && p.y.is_finite() && p.z.is_finite() {
+                valid += 1;
+                points[i] = p;
+            }
+            if let (Some(o), Some(out)) = (colour, colours.as_mut()) {
+                let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
+                let packed = if big {
+                    u32::from_be_bytes(b)
+                } else {
+                    u32::from_le_bytes(b)
+                };
+                out[i] = [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8];
+            }
+        }
+    }
+    if valid == 0 {
+        return Err(PerceptionError::NoValidPoints { total });
+    }
+    Ok(CameraCloud {
+        width,
+        height,
+        points,
+        colours,
+        valid,
+    })
+}

@@ -1,0 +1,127 @@
+//! Every perception parameter, defaulted for a Kinect-class camera looking at a shelf.
+
+use crate::math::{Isometry3, Point3};
+
+/// Which points belong to the scene.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Workspace {
+    /// Points within `max_range` metres of the camera centre.
+    Auto {
+        /// Range limit, metres (default 1.5).
+        max_range: f32,
+    },
+    /// An axis-aligned box, in the camera frame, or in the world frame when the camera pose
+    /// is given.
+    Box {
+        /// Lower corner.
+        min: Point3,
+        /// Upper corner.
+        max: Point3,
+    },
+}
+
+/// Support-plane detection (RANSAC, then least squares).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlaneConfig {
+    /// Inlier distance, metres.
+    pub threshold: f32,
+    /// Largest angle between the plane normal and "up", degrees.
+    pub max_tilt_deg: f32,
+    /// RANSAC hypotheses per plane.
+    pub iterations: usize,
+    /// Points RANSAC scores hypotheses on (a seeded subsample).
+    pub sample_points: usize,
+    /// Fewest inliers (in the whole workspace) a support must have.
+    pub min_inliers: usize,
+    /// Up-facing planes compared when choosing the support.
+    pub candidates: usize,
+    /// Seed of RANSAC's choices.
+    pub seed: u64,
+}
+
+/// Everything between a cloud and its object boxes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PerceptionConfig {
+    /// Clouds with more points are refused (default 5 million).
+    pub max_points: usize,
+    /// The workspace crop.
+    pub workspace: Workspace,
+    /// The camera's pose in the world, if known; "up" is then the world's +z.
+    pub world_from_camera: Option<Isometry3>,
+    /// Support plane detection.
+    pub plane: PlaneConfig,
+    /// Points closer to the support than this belong to it, metres.
+    pub min_object_height: f32,
+    /// Points higher above the support than this are ignored, metres.
+    pub max_object_height: f32,
+    /// Vertical planes with at least this many points on the edges of the support are
+    /// walls (a shelf's back and sides) and are not objects.
+    pub wall_min_points: usize,
+    /// Walls are searched among the points this close to the support's left, right and
+    /// back edges, metres.
+    pub wall_band: f32,
+    /// Voxel edge of the downsampled object points, metres.
+    pub voxel: f32,
+    /// Largest gap between two points of one object, metres.
+    pub cluster_tolerance: f32,
+    /// Fewest points in an object (500: about what a 4 x 4 x 10 cm object shows a
+    /// Kinect-class camera at 1.5 m).
+    pub min_cluster_points: usize,
+    /// Most points in an object.
+    pub max_cluster_points: usize,
+    /// Pixel radius searched for neighbours in an organized cloud.
+    pub pixel_radius: usize,
+    /// A cluster seen shallower than this (along the view) is only a front face, metres.
+    pub min_seen_depth: f32,
+    /// ... and its box is extended backwards to this depth, metres.
+    pub default_depth: f32,
+    /// A cluster whose lowest point is higher than this above the support rests on
+    /// something hidden; its box is extended down to the support, metres.
+    pub touch_tolerance: f32,
+    /// Widest footprint side the gripper can close around (PR2: 0.09 m).
+    pub gripper_opening: f32,
+    /// Tallest object the gripper lifts, metres.
+    pub max_grasp_height: f32,
+    /// Clearance beside an object's front path for the gripper, metres.
+    pub path_margin: f32,
+}
+
+impl Default for PlaneConfig {
+    fn default() -> Self {
+        Self {
+            threshold: 0.012,
+            max_tilt_deg: 60.0,
+            iterations: 200,
+            sample_points: 2000,
+            min_inliers: 500,
+            candidates: 3,
+            seed: 1,
+        }
+    }
+}
+
+impl Default for PerceptionConfig {
+    fn default() -> Self {
+        Self {
+            max_points: 5_000_000,
+            workspace: Workspace::Auto { max_range: 1.5 },
+            world_from_camera: None,
+            plane: PlaneConfig::default(),
+            min_object_height: 0.015,
+            max_object_height: 0.6,
+            wall_min_points: 2000,
+            wall_band: 0.04,
+            voxel: 0.01,
+            cluster_tolerance: 0.02,
+            min_cluster_points: 500,
+            max_cluster_points: 1_000_000,
+            pixel_radius: 2,
+            min_seen_depth: 0.04,
+            default_depth: 0.08,
+            touch_tolerance: 0.025,
+            gripper_opening: 0.09,
+            max_grasp_height: 0.35,
+            path_margin: 0.02,
+        }
+    }
+}

@@ -1,0 +1,48 @@
+//! Step 1: keep the points inside the workspace.
+
+use super::cloud::CameraCloud;
+use super::config::Workspace;
+use super::error::PerceptionError;
+use crate::math::Isometry3;
+
+/// Indices of the valid points inside `workspace`.
+pub fn crop(
+    cloud: &CameraCloud,
+    workspace: &Workspace,
+    world_from_camera: Option<&Isometry3>,
+) -> Result<Vec<u32>, PerceptionError> {
+    let kept: Vec<u32> = match *workspace {
+        Workspace::Auto { max_range } => {
+            let r2 = max_range * max_range;
+            (0..cloud.points.len() as u32)
+                .filter(|&i| {
+                    let p = cloud.points[i as usize];
+                    p.x.is_finite() && p.coords.norm_squared() <= r2
+                })
+                .collect()
+        }
+        Workspace::Box { min, max } => {
+            if (0..3).any(|k| min[k] >= max[k]) {
+                return Err(PerceptionError::BadWorkspace {
+                    min: min.coords.into(),
+                    max: max.coords.into(),
+                });
+            }
+            let pose = world_from_camera.copied().unwrap_or_else(Isometry3::identity);
+            (0..cloud.points.len() as u32)
+                .filter(|&i| {
+                    let p = cloud.points[i as usize];
+                    if !p.x.is_finite() {
+                        return false;
+                    }
+                    let q = pose * p;
+                    (0..3).all(|k| q[k] >= min[k] && q[k] <= max[k])
+                })
+                .collect()
+        }
+    };
+    if kept.is_empty() {
+        return Err(PerceptionError::EmptyWorkspace { valid: cloud.valid });
+    }
+    Ok(kept)
+}

@@ -1,0 +1,27 @@
+//! Perception (paper V-A): from one point cloud to the support frame and the objects on it.
+
+mod cloud;
+mod cluster;
+mod config;
+mod crop;
+mod error;
+mod footprint;
+mod frame;
+mod intrinsics;
+mod objects;
+mod pipeline;
+mod plane;
+mod voxel;
+
+pub use cloud::{CameraCloud, decode};
+pub use config::{PerceptionConfig, PlaneConfig, Workspace};
+pub use error::PerceptionError;
+pub use footprint::{Rectangle, convex_hull, min_area_rectangle};
+pub use frame::SupportFrame;
+pub use intrinsics::{Intrinsics, estimate_intrinsics};
+pub use objects::ObjectBox;
+pub use pipeline::{Perception, StageTimings, perceive, perceive_decoded};
+pub use plane::{Plane, fit_least_squares};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,251 @@
+//! The whole of perception, stage by stage and timed: cloud → workspace → support frame →
+//! object points → voxels → clusters → boxes and their relations.
+
+use std::time::{Duration, Instant};
+
+use rummage_schemas::cloud::PointCloud2;
+
+use super::cloud::{CameraCloud, decode};
+use super::cluster::{cluster_organized, cluster_voxels, occlusion_pairs};
+use super::config::PerceptionConfig;
+use super::crop::crop;
+use super::error::PerceptionError;
+use super::frame::SupportFrame;
+use super::objects::{ClusterShape, ObjectBox, fit_box, relate};
+use super::plane::{Plane, find_support, find_walls};
+use super::voxel::voxel_grid;
+use crate::math::{Point2, Point3, Vector3};
+
+/// Pixels searched past an object's edge for a nearer object (Kinect shadows are a few
+/// pixels wide).
+const OCCLUSION_REACH: usize = 6;
+/// Boundary pixels that make one object an occluder of another.
+const MIN_OCCLUSION_PIXELS: u32 = 10;
+
+/// How long each stage took.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StageTimings {
+    /// Decoding the PointCloud2 and cropping to the workspace.
+    pub crop: Duration,
+    /// Support plane, support frame, object points and walls.
+    pub plane: Duration,
+    /// Voxel grid of the object points.
+    pub downsample: Duration,
+    /// Euclidean clustering.
+    pub cluster: Duration,
+    /// Boxes, corrections, graspable, occlusion and movability.
+    pub boxes: Duration,
+    /// Everything.
+    pub total: Duration,
+}
+
+/// What perception saw.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Perception {
+    /// Points in the cloud.
+    pub total_points: usize,
+    /// Finite points.
+    pub valid_points: usize,
+    /// Finite points inside the workspace.
+    pub workspace_points: usize,
+    /// The support plane, in the camera frame.
+    pub support: Plane,
+    /// Its inliers.
+    pub support_inliers: usize,
+    /// The support frame.
+    pub frame: SupportFrame,
+    /// The support's extent in its own frame (its inliers' bounds): min and max x, y.
+    pub extent: (Point2, Point2),
+    /// Walls found (vertical planes spanning the support).
+    pub walls: Vec<Plane>,
+    /// The objects, left to right.
+    pub objects: Vec<ObjectBox>,
+    /// Per-stage times.
+    pub timings: StageTimings,
+}
+
+/// Runs perception on a wire cloud.
+pub fn perceive(cloud: &PointCloud2, config: &PerceptionConfig) -> Result<Perception, PerceptionError> {
+    let started = Instant::now();
+    let decoded = decode(cloud, config.max_points)?;
+    let mut result = perceive_decoded(&decoded, config)?;
+    let decode_time = started.elapsed() - result.timings.total;
+    result.timings.crop += decode_time;
+    result.timings.total += decode_time;
+    Ok(result)
+}
+
+/// "Up" in the camera frame: the camera's -y, or the world's +z when the pose is known.
+fn up_in_camera(config: &PerceptionConfig) -> Vector3 {
+    match &config.world_from_camera {
+        Some(pose) => pose.inverse_transform_vector(&Vector3::z()),
+        None => -Vector3::y(),
+    }
+}
+
+/// Runs perception on decoded camera-frame points.
+pub fn perceive_decoded(
+    cloud: &CameraCloud,
+    config: &PerceptionConfig,
+) -> Result<Perception, PerceptionError> {
+    let t0 = Instant::now();
+    let cropped = crop(cloud, &config.workspace, config.world_from_camera.as_ref())?;
+    let t_crop = t0.elapsed();
+
+    let t1 = Instant::now();
+    // The workspace points, contiguous: every later pass reads them in order. Indices
+    // below are into `points` unless named pixels.
+    let points: Vec<Point3> = cropped.iter().map(|&p| cloud.points[p as usize]).collect();
+    let all: Vec<u32> = (0..points.len() as u32).collect();
+    let support = find_support(&points, &all, &up_in_camera(config), config)?;
+    let (frame, extent) = (support.frame, support.extent);
+    let in_support = |i: u32| frame.to_support(&points[i as usize]);
+    let mut above = support.above.clone();
+    let walls = find_walls(&points, &above, &support, config);
+    if !walls.is_empty() {
+        let mut on_walls: Vec<u32> = walls.iter().flat_map(|w| w.inliers.iter().copied()).collect();
+        on_walls.sort_unstable();
+        above.retain(|i| on_walls.binary_search(i).is_err());
+    }
+    let t_plane = t1.elapsed();
+
+    let t2 = Instant::now();
+    let object_points: Vec<Point3> = above.iter().map(|&i| in_support(i)).collect();
+    let grid = voxel_grid(&object_points, config.voxel);
+    let t_downsample = t2.elapsed();
+
+    let t3 = Instant::now();
+    let pixels: Vec<u32> = above.iter().map(|&i| cropped[i as usize]).collect();
+    let (labels, clusters) = if cloud.is_organized() {
+        cluster_organized(
+            &cloud.points,
+            cloud.width,
+            &pixels,
+            config.pixel_radius,
+            config.cluster_tolerance,
+        )
+    } else {
+        let (voxel_labels, n) = cluster_voxels(&grid, config.cluster_tolerance);
+        (
+            grid.voxel_of.iter().map(|&v| voxel_labels[v as usize]).collect(),
+            n,
+        )
+    };
+    let t_cluster = t3.elapsed();
+
+    let t4 = Instant::now();
+    let mut members: Vec<Vec<u32>> = vec![Vec::new(); clusters];
+    let mut seen = vec![false; grid.keys.len()];
+    for (k, &label) in labels.iter().enumerate() {
+        members[label as usize].push(k as u32);
+    }
+    let mut labelled: Vec<(u32, ObjectBox)> = members
+        .iter()
+        .enumerate()
+        .filter(|(_, m)| (config.min_cluster_points..=config.max_cluster_points).contains(&m.len()))
+        .filter_map(|(label, m)| {
+            fit_box(&shape_of(m, &grid, &above, &cropped, cloud, &mut seen), config)
+                .map(|o| (label as u32, o))
+        })
+        .collect();
+    labelled.sort_by(|a, b| a.1.center.x.total_cmp(&b.1.center.x));
+    let mut id_of_label = vec![None; clusters];
+    for (id, (label, o)) in labelled.iter_mut().enumerate() {
+        o.id = id as u32;
+        id_of_label[*label as usize] = Some(id as u32);
+    }
+    // Organized clouds show occlusion directly: object pixels next to nearer ones.
+    let seen_occlusion = cloud.is_organized().then(|| {
+        let kept: Vec<bool> = id_of_label.iter().map(Option::is_some).collect();
+        occlusion_pairs(
+            &cloud.points,
+            cloud.width,
+            &pixels,
+            &labels,
+            &kept,
+            OCCLUSION_REACH,
+            config.cluster_tolerance,
+        )
+        .into_iter()
+        .filter(|&(_, _, n)| n >= MIN_OCCLUSION_PIXELS)
+        .filter_map(|(front, back, _)| Some((id_of_label[front as usize]?, id_of_label[back as usize]?)))
+        .collect::<Vec<_>>()
+    });
+    let mut objects: Vec<ObjectBox> = labelled.into_iter().map(|(_, o)| o).collect();
+    relate(
+        &mut objects,
+        &frame,
+        extent.0.y,
+        config,
+        seen_occlusion.as_deref(),
+    );
+    let t_boxes = t4.elapsed();
+
+    Ok(Perception {
+        total_points: cloud.len(),
+        valid_points: cloud.valid,
+        workspace_points: cropped.len(),
+        support: support.found.plane,
+        support_inliers: support.found.inliers.len(),
+        frame,
+        extent,
+        walls: walls.iter().map(|w| w.plane).collect(),
+        objects,
+        timings: StageTimings {
+            crop: t_crop,
+            plane: t_plane,
+            downsample: t_downsample,
+            cluster: t_cluster,
+            boxes: t_boxes,
+            total: t0.elapsed(),
+        },
+    })
+}
+
+/// The footprint samples, height range and colour of one cluster (`members` index the
+/// object points, `above` maps them to workspace points and `cropped` those to pixels;
+/// `seen` is a scratch flag per voxel, left all false).
+fn shape_of(
+    members: &[u32],
+    grid: &super::voxel::VoxelGrid,
+    above: &[u32],
+    cropped: &[u32],
+    cloud: &CameraCloud,
+    seen: &mut [bool],
+) -> ClusterShape {
+    let mut voxels: Vec<u32> = Vec::new();
+    for &k in members {
+        let v = grid.voxel_of[k as usize];
+        if !seen[v as usize] {
+            seen[v as usize] = true;
+            voxels.push(v);
+        }
+    }
+    for &v in &voxels {
+        seen[v as usize] = false;
+    }
+    let colour = cloud.colours.as_ref().map(|colours| {
+        let sum = members.iter().fold([0u64; 3], |mut s, &k| {
+            let c = colours[cropped[above[k as usize] as usize] as usize];
+            for (acc, v) in s.iter_mut().zip(c) {
+                *acc += u64::from(v);
+            }
+            s
+        });
+        let n = members.len().max(1) as u64;
+        [(sum[0] / n) as u8, (sum[1] / n) as u8, (sum[2] / n) as u8]
+    });
+    ClusterShape {
+        footprint: voxels.iter().map(|&v| grid.centroids[v as usize].xy()).collect(),
+        top: voxels
+            .iter()
+            .map(|&v| grid.top[v as usize])
+            .fold(f32::NEG_INFINITY, f32::max),
+        bottom: voxels
+            .iter()
+            .map(|&v| grid.bottom[v as usize])
+            .fold(f32::INFINITY, f32::min),
+        points: members.len(),
+        colour,
+    }
+}

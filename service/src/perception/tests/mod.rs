@@ -1,0 +1,4 @@
+//! Tests of perception on rendered scenes with known answers.
+
+mod pipeline;
+mod scene;
