@@ -60,7 +60,17 @@ impl DisjointSets {
     }
 }
 
-/// Clusters the points at `pixels` (indices into a `width`-wide organized cloud `points`):
+/// Which entry of `pixels` each pixel of a `len`-pixel image is (`u32::MAX` for none).
+pub fn pixel_slots(len: usize, pixels: &[u32]) -> Vec<u32> {
+    let mut slot = vec![u32::MAX; len];
+    for (k, &p) in pixels.iter().enumerate() {
+        slot[p as usize] = k as u32;
+    }
+    slot
+}
+
+/// Clusters the points at `pixels` (indices into a `width`-wide organized cloud `points`,
+/// `slot` their [`pixel_slots`]):
 /// each point is joined to its 8-connected image neighbours closer than `tolerance`; where
 /// such a neighbour is missing (NaN or not an object point) the search reaches up to
 /// `radius` pixels along that direction, so thin gaps do not split an object. Returns a
@@ -69,14 +79,11 @@ pub fn cluster_organized(
     points: &[Point3],
     width: usize,
     pixels: &[u32],
+    slot: &[u32],
     radius: usize,
     tolerance: f32,
 ) -> (Vec<u32>, usize) {
     let height = points.len() / width.max(1);
-    let mut slot = vec![u32::MAX; points.len()];
-    for (k, &p) in pixels.iter().enumerate() {
-        slot[p as usize] = k as u32;
-    }
     // The forward half of the 8-neighbourhood: each pair is tested once.
     const DIRECTIONS: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
     let reach = radius.max(1) as isize;
@@ -137,10 +144,12 @@ pub fn cluster_voxels(grid: &VoxelGrid, tolerance: f32) -> (Vec<u32>, usize) {
 /// pixels of clusters not kept, such as the few pixels of a face seen edge-on), how many
 /// boundary pixels of the back cluster have a front-cluster neighbour nearer by more than
 /// `min_gap` metres. Returns `(front, back, count)` triples, sorted.
+#[allow(clippy::too_many_arguments)] // the image, its object pixels, two thresholds
 pub fn occlusion_pairs(
     points: &[Point3],
     width: usize,
     pixels: &[u32],
+    slot: &[u32],
     labels: &[u32],
     kept: &[bool],
     reach: usize,
@@ -148,20 +157,27 @@ pub fn occlusion_pairs(
 ) -> Vec<(u32, u32, u32)> {
     const TRANSPARENT: u32 = u32::MAX - 1;
     let height = points.len() / width.max(1);
-    let mut label_at = vec![u32::MAX; points.len()];
-    for (&p, &l) in pixels.iter().zip(labels) {
-        label_at[p as usize] = if kept.get(l as usize).copied().unwrap_or(false) {
-            l
-        } else {
-            TRANSPARENT
-        };
-    }
+    // The label each object point counts as: its own if kept, else see-through.
+    let tag: Vec<u32> = labels
+        .iter()
+        .map(|&l| {
+            if kept.get(l as usize).copied().unwrap_or(false) {
+                l
+            } else {
+                TRANSPARENT
+            }
+        })
+        .collect();
+    let label_at = |q: usize| match slot[q] {
+        u32::MAX => u32::MAX,
+        k => tag[k as usize],
+    };
     // Half the 8 directions suffice: a pair met along d is met along -d from its other end,
     // so each meeting is judged here both ways.
     const DIRECTIONS: [(isize, isize); 4] = [(1, 0), (0, 1), (1, 1), (-1, 1)];
     let mut counts: FxHashMap<(u32, u32), u32> = FxHashMap::default();
     for (&p, &mine) in pixels.iter().zip(labels) {
-        if label_at[p as usize] == TRANSPARENT {
+        if label_at(p as usize) == TRANSPARENT {
             continue;
         }
         let (u, v) = ((p as usize % width) as isize, (p as usize / width) as isize);
@@ -174,7 +190,7 @@ pub fn occlusion_pairs(
                 }
                 let q = nv as usize * width + nu as usize;
                 let z = points[q].z;
-                let other = label_at[q];
+                let other = label_at(q);
                 if z.is_nan() || other == TRANSPARENT {
                     continue; // a shadow or a dropped sliver: look past it
                 }

@@ -6,7 +6,7 @@ use std::time::{Duration, Instant};
 use rummage_schemas::cloud::PointCloud2;
 
 use super::cloud::{CameraCloud, decode};
-use super::cluster::{cluster_organized, cluster_voxels, occlusion_pairs};
+use super::cluster::{cluster_organized, cluster_voxels, occlusion_pairs, pixel_slots};
 use super::config::PerceptionConfig;
 use super::crop::crop;
 use super::error::PerceptionError;
@@ -110,21 +110,31 @@ pub fn perceive_decoded(
     let t_plane = t1.elapsed();
 
     let t2 = Instant::now();
-    let object_points: Vec<Point3> = above.iter().map(|&i| in_support(i)).collect();
+    // Pixels of an organized cloud are millimetres apart, a voxel is a centimetre: every
+    // other object point fills the same voxels (clustering still sees them all).
+    let stride = if cloud.is_organized() { 2 } else { 1 };
+    let object_points: Vec<Point3> = above.iter().step_by(stride).map(|&i| in_support(i)).collect();
     let grid = voxel_grid(&object_points, config.voxel);
     let t_downsample = t2.elapsed();
 
     let t3 = Instant::now();
     let pixels: Vec<u32> = above.iter().map(|&i| cropped[i as usize]).collect();
+    let slot = if cloud.is_organized() {
+        pixel_slots(cloud.len(), &pixels)
+    } else {
+        Vec::new()
+    };
     let (labels, clusters) = if cloud.is_organized() {
         cluster_organized(
             &cloud.points,
             cloud.width,
             &pixels,
+            &slot,
             config.pixel_radius,
             config.cluster_tolerance,
         )
     } else {
+        // stride is 1 here: every object point has its voxel.
         let (voxel_labels, n) = cluster_voxels(&grid, config.cluster_tolerance);
         (
             grid.voxel_of.iter().map(|&v| voxel_labels[v as usize]).collect(),
@@ -144,8 +154,11 @@ pub fn perceive_decoded(
         .enumerate()
         .filter(|(_, m)| (config.min_cluster_points..=config.max_cluster_points).contains(&m.len()))
         .filter_map(|(label, m)| {
-            fit_box(&shape_of(m, &grid, &above, &cropped, cloud, &mut seen), config)
-                .map(|o| (label as u32, o))
+            fit_box(
+                &shape_of(m, &grid, stride, &above, &cropped, cloud, &mut seen),
+                config,
+            )
+            .map(|o| (label as u32, o))
         })
         .collect();
     labelled.sort_by(|a, b| a.1.center.x.total_cmp(&b.1.center.x));
@@ -161,6 +174,7 @@ pub fn perceive_decoded(
             &cloud.points,
             cloud.width,
             &pixels,
+            &slot,
             &labels,
             &kept,
             OCCLUSION_REACH,
@@ -203,19 +217,20 @@ pub fn perceive_decoded(
 }
 
 /// The footprint samples, height range and colour of one cluster (`members` index the
-/// object points, `above` maps them to workspace points and `cropped` those to pixels;
-/// `seen` is a scratch flag per voxel, left all false).
+/// object points, of which every `stride`-th is in `grid`; `above` maps them to workspace
+/// points and `cropped` those to pixels; `seen` is a scratch flag per voxel, left false).
 fn shape_of(
     members: &[u32],
     grid: &super::voxel::VoxelGrid,
+    stride: usize,
     above: &[u32],
     cropped: &[u32],
     cloud: &CameraCloud,
     seen: &mut [bool],
 ) -> ClusterShape {
     let mut voxels: Vec<u32> = Vec::new();
-    for &k in members {
-        let v = grid.voxel_of[k as usize];
+    for &k in members.iter().filter(|&&k| k as usize % stride == 0) {
+        let v = grid.voxel_of[k as usize / stride];
         if !seen[v as usize] {
             seen[v as usize] = true;
             voxels.push(v);

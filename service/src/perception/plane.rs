@@ -246,7 +246,8 @@ fn support_of(
     config: &PerceptionConfig,
 ) -> Support {
     let frame = SupportFrame::new(&found.plane);
-    let extent = found.inliers.iter().fold(
+    // Every other inlier bounds the support as well as all of them (they are dense).
+    let extent = found.inliers.iter().step_by(2).fold(
         (
             Point2::new(f32::INFINITY, f32::INFINITY),
             Point2::new(f32::NEG_INFINITY, f32::NEG_INFINITY),
@@ -263,6 +264,11 @@ fn support_of(
         .iter()
         .copied()
         .filter(|&i| {
+            // The height first (one dot product): most points lie on the support.
+            let h = found.plane.distance(&points[i as usize]);
+            if h <= config.min_object_height || h >= config.max_object_height {
+                return false;
+            }
             let p = frame.to_support(&points[i as usize]);
             p.z > config.min_object_height
                 && p.z < config.max_object_height
