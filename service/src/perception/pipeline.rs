@@ -229,7 +229,7 @@ fn shape_of(
     seen: &mut [bool],
 ) -> ClusterShape {
     let mut voxels: Vec<u32> = Vec::new();
-    for &k in members.iter().filter(|&&k| k as usize % stride == 0) {
+    for &k in members.iter().filter(|&&k| (k as usize).is_multiple_of(stride)) {
         let v = grid.voxel_of[k as usize / stride];
         if !seen[v as usize] {
             seen[v as usize] = true;
