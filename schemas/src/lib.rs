@@ -10,6 +10,7 @@ pub mod cloud;
 pub mod codec;
 pub mod perception;
 pub mod study;
+pub mod world;
 
 pub use codec::{CodecError, Encoding, decode, encode};
 

@@ -10,4 +10,7 @@ pub mod perception;
 pub mod picture;
 pub mod planner;
 pub mod study;
+#[cfg(test)]
+pub(crate) mod testing;
 pub mod wire;
+pub mod world;

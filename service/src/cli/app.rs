@@ -4,7 +4,7 @@ use std::io::Write;
 
 use super::args::{Cli, Command};
 use super::error::CliError;
-use super::{grid_study, perceive};
+use super::{grid_study, map, perceive};
 
 /// Runs one `rummage` command, writing its report to standard output.
 pub fn run(cli: &Cli) -> Result<(), CliError> {
@@ -20,5 +20,6 @@ pub fn run_to(cli: &Cli, out: &mut dyn Write) -> Result<(), CliError> {
     match &cli.command {
         Command::GridStudy(args) => grid_study::run(args, out),
         Command::Perceive(args) => perceive::run(args, out),
+        Command::Map(args) => map::run(args, out),
     }
 }

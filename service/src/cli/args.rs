@@ -32,6 +32,55 @@ pub enum Command {
     ///
     ///   rummage perceive scene.pcd --max-range 1.1 --json
     Perceive(PerceiveArgs),
+    /// Build the world model (free, occupied, unknown voxels) from one or more clouds.
+    ///
+    /// The model lives in the support frame of the first cloud (z up), over the workspace
+    /// the first cloud shows. Later clouds fuse in by their camera poses. Example:
+    ///
+    ///   rummage map scene.pcd --resolution 0.01 --export-octomap scene.bt --json
+    Map(MapArgs),
+}
+
+/// `rummage map`.
+#[derive(Debug, Args)]
+pub struct MapArgs {
+    /// The clouds (.pcd or .ply), integrated in order.
+    #[arg(required = true)]
+    pub files: Vec<PathBuf>,
+    /// Voxel edge, metres.
+    #[arg(long, default_value_t = 0.01)]
+    pub resolution: f32,
+    /// `auto` (points within --max-range of the first camera) or a box
+    /// `xmin,ymin,zmin,xmax,ymax,zmax` (camera frame, or world frame with --camera-pose).
+    #[arg(long, default_value = "auto", value_parser = parse_workspace)]
+    pub workspace: WorkspaceArg,
+    /// Range limit of `--workspace auto`, metres.
+    #[arg(long, default_value_t = 1.5)]
+    pub max_range: f32,
+    /// One pose `x,y,z,qx,qy,qz,qw` per file, in a common world frame (identity if none).
+    #[arg(long, value_parser = parse_pose)]
+    pub camera_pose: Vec<PoseArg>,
+    /// Stamp the objects perceived in the first cloud as occupied boxes.
+    #[arg(long)]
+    pub stamp_objects: bool,
+    /// Clouds with more points are refused.
+    #[arg(long, default_value_t = 5_000_000)]
+    pub max_points: usize,
+    /// Integrate N times (each into a fresh model) and report the median time.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub repeat: u32,
+    /// Write the model as an OctoMap binary tree (.bt).
+    #[arg(long, value_name = "OUT.bt")]
+    pub export_octomap: Option<PathBuf>,
+    /// Write the known voxel centres with a `state` field (1 free, 2 occupied) as PCD.
+    #[arg(long, value_name = "OUT.pcd")]
+    pub export_pcd: Option<PathBuf>,
+    /// Write the model's snapshot (bincode), which `rummaged` and tests restore.
+    #[arg(long, value_name = "OUT.bin")]
+    pub export_snapshot: Option<PathBuf>,
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
 }
 
 /// Planners to compare.

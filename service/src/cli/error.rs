@@ -10,6 +10,7 @@ use crate::perception::PerceptionError;
 use crate::picture::PictureError;
 use crate::planner::grid::GridError;
 use crate::study::plot::PlotError;
+use crate::world::{MapError, OctomapError, WorldError};
 
 /// A failed command. Input problems exit with 2, everything else with 1.
 #[derive(Debug, Error)]
@@ -52,6 +53,26 @@ pub enum CliError {
     /// Perception refused the cloud.
     #[error("{0}")]
     Perception(#[from] PerceptionError),
+    /// The world model refused its bounds or a snapshot.
+    #[error("{0}")]
+    World(#[from] WorldError),
+    /// The scene could not be mapped.
+    #[error("{0}")]
+    Map(#[from] MapError),
+    /// The arguments disagree with each other.
+    #[error("{0}")]
+    Usage(String),
+    /// An output file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Unwritable {
+        /// The file.
+        path: PathBuf,
+        /// What the file system said.
+        source: std::io::Error,
+    },
+    /// The model cannot be written as OctoMap.
+    #[error("{0}")]
+    Octomap(#[from] OctomapError),
     /// A figure could not be written.
     #[error("{0}")]
     Plot(#[from] PlotError),
@@ -72,8 +93,15 @@ impl CliError {
             | CliError::PlacementsMalformed { .. }
             | CliError::Unreadable { .. }
             | CliError::CloudFile { .. }
-            | CliError::Perception(_) => 2,
-            CliError::Plot(_) | CliError::Picture(_) | CliError::Output(_) => 1,
+            | CliError::Perception(_)
+            | CliError::World(_)
+            | CliError::Map(_)
+            | CliError::Usage(_) => 2,
+            CliError::Plot(_)
+            | CliError::Picture(_)
+            | CliError::Output(_)
+            | CliError::Unwritable { .. }
+            | CliError::Octomap(_) => 1,
         }
     }
 }

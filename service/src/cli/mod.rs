@@ -5,9 +5,12 @@ mod args;
 mod config;
 mod error;
 mod grid_study;
+mod map;
 mod perceive;
 mod progress;
 
 pub use app::{run, run_to};
-pub use args::{Cli, Command, GridStudyArgs, ObjectCounts, PerceiveArgs, PlannerKind, PoseArg, WorkspaceArg};
+pub use args::{
+    Cli, Command, GridStudyArgs, MapArgs, ObjectCounts, PerceiveArgs, PlannerKind, PoseArg, WorkspaceArg,
+};
 pub use error::CliError;

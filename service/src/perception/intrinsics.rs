@@ -69,7 +69,7 @@ pub fn estimate_intrinsics(cloud: &CameraCloud) -> Option<Intrinsics> {
             .points
             .iter()
             .enumerate()
-            .step_by(7)
+            .step_by(31)
             .filter(|(_, p)| p.z.is_finite() && p.z > 1e-3)
     };
     let (fx, cx) = line_fit(valid().map(|(i, p)| (f64::from(p.x / p.z), (i % w) as f64)))?;

@@ -15,6 +15,7 @@ mod voxel;
 
 pub use cloud::{CameraCloud, decode};
 pub use config::{PerceptionConfig, PlaneConfig, Workspace};
+pub use crop::crop;
 pub use error::PerceptionError;
 pub use footprint::{Rectangle, convex_hull, min_area_rectangle};
 pub use frame::SupportFrame;

@@ -1,5 +1,7 @@
 //! The boundary between engine types and wire types: conversions only.
 
 mod perception;
+mod world;
 
 pub use perception::{millis, object_info, perception_report, timings};
+pub use world::{voxel_counts, world_from_snapshot, world_snapshot};

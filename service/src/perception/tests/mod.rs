@@ -1,4 +1,3 @@
 //! Tests of perception on rendered scenes with known answers.
 
 mod pipeline;
-mod scene;

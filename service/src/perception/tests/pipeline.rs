@@ -1,10 +1,10 @@
 //! Known-answer tests of every perception step on rendered scenes (issue 3).
 
-use super::scene::{Solid, block, board, camera, render};
 use crate::math::{Point3, Vector3};
 use crate::perception::{
     PerceptionConfig, PerceptionError, SupportFrame, Workspace, decode, min_area_rectangle, perceive,
 };
+use crate::testing::scene::{Solid, block, board, camera, render};
 
 fn config_with_pose(pose: &crate::math::Isometry3) -> PerceptionConfig {
     PerceptionConfig {

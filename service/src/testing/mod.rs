@@ -1,0 +1,3 @@
+//! Helpers for the engine's unit tests.
+
+pub mod scene;

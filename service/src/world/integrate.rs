@@ -1,0 +1,451 @@
+//! Integrating an observation: organized clouds projectively (every voxel in the camera's
+//! frustum is compared with the depth at its pixel: in front free, within the surface band
+//! occupied, behind unchanged), unorganized clouds by a ray per point (3D DDA). NaN pixels
+//! say nothing. Whole bricks are settled at once where the depth tiles allow (all in front
+//! of the surface: free; all behind: untouched), so the cost follows the surface, not the
+//! frustum's volume.
+
+use super::bricks::{BRICK, BRICK_VOXELS};
+use super::model::WorldModel;
+use super::state::VoxelState;
+use crate::math::{Isometry3, Point3, Vector3};
+use crate::perception::{CameraCloud, Intrinsics, estimate_intrinsics};
+
+/// Depth noise of the sensor and the surface band derived from it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SensorModel {
+    /// σ at `sigma_at` metres (Kinect: 0.0012 m).
+    pub sigma_base: f32,
+    /// Growth of σ with the square of the distance from `sigma_at` (Kinect: 0.0019).
+    pub sigma_quadratic: f32,
+    /// Depth of the smallest σ (Kinect: 0.4 m).
+    pub sigma_at: f32,
+    /// Half-width of the surface band in σ (default 3).
+    pub band_sigmas: f32,
+}
+
+impl Default for SensorModel {
+    fn default() -> Self {
+        Self {
+            sigma_base: 0.0012,
+            sigma_quadratic: 0.0019,
+            sigma_at: 0.4,
+            band_sigmas: 3.0,
+        }
+    }
+}
+
+impl SensorModel {
+    /// Depth noise σ at depth `z`: σ = base + quadratic (z - at)².
+    pub fn sigma(&self, z: f32) -> f32 {
+        self.sigma_base + self.sigma_quadratic * (z - self.sigma_at).powi(2)
+    }
+
+    /// Half-width of the occupied band at depth `z` for voxels of `resolution`: the noise
+    /// band, and never less than half a voxel diagonal.
+    pub fn band(&self, z: f32, resolution: f32) -> f32 {
+        (self.band_sigmas * self.sigma(z)).max(0.87 * resolution)
+    }
+}
+
+/// What one integration changed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Changes {
+    /// Voxels that became free.
+    pub newly_free: u64,
+    /// Voxels that became occupied.
+    pub newly_occupied: u64,
+    /// Voxels the observation gave a state to (changed or not).
+    pub observed: u64,
+}
+
+impl Changes {
+    /// Voxels whose state changed.
+    pub fn changed(&self) -> u64 {
+        self.newly_free + self.newly_occupied
+    }
+
+    fn record(&mut self, before: VoxelState, after: VoxelState) {
+        self.observed += 1;
+        if before != after {
+            match after {
+                VoxelState::Free => self.newly_free += 1,
+                VoxelState::Occupied => self.newly_occupied += 1,
+                VoxelState::Unknown => {}
+            }
+        }
+    }
+}
+
+/// Integrates `cloud` (camera frame) seen from `model_from_camera`. Organized clouds are
+/// integrated projectively with `intrinsics` (estimated from the cloud when `None`);
+/// unorganized ones, or organized ones whose intrinsics cannot be estimated, by rays.
+pub fn integrate(
+    model: &mut WorldModel,
+    cloud: &CameraCloud,
+    model_from_camera: &Isometry3,
+    intrinsics: Option<&Intrinsics>,
+    sensor: &SensorModel,
+) -> Changes {
+    let estimated;
+    let intrinsics = match intrinsics {
+        Some(i) => Some(i),
+        None => {
+            estimated = estimate_intrinsics(cloud);
+            estimated.as_ref()
+        }
+    };
+    match intrinsics {
+        Some(k) if cloud.is_organized() && k.width == cloud.width && k.height == cloud.height => {
+            integrate_projective(model, cloud, model_from_camera, k, sensor)
+        }
+        _ => integrate_rays(model, cloud, model_from_camera),
+    }
+}
+
+const TILE: usize = 8;
+const NEAR: f32 = 0.02;
+
+/// Per 8 x 8 pixel tile: nearest and farthest valid depth, and whether any pixel is NaN.
+struct DepthTiles {
+    cols: usize,
+    rows: usize,
+    min: Vec<f32>,
+    max: Vec<f32>,
+    holes: Vec<bool>,
+}
+
+impl DepthTiles {
+    fn new(depth: &[f32], width: usize, height: usize) -> Self {
+        let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
+        let mut tiles = Self {
+            cols,
+            rows,
+            min: vec![f32::INFINITY; cols * rows],
+            max: vec![f32::NEG_INFINITY; cols * rows],
+            holes: vec![false; cols * rows],
+        };
+        for v in 0..height {
+            for u in 0..width {
+                let t = (v / TILE) * cols + u / TILE;
+                let d = depth[v * width + u];
+                if d.is_nan() {
+                    tiles.holes[t] = true;
+                } else {
+                    tiles.min[t] = tiles.min[t].min(d);
+                    tiles.max[t] = tiles.max[t].max(d);
+                }
+            }
+        }
+        tiles
+    }
+
+    /// Nearest and farthest depth and any hole over pixels `u0..=u1`, `v0..=v1`.
+    fn over(&self, u0: usize, u1: usize, v0: usize, v1: usize) -> (f32, f32, bool) {
+        let (mut lo, mut hi, mut holes) = (f32::INFINITY, f32::NEG_INFINITY, false);
+        for tv in v0 / TILE..=(v1 / TILE).min(self.rows - 1) {
+            for tu in u0 / TILE..=(u1 / TILE).min(self.cols - 1) {
+                let t = tv * self.cols + tu;
+                lo = lo.min(self.min[t]);
+                hi = hi.max(self.max[t]);
+                holes |= self.holes[t];
+            }
+        }
+        (lo, hi, holes)
+    }
+}
+
+/// How a cube of voxels stands against the depth image.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Cube {
+    /// Behind the camera, outside the image, behind the surface, or only NaN: untouched.
+    Skip,
+    /// Entirely in front of valid depths, inside the image: every voxel free.
+    Free,
+    /// Near the surface, a hole or the image edge: voxel by voxel.
+    Mixed,
+}
+
+/// The camera, the depth image and its tiles, for one projective integration.
+struct View<'a> {
+    k: &'a Intrinsics,
+    camera_from_model: Isometry3,
+    /// `camera_from_model` as a matrix and a translation (a quaternion per point is slow).
+    rotation: nalgebra::Matrix3<f32>,
+    translation: Vector3,
+    depth: Vec<f32>,
+    tiles: DepthTiles,
+    sensor: &'a SensorModel,
+    resolution: f32,
+}
+
+impl View<'_> {
+    fn to_camera(&self, p: &Point3) -> Vector3 {
+        self.rotation * p.coords + self.translation
+    }
+
+    /// Classifies the cube with corner `corner0` (model frame) and edge `edge` metres.
+    fn classify(&self, corner0: &Point3, edge: f32) -> Cube {
+        let (w, h) = (self.k.width as f32, self.k.height as f32);
+        let (mut zmin, mut zmax) = (f32::INFINITY, f32::NEG_INFINITY);
+        let (mut umin, mut umax, mut vmin, mut vmax) =
+            (f32::INFINITY, f32::NEG_INFINITY, f32::INFINITY, f32::NEG_INFINITY);
+        for c in 0..8u32 {
+            let offset = Vector3::new((c & 1) as f32, ((c >> 1) & 1) as f32, ((c >> 2) & 1) as f32);
+            let p = self.to_camera(&(corner0 + offset * edge));
+            zmin = zmin.min(p.z);
+            zmax = zmax.max(p.z);
+            if p.z > NEAR {
+                let (u, v) = (
+                    self.k.fx * p.x / p.z + self.k.cx,
+                    self.k.fy * p.y / p.z + self.k.cy,
+                );
+                umin = umin.min(u);
+                umax = umax.max(u);
+                vmin = vmin.min(v);
+                vmax = vmax.max(v);
+            }
+        }
+        if zmax <= NEAR {
+            return Cube::Skip;
+        }
+        if zmin <= NEAR {
+            return Cube::Mixed; // straddles the camera plane
+        }
+        if umax < -0.5 || vmax < -0.5 || umin > w - 0.5 || vmin > h - 0.5 {
+            return Cube::Skip;
+        }
+        let clamp = |x: f32, n: usize| ((x + 0.5).max(0.0) as usize).min(n - 1);
+        let (u0, u1) = (clamp(umin, self.k.width), clamp(umax, self.k.width));
+        let (v0, v1) = (clamp(vmin, self.k.height), clamp(vmax, self.k.height));
+        let (dmin, dmax, holes) = self.tiles.over(u0, u1, v0, v1);
+        if dmin.is_infinite() {
+            return Cube::Skip; // every pixel there is NaN: no information
+        }
+        if zmin > dmax + self.sensor.band(dmax, self.resolution) {
+            return Cube::Skip; // entirely behind the surface
+        }
+        let inside = umin >= -0.5 && vmin >= -0.5 && umax <= w - 0.5 && vmax <= h - 0.5;
+        let band = self
+            .sensor
+            .band(dmin, self.resolution)
+            .max(self.sensor.band(dmax, self.resolution));
+        if inside && !holes && zmax < dmin - band {
+            Cube::Free
+        } else {
+            Cube::Mixed
+        }
+    }
+
+    /// The state a voxel centred at `p` (camera frame) is observed in, if any.
+    fn observe(&self, p: &Vector3) -> Option<VoxelState> {
+        if p.z <= NEAR {
+            return None;
+        }
+        let inverse = 1.0 / p.z;
+        // Nearest pixel; the bounds test keeps the sums non-negative, so a truncating cast
+        // rounds (f32::round is a libm call here).
+        let u = self.k.fx * p.x * inverse + self.k.cx + 0.5;
+        let v = self.k.fy * p.y * inverse + self.k.cy + 0.5;
+        if !(u >= 0.0 && v >= 0.0 && u < self.k.width as f32 && v < self.k.height as f32) {
+            return None;
+        }
+        let d = self.depth[v as usize * self.k.width + u as usize];
+        if d.is_nan() {
+            return None;
+        }
+        let band = self.sensor.band(d, self.resolution);
+        if p.z < d - band {
+            Some(VoxelState::Free)
+        } else if p.z <= d + band {
+            Some(VoxelState::Occupied)
+        } else {
+            None
+        }
+    }
+}
+
+fn integrate_projective(
+    model: &mut WorldModel,
+    cloud: &CameraCloud,
+    model_from_camera: &Isometry3,
+    k: &Intrinsics,
+    sensor: &SensorModel,
+) -> Changes {
+    let depth: Vec<f32> = cloud.points.iter().map(|p| p.z).collect();
+    let camera_from_model = model_from_camera.inverse();
+    let view = View {
+        k,
+        camera_from_model,
+        rotation: camera_from_model.rotation.to_rotation_matrix().into_inner(),
+        translation: camera_from_model.translation.vector,
+        tiles: DepthTiles::new(&depth, k.width, k.height),
+        depth,
+        sensor,
+        resolution: model.resolution,
+    };
+    let rotation = view.camera_from_model.rotation.to_rotation_matrix();
+    let res = model.resolution;
+    let steps = [
+        rotation * Vector3::new(res, 0.0, 0.0),
+        rotation * Vector3::new(0.0, res, 0.0),
+        rotation * Vector3::new(0.0, 0.0, res),
+    ];
+    const HALF: u32 = BRICK / 2;
+    let brick_edge = res * BRICK as f32;
+    let dims = model.grid.brick_dims;
+    let mut changes = Changes::default();
+    for bz in 0..dims[2] {
+        for by in 0..dims[1] {
+            for bx in 0..dims[0] {
+                let corner0 = model.origin + Vector3::new(bx as f32, by as f32, bz as f32) * brick_edge;
+                let slot = model.grid.slot_index([bx, by, bz]);
+                match view.classify(&corner0, brick_edge) {
+                    Cube::Skip => continue,
+                    Cube::Free => {
+                        let before = model.grid.fill(slot, VoxelState::Free);
+                        changes.observed += u64::from(BRICK_VOXELS);
+                        changes.newly_free += u64::from(BRICK_VOXELS) - before[VoxelState::Free as usize];
+                        continue;
+                    }
+                    Cube::Mixed => {}
+                }
+                // Halves of the brick get their own test; mixed ones go voxel by voxel, with
+                // camera coordinates stepping linearly.
+                for octant in 0..8u32 {
+                    let o = [
+                        (octant & 1) * HALF,
+                        ((octant >> 1) & 1) * HALF,
+                        ((octant >> 2) & 1) * HALF,
+                    ];
+                    let sub0 = corner0 + Vector3::new(o[0] as f32, o[1] as f32, o[2] as f32) * res;
+                    let class = view.classify(&sub0, res * HALF as f32);
+                    if class == Cube::Skip {
+                        continue;
+                    }
+                    let first = view.to_camera(&(sub0 + Vector3::repeat(0.5 * res)));
+                    let brick = model.grid.dense_index(slot);
+                    for z in 0..HALF {
+                        for y in 0..HALF {
+                            let row = first + steps[1] * y as f32 + steps[2] * z as f32;
+                            for x in 0..HALF {
+                                let state = if class == Cube::Free {
+                                    VoxelState::Free
+                                } else {
+                                    match view.observe(&(row + steps[0] * x as f32)) {
+                                        Some(s) => s,
+                                        None => continue,
+                                    }
+                                };
+                                let local = [o[0] + x, o[1] + y, o[2] + z];
+                                let before = model.grid.set_local(brick, local, state);
+                                changes.record(before, state);
+                            }
+                        }
+                    }
+                }
+                model.grid.collapse(slot);
+            }
+        }
+    }
+    changes
+}
+
+/// Voxels along the segment `from`..`to` (model frame), clipped to the model, in order
+/// (Amanatides and Woo's traversal).
+pub fn traverse(model: &WorldModel, from: &Point3, to: &Point3, mut visit: impl FnMut([u32; 3])) {
+    let (lo, hi) = (model.origin, model.max_corner());
+    let dir = to - from;
+    // Clip to the box.
+    let (mut t0, mut t1) = (0.0f32, 1.0f32);
+    for k in 0..3 {
+        if dir[k].abs() < 1e-12 {
+            if from[k] < lo[k] || from[k] >= hi[k] {
+                return;
+            }
+            continue;
+        }
+        let (a, b) = ((lo[k] - from[k]) / dir[k], (hi[k] - from[k]) / dir[k]);
+        t0 = t0.max(a.min(b));
+        t1 = t1.min(a.max(b));
+    }
+    if t0 > t1 {
+        return;
+    }
+    let res = model.resolution;
+    let start = from + dir * (t0 + 1e-6);
+    let Some(mut v) = model
+        .voxel_of(&start)
+        .or_else(|| model.voxel_of(&(from + dir * (t0 + 1e-4))))
+    else {
+        return;
+    };
+    let end = from + dir * (t1 - 1e-6);
+    let last = model.voxel_of(&end);
+    let mut step = [0i64; 3];
+    let mut t_max = [f32::INFINITY; 3];
+    let mut t_delta = [f32::INFINITY; 3];
+    for k in 0..3 {
+        if dir[k] > 0.0 {
+            step[k] = 1;
+            let boundary = model.origin[k] + (v[k] + 1) as f32 * res;
+            t_max[k] = (boundary - from[k]) / dir[k];
+            t_delta[k] = res / dir[k];
+        } else if dir[k] < 0.0 {
+            step[k] = -1;
+            let boundary = model.origin[k] + v[k] as f32 * res;
+            t_max[k] = (boundary - from[k]) / dir[k];
+            t_delta[k] = -res / dir[k];
+        }
+    }
+    let limit = model.dims.iter().map(|&d| d as usize).sum::<usize>() + 3;
+    for _ in 0..limit {
+        visit(v);
+        if Some(v) == last {
+            return;
+        }
+        let k = (0..3).min_by(|&a, &b| t_max[a].total_cmp(&t_max[b])).unwrap_or(0);
+        if t_max[k] > t1 {
+            return;
+        }
+        let next = v[k] as i64 + step[k];
+        if next < 0 || next >= i64::from(model.dims[k]) {
+            return;
+        }
+        v[k] = next as u32;
+        t_max[k] += t_delta[k];
+    }
+}
+
+fn integrate_rays(model: &mut WorldModel, cloud: &CameraCloud, model_from_camera: &Isometry3) -> Changes {
+    let eye = model_from_camera * Point3::origin();
+    let mut changes = Changes::default();
+    let ends: Vec<Point3> = cloud
+        .points
+        .iter()
+        .filter(|p| p.z.is_finite())
+        .map(|p| model_from_camera * p)
+        .collect();
+    // Free along every ray first, then the end points: a surface seen by one ray is not
+    // cleared by another that passes through it at a grazing angle.
+    for end in &ends {
+        let end_voxel = model.voxel_of(end);
+        let mut free = Vec::new();
+        traverse(model, &eye, end, |v| {
+            if Some(v) != end_voxel {
+                free.push(v);
+            }
+        });
+        for v in free {
+            let before = model.grid.set(v, VoxelState::Free);
+            changes.record(before, VoxelState::Free);
+        }
+    }
+    for end in &ends {
+        if let Some(v) = model.voxel_of(end) {
+            let before = model.grid.set(v, VoxelState::Occupied);
+            changes.record(before, VoxelState::Occupied);
+        }
+    }
+    changes
+}

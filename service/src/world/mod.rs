@@ -1,0 +1,29 @@
+//! The persistent world model (paper V-A Planning a): free, occupied and unknown voxels of
+//! one scene, kept across observations and moves.
+
+mod bricks;
+mod error;
+mod integrate;
+mod mapping;
+mod model;
+mod octomap;
+mod pcd;
+mod region;
+mod snapshot;
+mod state;
+mod visibility;
+
+pub use bricks::{BRICK, BRICK_VOXELS};
+pub use error::WorldError;
+pub use integrate::{Changes, SensorModel, integrate, traverse};
+pub use mapping::{MapError, SceneFrame, map_clouds, scene_frame};
+pub use model::{MAX_VOXELS, VoxelKey, WorldModel};
+pub use octomap::{OctomapCounts, OctomapError, read_octomap_counts, write_octomap};
+pub use pcd::write_voxel_pcd;
+pub use region::UprightBox;
+pub use snapshot::WorldParts;
+pub use state::{StateCounts, VoxelState};
+pub use visibility::VisibilityMap;
+
+#[cfg(test)]
+mod tests;

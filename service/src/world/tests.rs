@@ -1,0 +1,242 @@
+//! Known-answer tests of the world model on rendered scenes (issue 4).
+
+use crate::math::{Isometry3, Point3, Vector3};
+use crate::perception::{Intrinsics, decode, estimate_intrinsics};
+use crate::testing::scene::{Solid, block, board, camera, render};
+use crate::wire::{world_from_snapshot, world_snapshot};
+use crate::world::{
+    SensorModel, UprightBox, VisibilityMap, VoxelState, WorldModel, integrate, read_octomap_counts,
+    write_octomap,
+};
+use rummage_schemas::{Encoding, decode as decode_wire, encode};
+
+/// A 1 x 1 x 0.4 m model over a board, world frame = model frame (z up).
+fn model(res: f32) -> WorldModel {
+    WorldModel::new(Point3::new(-0.5, 0.0, -0.02), Point3::new(0.5, 1.0, 0.4), res).unwrap()
+}
+
+fn observe(model: &mut WorldModel, scene: &[Solid], pose: &Isometry3) -> crate::world::Changes {
+    let cloud = decode(&render(scene, pose, 320, 240, false, 1), 1_000_000).unwrap();
+    integrate(model, &cloud, pose, None, &SensorModel::default())
+}
+
+fn eye() -> Isometry3 {
+    camera(Point3::new(0.0, -0.4, 0.3), 25.0, 0.0)
+}
+
+#[test]
+fn states_bricks_and_counts() {
+    let mut m = model(0.01);
+    let total = m.counts().total();
+    assert_eq!(m.counts().unknown(), total);
+    assert_eq!(m.dims().map(|d| d % 8), [0, 0, 0]);
+    assert_eq!(m.set([3, 4, 5], VoxelState::Occupied), VoxelState::Unknown);
+    assert_eq!(m.state([3, 4, 5]), VoxelState::Occupied);
+    assert_eq!(m.counts().occupied(), 1);
+    assert_eq!(m.state_at(&m.center([3, 4, 5])), VoxelState::Occupied);
+    assert_eq!(
+        m.state_at(&Point3::new(5.0, 5.0, 5.0)),
+        VoxelState::Unknown,
+        "outside"
+    );
+    assert!(WorldModel::new(Point3::origin(), Point3::origin(), 0.01).is_err());
+    assert!(WorldModel::new(Point3::origin(), Point3::new(1.0, 1.0, 1.0), 0.0).is_err());
+    assert!(WorldModel::new(Point3::origin(), Point3::new(100.0, 100.0, 100.0), 0.001).is_err());
+}
+
+#[test]
+fn memory_is_two_bits_a_voxel_plus_under_ten_percent_when_dense() {
+    let mut m = model(0.01);
+    let dims = m.dims();
+    // A checkerboard of free and occupied: nothing collapses.
+    for z in 0..dims[2] {
+        for y in 0..dims[1] {
+            for x in 0..dims[0] {
+                let s = if (x + y + z) % 2 == 0 {
+                    VoxelState::Free
+                } else {
+                    VoxelState::Occupied
+                };
+                m.set([x, y, z], s);
+            }
+        }
+    }
+    let voxels = m.counts().total() as f64;
+    let bytes = m.memory_bytes() as f64;
+    assert!(
+        bytes <= voxels * 2.0 / 8.0 * 1.1,
+        "{bytes} bytes for {voxels} voxels"
+    );
+    assert!(bytes >= voxels * 2.0 / 8.0);
+}
+
+#[test]
+fn projective_integration_sees_free_surface_and_leaves_the_shadow_unknown() {
+    let scene = [board(1.2, 1.2), block(0.0, 0.5, 0.1, 0.1, 0.2, [255, 0, 0])];
+    let mut m = model(0.01);
+    let changes = observe(&mut m, &scene, &eye());
+    assert!(
+        changes.newly_free > 10_000 && changes.newly_occupied > 500,
+        "{changes:?}"
+    );
+    // In front of the block, in the air: free.
+    assert_eq!(m.state_at(&Point3::new(0.0, 0.3, 0.1)), VoxelState::Free);
+    // The block's front face (y = 0.45): occupied.
+    assert_eq!(m.state_at(&Point3::new(0.0, 0.452, 0.1)), VoxelState::Occupied);
+    // Right behind the block, low: hidden, unknown.
+    assert_eq!(m.state_at(&Point3::new(0.0, 0.62, 0.05)), VoxelState::Unknown);
+    // Just above the board: free; inside the board, under its top: never seen.
+    assert_eq!(m.state_at(&Point3::new(0.2, 0.3, 0.015)), VoxelState::Free);
+    assert_eq!(m.state_at(&Point3::new(0.2, 0.3, -0.015)), VoxelState::Unknown);
+    assert_eq!(
+        m.counts().total(),
+        m.counts().free() + m.counts().occupied() + m.counts().unknown()
+    );
+}
+
+#[test]
+fn knowledge_survives_occlusion_and_observations_override_it() {
+    let empty = [board(1.2, 1.2)];
+    let mut m = model(0.01);
+    observe(&mut m, &empty, &eye());
+    let behind = Point3::new(0.0, 0.6, 0.05);
+    assert_eq!(
+        m.state_at(&behind),
+        VoxelState::Free,
+        "seen free with nothing in the way"
+    );
+    // A box appears in front: the space behind it is hidden now, but stays known free
+    // (paper Fig. 8l).
+    let with_box = [board(1.2, 1.2), block(0.0, 0.45, 0.1, 0.1, 0.2, [255, 0, 0])];
+    observe(&mut m, &with_box, &eye());
+    assert_eq!(m.state_at(&behind), VoxelState::Free);
+    assert_eq!(m.state_at(&Point3::new(0.0, 0.402, 0.1)), VoxelState::Occupied);
+    // Someone moves the box away behind our back: the next cloud frees its old place.
+    let moved = [board(1.2, 1.2), block(0.3, 0.3, 0.1, 0.1, 0.2, [255, 0, 0])];
+    observe(&mut m, &moved, &eye());
+    assert_eq!(
+        m.state_at(&Point3::new(0.0, 0.402, 0.1)),
+        VoxelState::Free,
+        "observed empty now"
+    );
+    assert_eq!(m.state_at(&Point3::new(0.3, 0.252, 0.1)), VoxelState::Occupied);
+}
+
+#[test]
+fn an_executed_move_clears_the_old_box_and_occupies_the_new_one() {
+    let scene = [board(1.2, 1.2), block(0.0, 0.5, 0.1, 0.1, 0.2, [255, 0, 0])];
+    let mut m = model(0.01);
+    observe(&mut m, &scene, &eye());
+    let from = UprightBox {
+        center: Point3::new(0.0, 0.5, 0.1),
+        size: Vector3::new(0.1, 0.1, 0.2),
+        yaw: 0.0,
+    };
+    m.stamp_object(&from);
+    assert_eq!(m.counts_in(&from).occupied(), m.voxels_in(&from).len() as u64);
+    let to = UprightBox {
+        center: Point3::new(0.3, 0.3, 0.1),
+        yaw: 0.5,
+        ..from
+    };
+    let (freed, occupied) = m.apply_move(&from, &to);
+    assert!(freed > 0 && occupied > 0);
+    assert_eq!(m.counts_in(&from).occupied(), 0);
+    assert!(m.all_unknown_in(&UprightBox {
+        center: Point3::new(0.0, 0.63, 0.05),
+        size: Vector3::new(0.06, 0.04, 0.06),
+        yaw: 0.0,
+    }));
+    assert!(m.any_free_in(&from));
+    assert_eq!(m.counts_in(&to).occupied(), m.voxels_in(&to).len() as u64);
+}
+
+#[test]
+fn two_views_fuse_into_one_model() {
+    let scene = [board(1.2, 1.2), block(0.0, 0.5, 0.1, 0.1, 0.2, [255, 0, 0])];
+    let mut one = model(0.01);
+    observe(&mut one, &scene, &eye());
+    let mut two = one.clone();
+    // A second camera from the right, looking left across the scene.
+    let side = Isometry3::from_parts(
+        nalgebra::Translation3::new(0.55, 0.5, 0.3),
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f32::consts::FRAC_PI_2),
+    ) * camera(Point3::origin(), 25.0, 0.0);
+    observe(&mut two, &scene, &side);
+    assert!(two.counts().unknown() < one.counts().unknown());
+    // Behind the block from the first view, seen from the side.
+    let hidden = Point3::new(0.0, 0.6, 0.15);
+    assert_eq!(one.state_at(&hidden), VoxelState::Unknown);
+    assert_ne!(two.state_at(&hidden), VoxelState::Unknown);
+}
+
+#[test]
+fn unorganized_clouds_are_ray_cast() {
+    let scene = [board(1.2, 1.2), block(0.0, 0.5, 0.1, 0.1, 0.2, [255, 0, 0])];
+    let mut cloud = render(&scene, &eye(), 160, 120, false, 1);
+    cloud.width *= cloud.height;
+    cloud.height = 1;
+    cloud.row_step = cloud.width * cloud.point_step;
+    let cloud = decode(&cloud, 1_000_000).unwrap();
+    let mut m = model(0.01);
+    let changes = integrate(&mut m, &cloud, &eye(), None, &SensorModel::default());
+    assert!(changes.newly_occupied > 100);
+    assert_eq!(m.state_at(&Point3::new(0.0, 0.3, 0.1)), VoxelState::Free);
+    assert_eq!(m.state_at(&Point3::new(0.0, 0.62, 0.05)), VoxelState::Unknown);
+}
+
+#[test]
+fn snapshots_restore_bit_identically() {
+    let scene = [board(1.2, 1.2), block(0.0, 0.5, 0.1, 0.1, 0.2, [255, 0, 0])];
+    let mut m = model(0.01);
+    observe(&mut m, &scene, &eye());
+    let bytes = encode(&world_snapshot(&m), Encoding::Bincode).unwrap();
+    let restored = world_from_snapshot(&decode_wire(&bytes, Encoding::Bincode).unwrap()).unwrap();
+    assert_eq!(restored.counts(), m.counts());
+    assert_eq!(
+        encode(&world_snapshot(&restored), Encoding::Bincode).unwrap(),
+        bytes
+    );
+    let dims = m.dims();
+    for z in (0..dims[2]).step_by(3) {
+        for y in (0..dims[1]).step_by(3) {
+            for x in 0..dims[0] {
+                assert_eq!(m.state([x, y, z]), restored.state([x, y, z]));
+            }
+        }
+    }
+    let mut broken = world_snapshot(&m);
+    broken.slots.pop();
+    assert!(world_from_snapshot(&broken).is_err());
+    broken = world_snapshot(&m);
+    broken.version = 99;
+    assert!(world_from_snapshot(&broken).is_err());
+}
+
+#[test]
+fn octomap_export_counts_match_the_model() {
+    let scene = [board(1.2, 1.2), block(0.0, 0.5, 0.1, 0.1, 0.2, [255, 0, 0])];
+    let mut m = model(0.01);
+    observe(&mut m, &scene, &eye());
+    let counts = read_octomap_counts(&write_octomap(&m).unwrap()).unwrap();
+    assert_eq!(counts.free, m.counts().free());
+    assert_eq!(counts.occupied, m.counts().occupied());
+    assert!(read_octomap_counts(b"# Octomap OcTree binary file\nid OcTree\nsize 3\ndata\n\x01").is_err());
+}
+
+#[test]
+fn visibility_follows_the_occupied_voxels() {
+    let scene = [board(1.2, 1.2), block(0.0, 0.5, 0.1, 0.1, 0.2, [255, 0, 0])];
+    let mut m = model(0.01);
+    let cloud = decode(&render(&scene, &eye(), 320, 240, false, 1), 1_000_000).unwrap();
+    let k: Intrinsics = estimate_intrinsics(&cloud).unwrap();
+    integrate(&mut m, &cloud, &eye(), Some(&k), &SensorModel::default());
+    let view = VisibilityMap::new(&m, &eye(), &k);
+    assert!(
+        view.visible(&Point3::new(0.0, 0.3, 0.05)),
+        "in front of the block"
+    );
+    assert!(!view.visible(&Point3::new(0.0, 0.62, 0.05)), "behind the block");
+    assert!(view.visible(&Point3::new(0.3, 0.62, 0.05)), "beside it");
+    assert!(!view.visible(&Point3::new(3.0, 0.5, 0.05)), "outside the image");
+}
