@@ -9,6 +9,7 @@ mod bytes;
 pub mod cloud;
 pub mod codec;
 pub mod perception;
+pub mod plan;
 pub mod study;
 pub mod world;
 

@@ -39,6 +39,74 @@ pub enum Command {
     ///
     ///   rummage map scene.pcd --resolution 0.01 --export-octomap scene.bt --json
     Map(MapArgs),
+    /// Plan the moves that reveal the most hidden space, from one cloud file.
+    ///
+    /// Perceives the cloud, maps it, samples target poses in the hidden space and runs the
+    /// adaptive-horizon search. Poses are in the support frame; object ids are those
+    /// `rummage perceive` reports for the same cloud. Example:
+    ///
+    ///   rummage plan-offline scene.pcd --target-size 0.04,0.04,0.1 --json
+    #[command(name = "plan-offline")]
+    PlanOffline(PlanOfflineArgs),
+}
+
+/// `rummage plan-offline`.
+#[derive(Debug, Args)]
+pub struct PlanOfflineArgs {
+    /// The cloud (.pcd or .ply).
+    pub file: PathBuf,
+    /// The target's footprint and height, `x,y,z` metres.
+    #[arg(long, value_parser = parse_size, allow_hyphen_values = true)]
+    pub target_size: [f32; 3],
+    /// The target's colour `r,g,b` (0-255), if known: a cluster of that colour is the target.
+    #[arg(long, value_parser = parse_colour)]
+    pub target_colour: Option<[u8; 3]>,
+    /// H0: the horizon the search starts from.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u16).range(1..=8))]
+    pub horizon: u16,
+    /// The largest horizon the search grows to.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u16).range(1..=8))]
+    pub max_horizon: u16,
+    /// Target poses sampled in the hidden space (k_t).
+    #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
+    pub target_samples: u32,
+    /// Destinations sampled per movable object (k_v).
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub placement_samples: u32,
+    /// Seed of the samples.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// `auto` or a box, as for `rummage perceive`.
+    #[arg(long, default_value = "auto", value_parser = parse_workspace, allow_hyphen_values = true)]
+    pub workspace: WorkspaceArg,
+    /// Range limit of `--workspace auto`, metres.
+    #[arg(long, default_value_t = 1.5)]
+    pub max_range: f32,
+    /// Voxel edge of the world model, metres.
+    #[arg(long, default_value_t = 0.01)]
+    pub resolution: f32,
+    /// Run N times and report the median time of each stage.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10_000))]
+    pub repeat: u32,
+    /// Print the report as one JSON object.
+    #[arg(long)]
+    pub json: bool,
+}
+
+fn parse_size(text: &str) -> Result<[f32; 3], String> {
+    let v = parse_numbers::<3>(text, "a target size")?;
+    if v.iter().any(|x| *x <= 0.0 || *x > 1.0) {
+        return Err("target sizes must be between 0 and 1 m".into());
+    }
+    Ok(v)
+}
+
+fn parse_colour(text: &str) -> Result<[u8; 3], String> {
+    let v = parse_numbers::<3>(text, "a colour")?;
+    if v.iter().any(|x| !(0.0..=255.0).contains(x)) {
+        return Err("colour channels are 0-255".into());
+    }
+    Ok(v.map(|x| x as u8))
 }
 
 /// `rummage map`.
@@ -52,13 +120,13 @@ pub struct MapArgs {
     pub resolution: f32,
     /// `auto` (points within --max-range of the first camera) or a box
     /// `xmin,ymin,zmin,xmax,ymax,zmax` (camera frame, or world frame with --camera-pose).
-    #[arg(long, default_value = "auto", value_parser = parse_workspace)]
+    #[arg(long, default_value = "auto", value_parser = parse_workspace, allow_hyphen_values = true)]
     pub workspace: WorkspaceArg,
     /// Range limit of `--workspace auto`, metres.
     #[arg(long, default_value_t = 1.5)]
     pub max_range: f32,
     /// One pose `x,y,z,qx,qy,qz,qw` per file, in a common world frame (identity if none).
-    #[arg(long, value_parser = parse_pose)]
+    #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
     pub camera_pose: Vec<PoseArg>,
     /// Stamp the objects perceived in the first cloud as occupied boxes.
     #[arg(long)]
@@ -159,13 +227,13 @@ pub struct PerceiveArgs {
     /// `auto` (points within --max-range of the camera) or a box
     /// `xmin,ymin,zmin,xmax,ymax,zmax` in metres, in the camera frame (or the world frame
     /// with --camera-pose).
-    #[arg(long, default_value = "auto", value_parser = parse_workspace)]
+    #[arg(long, default_value = "auto", value_parser = parse_workspace, allow_hyphen_values = true)]
     pub workspace: WorkspaceArg,
     /// Range limit of `--workspace auto`, metres.
     #[arg(long, default_value_t = 1.5)]
     pub max_range: f32,
     /// The camera's pose in the world, `x,y,z,qx,qy,qz,qw`; "up" is then the world's +z.
-    #[arg(long, value_parser = parse_pose)]
+    #[arg(long, value_parser = parse_pose, allow_hyphen_values = true)]
     pub camera_pose: Option<PoseArg>,
     /// Clouds with more points are refused.
     #[arg(long, default_value_t = 5_000_000)]

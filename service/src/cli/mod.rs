@@ -7,10 +7,12 @@ mod error;
 mod grid_study;
 mod map;
 mod perceive;
+mod plan_offline;
 mod progress;
 
 pub use app::{run, run_to};
 pub use args::{
-    Cli, Command, GridStudyArgs, MapArgs, ObjectCounts, PerceiveArgs, PlannerKind, PoseArg, WorkspaceArg,
+    Cli, Command, GridStudyArgs, MapArgs, ObjectCounts, PerceiveArgs, PlanOfflineArgs, PlannerKind, PoseArg,
+    WorkspaceArg,
 };
 pub use error::CliError;

@@ -6,6 +6,7 @@ mod horizon;
 mod model;
 mod reach;
 mod search;
+pub mod shelf;
 
 pub use explorer::{Environment, ExplorationEnd, ExplorationReport, ExploreConfig, explore};
 pub use horizon::{Plan, PlanDecision, Strategy, plan};

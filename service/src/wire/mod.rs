@@ -1,7 +1,9 @@
 //! The boundary between engine types and wire types: conversions only.
 
 mod perception;
+mod plan;
 mod world;
 
 pub use perception::{millis, object_info, perception_report, timings};
+pub use plan::{plan_report, planned_action, status_name};
 pub use world::{voxel_counts, world_from_snapshot, world_snapshot};

@@ -12,7 +12,9 @@ use crate::perception::Intrinsics;
 #[derive(Debug, Clone, PartialEq)]
 pub struct VisibilityMap {
     intrinsics: Intrinsics,
-    camera_from_model: Isometry3,
+    /// `camera_from_model` as a matrix and a translation (cheaper per point).
+    rotation: nalgebra::Matrix3<f32>,
+    translation: crate::math::Vector3,
     nearest: Vec<f32>,
 }
 
@@ -77,7 +79,8 @@ impl VisibilityMap {
         }
         Self {
             intrinsics: *intrinsics,
-            camera_from_model,
+            rotation: camera_from_model.rotation.to_rotation_matrix().into_inner(),
+            translation: camera_from_model.translation.vector,
             nearest,
         }
     }
@@ -85,12 +88,13 @@ impl VisibilityMap {
     /// Whether the camera sees `point_in_model`: inside the image and nearer than every
     /// occupied voxel on its pixel.
     pub fn visible(&self, point_in_model: &Point3) -> bool {
-        let p = self.camera_from_model * point_in_model;
+        let p = Point3::from(self.rotation * point_in_model.coords + self.translation);
         let Some((u, v)) = self.intrinsics.project(&p) else {
             return false;
         };
-        let (u, v) = (u.round(), v.round());
-        if u < 0.0 || v < 0.0 || u >= self.intrinsics.width as f32 || v >= self.intrinsics.height as f32 {
+        // Nearest pixel (the bounds test keeps the sums non-negative for the cast).
+        let (u, v) = (u + 0.5, v + 0.5);
+        if !(u >= 0.0 && v >= 0.0 && u < self.intrinsics.width as f32 && v < self.intrinsics.height as f32) {
             return false;
         }
         p.z < self.nearest[v as usize * self.intrinsics.width + u as usize]

@@ -1,0 +1,230 @@
+//! The little geometry the shelf planner needs: rectangles on the support (separating
+//! axes), segments against upright boxes (slabs), and a low-discrepancy sequence.
+
+use crate::math::{Point2, Point3, Vector2, Vector3};
+use crate::perception::Rectangle;
+use crate::world::UprightBox;
+
+/// A footprint with its axes worked out once (the hot loops test thousands of them).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Obb2 {
+    /// Centre.
+    pub center: Point2,
+    /// First axis.
+    pub u: Vector2,
+    /// Second axis.
+    pub v: Vector2,
+    /// Half extents along `u` and `v`.
+    pub half: Vector2,
+}
+
+impl From<&Rectangle> for Obb2 {
+    fn from(r: &Rectangle) -> Self {
+        let (u, v) = r.axes();
+        Self {
+            center: r.center,
+            u,
+            v,
+            half: r.size / 2.0,
+        }
+    }
+}
+
+impl Obb2 {
+    /// Whether the two overlap, each grown by `margin` (separating axes).
+    pub fn overlaps(&self, b: &Obb2, margin: f32) -> bool {
+        let d = b.center - self.center;
+        for axis in [self.u, self.v, b.u, b.v] {
+            let ra = (self.half.x + margin) * self.u.dot(&axis).abs()
+                + (self.half.y + margin) * self.v.dot(&axis).abs();
+            let rb = (b.half.x + margin) * b.u.dot(&axis).abs() + (b.half.y + margin) * b.v.dot(&axis).abs();
+            if d.dot(&axis).abs() > ra + rb {
+                return false;
+            }
+        }
+        true
+    }
+
+    /// Whether `p` lies inside.
+    pub fn contains(&self, p: &Point2) -> bool {
+        let d = p - self.center;
+        d.dot(&self.u).abs() <= self.half.x && d.dot(&self.v).abs() <= self.half.y
+    }
+
+    /// Axis-aligned bounds.
+    pub fn bounds(&self) -> (Point2, Point2) {
+        let e = Vector2::new(
+            self.half.x * self.u.x.abs() + self.half.y * self.v.x.abs(),
+            self.half.x * self.u.y.abs() + self.half.y * self.v.y.abs(),
+        );
+        (self.center - e, self.center + e)
+    }
+}
+
+/// Whether two footprints overlap, each grown by `margin` on every side (separating axis
+/// theorem on their four edge normals).
+pub fn footprints_overlap(a: &Rectangle, b: &Rectangle, margin: f32) -> bool {
+    Obb2::from(a).overlaps(&Obb2::from(b), margin)
+}
+
+/// An upright box prepared for segment tests.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Slab {
+    center: Point3,
+    cos: f32,
+    sin: f32,
+    half: Vector3,
+}
+
+impl Slab {
+    /// `p` in the box's frame, for [`Slab::hit_local`].
+    pub fn in_box_frame(&self, p: &Point3) -> Vector3 {
+        self.local(p)
+    }
+}
+
+impl From<&UprightBox> for Slab {
+    fn from(b: &UprightBox) -> Self {
+        let (sin, cos) = b.yaw.sin_cos();
+        Self {
+            center: b.center,
+            cos,
+            sin,
+            half: b.size / 2.0,
+        }
+    }
+}
+
+impl Slab {
+    fn local(&self, p: &Point3) -> Vector3 {
+        let d = p - self.center;
+        Vector3::new(
+            self.cos * d.x + self.sin * d.y,
+            -self.sin * d.x + self.cos * d.y,
+            d.z,
+        )
+    }
+
+    /// Whether the segment `from`..`to` passes through the box.
+    pub fn hit(&self, from: &Point3, to: &Point3) -> bool {
+        self.hit_local(&self.local(from), to)
+    }
+
+    /// [`Slab::hit`] from a start point already in the box's frame ([`Slab::in_box_frame`]).
+    pub fn hit_local(&self, a: &Vector3, to: &Point3) -> bool {
+        let b = self.local(to);
+        let a = *a;
+        let dir = b - a;
+        let (mut t0, mut t1) = (0.0f32, 1.0f32);
+        for k in 0..3 {
+            if dir[k].abs() < 1e-12 {
+                if a[k].abs() > self.half[k] {
+                    return false;
+                }
+                continue;
+            }
+            let inv = 1.0 / dir[k];
+            let (p, q) = ((-self.half[k] - a[k]) * inv, (self.half[k] - a[k]) * inv);
+            t0 = t0.max(p.min(q));
+            t1 = t1.min(p.max(q));
+            if t0 > t1 {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// Whether footprint `r` lies inside the axis-aligned `lo..hi`.
+pub fn inside(r: &Rectangle, lo: &Point2, hi: &Point2) -> bool {
+    r.corners()
+        .iter()
+        .all(|c| c.x >= lo.x && c.x <= hi.x && c.y >= lo.y && c.y <= hi.y)
+}
+
+/// The rectangle swept by `r` sliding to `to` (its centre), as one rectangle along the
+/// slide (exact for slides along one of its axes, which are the only pushes).
+pub fn swept(r: &Rectangle, to: &Point2) -> Rectangle {
+    let d = to - r.center;
+    let (u, _) = r.axes();
+    let along_u = d.dot(&u).abs();
+    let along_v = (d - u * d.dot(&u)).norm();
+    Rectangle {
+        center: nalgebra::center(&r.center, to),
+        size: Vector2::new(r.size.x + along_u, r.size.y + along_v),
+        yaw: r.yaw,
+    }
+}
+
+/// Whether the segment `from`..`to` passes through `shape` (slab test in its frame).
+pub fn segment_hits(shape: &UprightBox, from: &Point3, to: &Point3) -> bool {
+    Slab::from(shape).hit(from, to)
+}
+
+/// The `index`-th point of the Halton sequence in base `base`, in [0, 1).
+pub fn halton(mut index: u64, base: u64) -> f32 {
+    let (mut f, mut r) = (1.0f64, 0.0f64);
+    while index > 0 {
+        f /= base as f64;
+        r += f * (index % base) as f64;
+        index /= base;
+    }
+    r as f32
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rectangles_overlap_by_separating_axes() {
+        let a = Rectangle {
+            center: Point2::new(0.0, 0.0),
+            size: Vector2::new(0.2, 0.1),
+            yaw: 0.0,
+        };
+        let b = Rectangle {
+            center: Point2::new(0.15, 0.0),
+            size: Vector2::new(0.1, 0.1),
+            yaw: 0.7,
+        };
+        assert!(footprints_overlap(&a, &b, 0.0));
+        let c = Rectangle {
+            center: Point2::new(0.3, 0.0),
+            ..b
+        };
+        assert!(!footprints_overlap(&a, &c, 0.0));
+        assert!(footprints_overlap(&a, &c, 0.1));
+    }
+
+    #[test]
+    fn segments_against_boxes() {
+        let b = UprightBox {
+            center: Point3::new(0.0, 0.5, 0.1),
+            size: Vector3::new(0.1, 0.1, 0.2),
+            yaw: 0.3,
+        };
+        assert!(segment_hits(
+            &b,
+            &Point3::new(0.0, 0.0, 0.1),
+            &Point3::new(0.0, 1.0, 0.1)
+        ));
+        assert!(!segment_hits(
+            &b,
+            &Point3::new(0.3, 0.0, 0.1),
+            &Point3::new(0.3, 1.0, 0.1)
+        ));
+        assert!(!segment_hits(
+            &b,
+            &Point3::new(0.0, 0.0, 0.1),
+            &Point3::new(0.0, 0.3, 0.1)
+        ));
+    }
+
+    #[test]
+    fn halton_fills_the_unit_interval() {
+        assert_eq!(halton(1, 2), 0.5);
+        assert_eq!(halton(2, 2), 0.25);
+        assert!((halton(1, 3) - 1.0 / 3.0).abs() < 1e-6);
+    }
+}

@@ -1,0 +1,21 @@
+//! The object-search planner on the shelf (paper V-A Planning b-f): target samples in the
+//! hidden space, moves, information gain, and the one adaptive-horizon search.
+
+mod geometry;
+mod model;
+mod moves;
+mod plan;
+mod samples;
+mod scene;
+mod synthetic;
+
+pub use geometry::{footprints_overlap, halton, segment_hits};
+pub use model::{ShelfBelief, ShelfModel, ShelfMove};
+pub use moves::{Arm, MoveKind, Placement};
+pub use plan::{PlannedMove, ShelfPlan, ShelfStatus, TargetSpec, plan_shelf};
+pub use samples::TargetSamples;
+pub use scene::{ArmReach, ShelfObject, ShelfParams, ShelfScene};
+pub use synthetic::{camera_over_support, synthetic_world};
+
+#[cfg(test)]
+mod tests;

@@ -1,0 +1,271 @@
+//! The shelf as an [`ExplorationModel`]: a belief is where each object stands (where it was
+//! seen, or one of its candidate destinations) and which target samples have been revealed
+//! so far. Predicting a move is a few bitset operations: a sample is revealed when nothing
+//! that never moves hides it and no object, where it now stands, does.
+
+use super::geometry::{footprints_overlap, inside};
+use super::moves::{MoveKind, Placement, placements};
+use super::samples::{FreeColumns, TargetSamples, sample_targets};
+use super::scene::{ShelfObject, ShelfParams, ShelfScene};
+use crate::math::{Point2, Vector2};
+use crate::perception::Rectangle;
+use crate::planner::model::{ExplorationModel, Gain, ObjectKey};
+
+/// Where each object stands (0: where it was seen, p + 1: its candidate p) and the samples
+/// revealed so far.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub struct ShelfBelief {
+    /// Per object, 0 or 1 + the index of its candidate destination.
+    pub at: Vec<u16>,
+    /// Bit per sample: revealed at some point of the sequence.
+    pub revealed: Vec<u64>,
+}
+
+/// Move object `object` to its candidate destination `placement`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct ShelfMove {
+    /// Index of the object (scene order).
+    pub object: u16,
+    /// Index into that object's candidate destinations.
+    pub placement: u16,
+}
+
+/// The planner's view of one shelf observation.
+#[derive(Debug, Clone)]
+pub struct ShelfModel {
+    pub(super) objects: Vec<ShelfObject>,
+    pub(super) samples: TargetSamples,
+    pub(super) placements: Vec<Vec<Placement>>,
+    /// Per object, the samples it hides where it was seen.
+    start_hides: Vec<Vec<u64>>,
+    /// Samples nothing static hides.
+    revealable: Vec<u64>,
+    extent: (Point2, Point2),
+    clearance: f32,
+    root: ShelfBelief,
+}
+
+fn popcount(bits: &[u64]) -> u64 {
+    bits.iter().map(|w| u64::from(w.count_ones())).sum()
+}
+
+impl ShelfModel {
+    /// Samples the target poses and the moves of `scene`, and precomputes what hides what.
+    pub fn new(scene: &ShelfScene, params: &ShelfParams) -> Self {
+        let samples = sample_targets(scene, params);
+        let words = samples.len().div_ceil(64);
+        let columns = FreeColumns::new(scene.world, scene.world.resolution(), params.target_size.z);
+        let placements = (0..scene.objects.len())
+            .map(|j| placements(scene, params, &samples, &columns, j))
+            .collect();
+        let mut start_hides = vec![vec![0u64; words]; scene.objects.len()];
+        let mut revealable = vec![0u64; words];
+        for s in 0..samples.len() {
+            for (j, hides) in start_hides.iter_mut().enumerate().take(32) {
+                if samples.occluders[s] & (1 << j) != 0 {
+                    hides[s / 64] |= 1 << (s % 64);
+                }
+            }
+            if !samples.static_hidden[s] {
+                revealable[s / 64] |= 1 << (s % 64);
+            }
+        }
+        let mut model = Self {
+            objects: scene.objects.clone(),
+            samples,
+            placements,
+            start_hides,
+            revealable,
+            extent: scene.extent,
+            clearance: params.clearance,
+            root: ShelfBelief {
+                at: vec![0; scene.objects.len()],
+                revealed: vec![0; words],
+            },
+        };
+        // Samples no object hides are seen already (a hole in the depth image, say).
+        let at = model.root.at.clone();
+        model.root.revealed = model.seen(&at);
+        model
+    }
+
+    /// The belief of the observation.
+    pub fn root(&self) -> &ShelfBelief {
+        &self.root
+    }
+
+    /// The target samples.
+    pub fn samples(&self) -> &TargetSamples {
+        &self.samples
+    }
+
+    /// The objects.
+    pub fn objects(&self) -> &[ShelfObject] {
+        &self.objects
+    }
+
+    /// Candidate destinations of object `j`.
+    pub fn placements_of(&self, j: usize) -> &[Placement] {
+        &self.placements[j]
+    }
+
+    /// Candidate moves considered (over every object).
+    pub fn moves_considered(&self) -> usize {
+        self.placements.iter().map(Vec::len).sum()
+    }
+
+    /// Samples hidden in the observation.
+    pub fn hidden_samples(&self) -> u64 {
+        self.samples.len() as u64 - popcount(&self.root.revealed)
+    }
+
+    /// Where object `j` stands in `b`.
+    pub fn footprint(&self, b: &ShelfBelief, j: usize) -> Rectangle {
+        match b.at[j] {
+            0 => self.objects[j].footprint,
+            p => self.placements[j][p as usize - 1].footprint,
+        }
+    }
+
+    /// Samples seen with the objects at `at`.
+    fn seen(&self, at: &[u16]) -> Vec<u64> {
+        let mut blocked = vec![0u64; self.revealable.len()];
+        for (j, &p) in at.iter().enumerate() {
+            let hides = match p {
+                0 => &self.start_hides[j],
+                p => &self.placements[j][p as usize - 1].hides,
+            };
+            for (b, h) in blocked.iter_mut().zip(hides) {
+                *b |= h;
+            }
+        }
+        self.revealable
+            .iter()
+            .zip(&blocked)
+            .map(|(r, b)| r & !b)
+            .collect()
+    }
+
+    /// Whether nothing stands in the straight corridor from the front edge of the support
+    /// to `target`, `j` aside.
+    fn corridor_clear(&self, b: &ShelfBelief, j: usize, target: &Rectangle) -> bool {
+        let c = target.corners();
+        let (lo, hi) = c.iter().fold((c[0], c[0]), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+        let front = self.extent.0.y;
+        if lo.y <= front {
+            return true;
+        }
+        let corridor = Rectangle {
+            center: Point2::new((lo.x + hi.x) / 2.0, (front + lo.y) / 2.0),
+            size: Vector2::new(hi.x - lo.x, lo.y - front),
+            yaw: 0.0,
+        };
+        (0..self.objects.len())
+            .filter(|&k| k != j)
+            .all(|k| !footprints_overlap(&corridor, &self.footprint(b, k), self.clearance))
+    }
+
+    /// Whether object `j` can be moved in `b`: moved already, or seen movable, or every
+    /// object that hid part of it has moved; and its front is clear.
+    pub fn movable(&self, b: &ShelfBelief, j: usize) -> bool {
+        let o = &self.objects[j];
+        let unhidden = b.at[j] != 0
+            || o.movable
+            || o.occluded_by.iter().all(|id| {
+                self.objects
+                    .iter()
+                    .position(|x| x.id == *id)
+                    .is_none_or(|k| b.at[k] != 0)
+            });
+        unhidden && self.corridor_clear(b, j, &self.footprint(b, j))
+    }
+
+    fn valid(&self, b: &ShelfBelief, j: usize, p: &Placement) -> bool {
+        let others_clear = |r: &Rectangle| {
+            (0..self.objects.len())
+                .filter(|&k| k != j)
+                .all(|k| !footprints_overlap(r, &self.footprint(b, k), self.clearance))
+        };
+        if !inside(&p.footprint, &self.extent.0, &self.extent.1) || !others_clear(&p.footprint) {
+            return false;
+        }
+        match p.kind {
+            // The gripper comes from the camera side to the destination.
+            MoveKind::PickAndPlace => self.corridor_clear(b, j, &p.footprint),
+            // The slide was checked against the objects where they were seen; here against
+            // those moved since.
+            MoveKind::Push => p.sweep.as_ref().is_none_or(|sweep| {
+                (0..self.objects.len())
+                    .filter(|&k| k != j && b.at[k] != 0)
+                    .all(|k| !footprints_overlap(sweep, &self.footprint(b, k), self.clearance))
+            }),
+        }
+    }
+}
+
+impl ExplorationModel for ShelfModel {
+    type Belief = ShelfBelief;
+    type Action = ShelfMove;
+
+    fn unknown(&self, b: &ShelfBelief) -> u64 {
+        self.samples.len() as u64 - popcount(&b.revealed)
+    }
+
+    fn actions(&self, b: &ShelfBelief, out: &mut Vec<ShelfMove>) {
+        for j in 0..self.objects.len() {
+            if !self.movable(b, j) {
+                continue;
+            }
+            for (p, placement) in self.placements[j].iter().enumerate() {
+                if b.at[j] as usize != p + 1 && self.valid(b, j, placement) {
+                    out.push(ShelfMove {
+                        object: j as u16,
+                        placement: p as u16,
+                    });
+                }
+            }
+        }
+    }
+
+    fn object(&self, action: &ShelfMove) -> ObjectKey {
+        ObjectKey::from(action.object)
+    }
+
+    fn predict(&self, b: &ShelfBelief, action: &ShelfMove) -> ShelfBelief {
+        let mut at = b.at.clone();
+        at[action.object as usize] = action.placement + 1;
+        let seen = self.seen(&at);
+        let revealed = b.revealed.iter().zip(&seen).map(|(r, s)| r | s).collect();
+        ShelfBelief { at, revealed }
+    }
+
+    fn gain_bound(&self, b: &ShelfBelief, remaining: usize) -> Gain {
+        // A sample needs every object that hides it moved: those hidden by more objects
+        // still standing where they were seen than moves remain cannot be revealed.
+        let unmoved: u32 =
+            b.at.iter()
+                .enumerate()
+                .take(32)
+                .filter(|(_, p)| **p == 0)
+                .fold(0, |m, (j, _)| m | 1 << j);
+        let mut bound = 0;
+        for s in 0..self.samples.len() {
+            let (w, bit) = (s / 64, 1u64 << (s % 64));
+            if b.revealed[w] & bit == 0
+                && self.revealable[w] & bit != 0
+                && (self.samples.occluders[s] & unmoved).count_ones() as usize <= remaining
+            {
+                bound += 1;
+            }
+        }
+        bound
+    }
+
+    fn openness(&self, b: &ShelfBelief) -> u32 {
+        (0..self.objects.len()).filter(|&j| self.movable(b, j)).count() as u32
+    }
+
+    fn default_horizon_cap(&self, _b: &ShelfBelief) -> usize {
+        self.objects.len() + 1
+    }
+}

@@ -1,0 +1,169 @@
+//! Moves (paper V-A d): for each object, k_v candidate destinations fixed once per plan
+//! (pick-and-place anywhere known free for graspable objects; straight pushes sideways or
+//! away from the camera into neighbouring free space for the others), each with the arm that
+//! serves it and the samples it would hide there.
+
+use super::geometry::{footprints_overlap, halton, inside, swept};
+use super::samples::{FreeColumns, TargetSamples, hidden_by};
+use super::scene::{ShelfParams, ShelfScene};
+use crate::math::{Point2, Vector2};
+use crate::perception::Rectangle;
+
+/// How an object is moved.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum MoveKind {
+    /// Grasped from the front, lifted, placed.
+    PickAndPlace,
+    /// Slid along the support.
+    Push,
+}
+
+/// Which arm carries a move.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Arm {
+    /// The left arm (destination in the left half of the workspace).
+    Left,
+    /// The right arm.
+    Right,
+}
+
+/// One candidate destination of one object.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Placement {
+    /// The footprint there.
+    pub footprint: Rectangle,
+    /// Pick-and-place or push.
+    pub kind: MoveKind,
+    /// The arm that does it.
+    pub arm: Arm,
+    /// For pushes: the area swept on the way.
+    pub sweep: Option<Rectangle>,
+    /// Samples the object would hide standing there (bitset).
+    pub hides: Vec<u64>,
+}
+
+fn arm_for(scene: &ShelfScene, params: &ShelfParams, at: &Point2) -> Option<Arm> {
+    let (lo, hi) = scene.extent;
+    let arm = if at.x < (lo.x + hi.x) / 2.0 {
+        Arm::Left
+    } else {
+        Arm::Right
+    };
+    match &params.arms {
+        None => Some(arm),
+        Some(reach) => {
+            let r = reach[if arm == Arm::Left { 0 } else { 1 }];
+            (at.x >= r.min.x && at.x <= r.max.x && at.y >= r.min.y && at.y <= r.max.y).then_some(arm)
+        }
+    }
+}
+
+/// The candidate destinations of object `index`, each free of known-non-free space, inside
+/// the workspace, clear of every other object where it stands now, reachable by its arm.
+pub fn placements(
+    scene: &ShelfScene,
+    params: &ShelfParams,
+    samples: &TargetSamples,
+    columns: &FreeColumns,
+    index: usize,
+) -> Vec<Placement> {
+    let object = &scene.objects[index];
+    let (lo, hi) = scene.extent;
+    let clear = |f: &Rectangle| {
+        inside(f, &lo, &hi)
+            && !scene
+                .objects
+                .iter()
+                .enumerate()
+                .any(|(j, o)| j != index && footprints_overlap(f, &o.footprint, params.clearance))
+    };
+    let mut out = Vec::new();
+    let mut push = |footprint: Rectangle, kind: MoveKind, sweep: Option<Rectangle>| {
+        if let Some(arm) = arm_for(scene, params, &footprint.center) {
+            let hides = hidden_by(samples, &object.upright(&footprint), scene);
+            out.push(Placement {
+                footprint,
+                kind,
+                arm,
+                sweep,
+                hides,
+            });
+        }
+    };
+    if object.graspable {
+        let attempts = params.placement_samples as u64 * 40;
+        let mut found = 0;
+        for i in 1..=attempts {
+            if found == params.placement_samples {
+                break;
+            }
+            let k = i + params.seed.wrapping_mul(7919) % 1000 + 1000 * index as u64;
+            let footprint = Rectangle {
+                center: Point2::new(
+                    lo.x + (hi.x - lo.x) * halton(k, 2),
+                    lo.y + (hi.y - lo.y) * halton(k, 3),
+                ),
+                ..object.footprint
+            };
+            if !clear(&footprint) || !columns.all_free_under(&footprint, None) {
+                continue;
+            }
+            found += 1;
+            push(footprint, MoveKind::PickAndPlace, None);
+        }
+    } else {
+        // Pushes along the footprint's axes: sideways (both ways) and away from the camera.
+        // The slide (footprints every 2 cm) must meet no object and no known occupied voxel;
+        // the destination must be clear of every object and mostly seen free (no pushing
+        // blind into hidden space).
+        let (u, v) = object.footprint.axes();
+        let away = if v.y.abs() > u.y.abs() {
+            v * v.y.signum()
+        } else {
+            u * u.y.signum()
+        };
+        let side = Vector2::new(away.y, -away.x);
+        let touching: Vec<usize> = (0..scene.objects.len())
+            .filter(|&j| {
+                j != index
+                    && footprints_overlap(&object.footprint, &scene.objects[j].footprint, params.clearance)
+            })
+            .collect();
+        let slide_clear = |f: &Rectangle| {
+            inside(f, &lo, &hi)
+                && !scene.objects.iter().enumerate().any(|(j, o)| {
+                    j != index
+                        && !touching.contains(&j)
+                        && footprints_overlap(f, &o.footprint, params.clearance)
+                })
+                && !columns.survey(f, &object.footprint).2
+        };
+        for dir in [side, -side, away] {
+            let mut travelled = 0.0f32;
+            'steps: for &step in &params.push_steps {
+                while travelled + 0.02 < step {
+                    travelled += 0.02;
+                    let f = Rectangle {
+                        center: object.footprint.center + dir * travelled,
+                        ..object.footprint
+                    };
+                    if !slide_clear(&f) {
+                        break 'steps;
+                    }
+                }
+                travelled = step;
+                let footprint = Rectangle {
+                    center: object.footprint.center + dir * step,
+                    ..object.footprint
+                };
+                let (cells, free, occupied) = columns.survey(&footprint, &object.footprint);
+                if !clear(&footprint) || occupied || free * 2 < cells {
+                    break;
+                }
+                let sweep = swept(&object.footprint, &footprint.center);
+                push(footprint, MoveKind::Push, Some(sweep));
+            }
+        }
+    }
+    out
+}

@@ -1,0 +1,452 @@
+//! Target samples (paper V-A c): poses of the target's box resting on the support, inside
+//! the workspace, none of their voxels known free, clear of every object; and, for each,
+//! which objects hide it, as a bitmask, and whether anything that never moves hides it.
+//!
+//! A sample is seen when all of its sample points are: the four top corners and the four
+//! bottom corners raised by one and a half voxels (so the support it stands on does not
+//! hide it), each pulled half a voxel inwards.
+
+use super::geometry::{Obb2, Slab};
+use super::scene::{ShelfParams, ShelfScene};
+use crate::math::{Point2, Point3, Vector2};
+use crate::perception::Rectangle;
+use crate::world::{UprightBox, VisibilityMap, VoxelState, WorldModel};
+
+/// The sampled target poses and what hides each.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetSamples {
+    /// Footprints of the samples.
+    pub footprints: Vec<Rectangle>,
+    /// The eight sample points of each.
+    pub points: Vec<[Point3; 8]>,
+    /// Bit j set: object j (in scene order) hides some point of the sample.
+    pub occluders: Vec<u32>,
+    /// Something that never moves (walls, unexplained occupied voxels) or the image's edge
+    /// hides it: no plan can reveal it.
+    pub static_hidden: Vec<bool>,
+    /// Per sample: its points' image bounds (normalised x/z, y/z: min u, max u, min v,
+    /// max v) and its farthest point's depth, to skip samples a box cannot hide.
+    pub(super) bounds: Vec<[f32; 5]>,
+    /// The samples binned by the centre of their image bounds.
+    index: ImageIndex,
+}
+
+/// A grid over the normalised image holding sample indices by the centre of their image
+/// bounds; a query widens the box's bounds by the largest sample half-extent.
+#[derive(Debug, Clone, PartialEq)]
+struct ImageIndex {
+    origin: [f32; 2],
+    cell: f32,
+    cols: usize,
+    rows: usize,
+    pad: [f32; 2],
+    cells: Vec<Vec<u32>>,
+}
+
+impl ImageIndex {
+    fn new(bounds: &[[f32; 5]]) -> Self {
+        let cell = 0.02;
+        let centre = |b: &[f32; 5]| [(b[0] + b[1]) / 2.0, (b[2] + b[3]) / 2.0];
+        let (mut lo, mut hi, mut pad) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2], [0.0f32; 2]);
+        for b in bounds {
+            let c = centre(b);
+            for k in 0..2 {
+                lo[k] = lo[k].min(c[k]);
+                hi[k] = hi[k].max(c[k]);
+                pad[k] = pad[k].max((b[2 * k + 1] - b[2 * k]) / 2.0);
+            }
+        }
+        if bounds.is_empty() {
+            (lo, hi) = ([0.0; 2], [0.0; 2]);
+        }
+        let cols = (((hi[0] - lo[0]) / cell) as usize + 1).min(4096);
+        let rows = (((hi[1] - lo[1]) / cell) as usize + 1).min(4096);
+        let mut cells = vec![Vec::new(); cols * rows];
+        for (i, b) in bounds.iter().enumerate() {
+            let c = centre(b);
+            let x = (((c[0] - lo[0]) / cell) as usize).min(cols - 1);
+            let y = (((c[1] - lo[1]) / cell) as usize).min(rows - 1);
+            cells[y * cols + x].push(i as u32);
+        }
+        Self {
+            origin: lo,
+            cell,
+            cols,
+            rows,
+            pad,
+            cells,
+        }
+    }
+
+    /// Samples whose bounds may meet `u0..u1` x `v0..v1`.
+    fn near(&self, u0: f32, u1: f32, v0: f32, v1: f32) -> impl Iterator<Item = u32> + '_ {
+        let span = |a: f32, b: f32, k: usize, n: usize| {
+            let lo = ((a - self.pad[k] - self.origin[k]) / self.cell).floor().max(0.0) as usize;
+            let hi = (((b + self.pad[k] - self.origin[k]) / self.cell).floor().max(-1.0) + 1.0) as usize;
+            (lo.min(n), hi.min(n))
+        };
+        let (x0, x1) = span(u0, u1, 0, self.cols);
+        let (y0, y1) = span(v0, v1, 1, self.rows);
+        (y0..y1).flat_map(move |y| (x0..x1).flat_map(move |x| self.cells[y * self.cols + x].iter().copied()))
+    }
+}
+
+/// Coordinate `k` of point `i` of Roberts' R4 sequence (additive recurrence on powers of
+/// the generalised golden ratio for four dimensions).
+fn r4(i: u64, k: usize) -> f64 {
+    const PHI4: f64 = 1.167_303_978_261_418_7;
+    let alpha = 1.0 / PHI4.powi(k as i32 + 1);
+    (0.5 + alpha * i as f64).fract()
+}
+
+impl TargetSamples {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.footprints.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.footprints.is_empty()
+    }
+}
+
+fn sample_points(footprint: &Rectangle, height: f32, res: f32) -> [Point3; 8] {
+    let inner = Rectangle {
+        size: footprint.size - Vector2::repeat(res).inf(&(footprint.size * 0.5)),
+        ..*footprint
+    };
+    let c = inner.corners();
+    let (low, high) = (1.5 * res, height - 0.5 * res);
+    [
+        Point3::new(c[0].x, c[0].y, low),
+        Point3::new(c[1].x, c[1].y, low),
+        Point3::new(c[2].x, c[2].y, low),
+        Point3::new(c[3].x, c[3].y, low),
+        Point3::new(c[0].x, c[0].y, high),
+        Point3::new(c[1].x, c[1].y, high),
+        Point3::new(c[2].x, c[2].y, high),
+        Point3::new(c[3].x, c[3].y, high),
+    ]
+}
+
+/// Per column of voxels over the support: whether any voxel between one voxel above the
+/// support and `height` is known free (a target standing there would be seen).
+pub(super) struct FreeColumns {
+    origin: Point2,
+    res: f32,
+    nx: usize,
+    ny: usize,
+    free: Vec<bool>,
+    /// Any voxel in the same band known occupied.
+    occupied: Vec<bool>,
+}
+
+impl FreeColumns {
+    pub(super) fn new(world: &WorldModel, from: f32, height: f32) -> Self {
+        let dims = world.dims();
+        let (nx, ny) = (dims[0] as usize, dims[1] as usize);
+        let o = world.origin();
+        let res = world.resolution();
+        let z0 = (((from - o.z) / res).floor().max(0.0) as u32).min(dims[2]);
+        let z1 = (((height - o.z) / res).ceil().max(0.0) as u32).min(dims[2]);
+        let mut free = vec![false; nx * ny];
+        let mut occupied = vec![false; nx * ny];
+        for y in 0..ny {
+            for x in 0..nx {
+                for z in z0..z1 {
+                    match world.state([x as u32, y as u32, z]) {
+                        VoxelState::Free => free[y * nx + x] = true,
+                        VoxelState::Occupied => occupied[y * nx + x] = true,
+                        VoxelState::Unknown => {}
+                    }
+                }
+            }
+        }
+        Self {
+            origin: o.xy(),
+            res,
+            nx,
+            ny,
+            free,
+            occupied,
+        }
+    }
+
+    /// Calls `f` with the free flag of every column whose centre lies under `footprint`,
+    /// stopping when it returns `false`; returns whether it never did.
+    fn all_under(&self, footprint: &Rectangle, f: impl FnMut(Point2, bool, bool) -> bool) -> bool {
+        self.all_under_obb(&Obb2::from(footprint), f)
+    }
+
+    fn all_under_obb(&self, obb: &Obb2, mut f: impl FnMut(Point2, bool, bool) -> bool) -> bool {
+        let (lo, hi) = obb.bounds();
+        let cell = |v: f32, o: f32, n: usize| {
+            (((v - o) / self.res).floor().max(0.0) as usize).min(n.saturating_sub(1))
+        };
+        let (x0, x1) = (
+            cell(lo.x, self.origin.x, self.nx),
+            cell(hi.x, self.origin.x, self.nx),
+        );
+        let (y0, y1) = (
+            cell(lo.y, self.origin.y, self.ny),
+            cell(hi.y, self.origin.y, self.ny),
+        );
+        for y in y0..=y1 {
+            for x in x0..=x1 {
+                let centre = Point2::new(
+                    self.origin.x + (x as f32 + 0.5) * self.res,
+                    self.origin.y + (y as f32 + 0.5) * self.res,
+                );
+                if obb.contains(&centre)
+                    && !f(centre, self.free[y * self.nx + x], self.occupied[y * self.nx + x])
+                {
+                    return false;
+                }
+            }
+        }
+        true
+    }
+
+    /// Centres of the columns inside `lo..hi` never seen free.
+    pub(super) fn hidden_cells(&self, lo: &Point2, hi: &Point2) -> Vec<Point2> {
+        let mut out = Vec::new();
+        for y in 0..self.ny {
+            for x in 0..self.nx {
+                let c = Point2::new(
+                    self.origin.x + (x as f32 + 0.5) * self.res,
+                    self.origin.y + (y as f32 + 0.5) * self.res,
+                );
+                if !self.free[y * self.nx + x] && c.x >= lo.x && c.x <= hi.x && c.y >= lo.y && c.y <= hi.y {
+                    out.push(c);
+                }
+            }
+        }
+        out
+    }
+
+    /// Whether any column under `obb` has a free voxel.
+    pub(super) fn any_free_under_obb(&self, obb: &Obb2) -> bool {
+        !self.all_under_obb(obb, |_, free, _| !free)
+    }
+
+    /// Whether every column under `footprint`, except those under `except`, was seen free.
+    pub(super) fn all_free_under(&self, footprint: &Rectangle, except: Option<&Rectangle>) -> bool {
+        self.all_under(footprint, |centre, free, _| {
+            free || except.is_some_and(|e| under(e, &centre))
+        })
+    }
+
+    /// Columns under `footprint`, except those under `except`: how many were seen free, and
+    /// whether any holds a known occupied voxel.
+    pub(super) fn survey(&self, footprint: &Rectangle, except: &Rectangle) -> (usize, usize, bool) {
+        let (mut cells, mut free, mut occupied) = (0, 0, false);
+        self.all_under(footprint, |centre, f, o| {
+            if !under(except, &centre) {
+                cells += 1;
+                free += usize::from(f);
+                occupied |= o;
+            }
+            true
+        });
+        (cells, free, occupied)
+    }
+}
+
+/// Whether `p` lies under footprint `r`.
+fn under(r: &Rectangle, p: &Point2) -> bool {
+    let (u, v) = r.axes();
+    let d = p - r.center;
+    d.dot(&u).abs() <= r.size.x / 2.0 && d.dot(&v).abs() <= r.size.y / 2.0
+}
+
+impl FreeColumns {}
+
+/// A model of the occupied voxels that no object explains (walls, unseen clutter), for
+/// the static visibility test: the objects' own voxels and the support layer removed.
+fn static_occluders(scene: &ShelfScene, boxes: &[UprightBox]) -> WorldModel {
+    let mut model = scene.world.clone();
+    let res = model.resolution();
+    for b in boxes {
+        let grown = UprightBox {
+            size: b.size + crate::math::Vector3::repeat(2.0 * res),
+            ..*b
+        };
+        model.fill_box(&grown, VoxelState::Unknown);
+    }
+    let (lo, hi) = (model.origin(), model.max_corner());
+    let floor = UprightBox {
+        center: Point3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, (lo.z + res) / 2.0),
+        size: crate::math::Vector3::new(hi.x - lo.x, hi.y - lo.y, res - lo.z),
+        yaw: 0.0,
+    };
+    model.fill_box(&floor, VoxelState::Unknown);
+    model
+}
+
+/// Draws up to `params.target_samples` target poses (Halton points over the workspace and
+/// yaw, shifted by the seed) and classifies what hides each.
+pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams) -> TargetSamples {
+    let world = scene.world;
+    let res = world.resolution();
+    let (lo, hi) = scene.extent;
+    let t = params.target_size;
+    let boxes: Vec<UprightBox> = scene.objects.iter().map(|o| o.upright(&o.footprint)).collect();
+    let slabs: Vec<Slab> = boxes.iter().map(Slab::from).collect();
+    let object_obbs: Vec<Obb2> = scene.objects.iter().map(|o| Obb2::from(&o.footprint)).collect();
+    let shift = [
+        (params.seed.wrapping_mul(0x9E37_79B9) % 1000) as f32 / 1000.0,
+        (params.seed.wrapping_mul(0x85EB_CA6B) % 1000) as f32 / 1000.0,
+        (params.seed.wrapping_mul(0xC2B2_AE35) % 1000) as f32 / 1000.0,
+    ];
+    let columns = FreeColumns::new(world, res, t.z);
+    // Candidate centres come from the columns never seen free (the hidden space), so few
+    // are rejected; a four-dimensional low-discrepancy point (Roberts' R4 sequence, shifted
+    // by the seed) picks the column, the offset within it and the yaw.
+    let hidden_cells = columns.hidden_cells(&lo, &hi);
+    let mut footprints = Vec::with_capacity(params.target_samples);
+    let attempts = if hidden_cells.is_empty() {
+        0
+    } else {
+        params.target_samples as u64 * 5
+    };
+    for i in 1..=attempts {
+        if footprints.len() == params.target_samples {
+            break;
+        }
+        let u = |k: usize| ((r4(i, k) + f64::from(shift[k % 3]) * (k as f64 + 1.0)).fract()) as f32;
+        let cell = hidden_cells[((u(0) * hidden_cells.len() as f32) as usize).min(hidden_cells.len() - 1)];
+        let footprint = Rectangle {
+            center: cell + Vector2::new(u(1) - 0.5, u(2) - 0.5) * res,
+            size: t.xy(),
+            yaw: (u(3) - 0.5) * std::f32::consts::PI,
+        };
+        let obb = Obb2::from(&footprint);
+        let (blo, bhi) = obb.bounds();
+        if blo.x < lo.x || blo.y < lo.y || bhi.x > hi.x || bhi.y > hi.y {
+            continue;
+        }
+        if object_obbs.iter().any(|o| o.overlaps(&obb, 0.0)) {
+            continue;
+        }
+        if columns.any_free_under_obb(&obb) {
+            continue;
+        }
+        footprints.push(footprint);
+    }
+
+    let statics = static_occluders(scene, &boxes);
+    let view = VisibilityMap::new(&statics, &scene.model_from_camera, &scene.intrinsics);
+    let eye = scene.model_from_camera * Point3::origin();
+    let camera_from_model = scene.model_from_camera.inverse();
+    let mut points = Vec::with_capacity(footprints.len());
+    let mut occluders = Vec::with_capacity(footprints.len());
+    let mut static_hidden = Vec::with_capacity(footprints.len());
+    let mut bounds = Vec::with_capacity(footprints.len());
+    let object_views: Vec<Option<[f32; 5]>> = boxes
+        .iter()
+        .map(|b| image_bounds(b, &camera_from_model))
+        .collect();
+    let eye_local: Vec<_> = slabs.iter().map(|s| s.in_box_frame(&eye)).collect();
+    let rotation = camera_from_model.rotation.to_rotation_matrix().into_inner();
+    let translation = camera_from_model.translation.vector;
+    for f in &footprints {
+        let pts = sample_points(f, t.z, res);
+        static_hidden.push(pts.iter().any(|p| !view.visible(p)));
+        let mut b = [
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            0.0,
+        ];
+        for p in &pts {
+            let c = rotation * p.coords + translation;
+            let z = c.z.max(1e-3);
+            b[0] = b[0].min(c.x / z);
+            b[1] = b[1].max(c.x / z);
+            b[2] = b[2].min(c.y / z);
+            b[3] = b[3].max(c.y / z);
+            b[4] = b[4].max(c.z);
+        }
+        let mut mask = 0u32;
+        for (j, slab) in slabs.iter().enumerate().take(32) {
+            if may_hide(object_views[j].as_ref(), &b) && pts.iter().any(|p| slab.hit_local(&eye_local[j], p))
+            {
+                mask |= 1 << j;
+            }
+        }
+        occluders.push(mask);
+        bounds.push(b);
+        points.push(pts);
+    }
+    TargetSamples {
+        footprints,
+        points,
+        occluders,
+        static_hidden,
+        index: ImageIndex::new(&bounds),
+        bounds,
+    }
+}
+
+/// A box's image bounds (normalised: min u, max u, min v, max v) and nearest depth;
+/// `None` when it reaches behind the camera (then it may hide anything).
+fn image_bounds(shape: &UprightBox, camera_from_model: &crate::math::Isometry3) -> Option<[f32; 5]> {
+    let (lo, hi) = shape.bounds();
+    let mut b = [
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::INFINITY,
+    ];
+    for k in 0..8u32 {
+        let corner = Point3::new(
+            if k & 1 == 0 { lo.x } else { hi.x },
+            if k & 2 == 0 { lo.y } else { hi.y },
+            if k & 4 == 0 { lo.z } else { hi.z },
+        );
+        let c = camera_from_model * corner;
+        if c.z <= 1e-3 {
+            return None;
+        }
+        b[0] = b[0].min(c.x / c.z);
+        b[1] = b[1].max(c.x / c.z);
+        b[2] = b[2].min(c.y / c.z);
+        b[3] = b[3].max(c.y / c.z);
+        b[4] = b[4].min(c.z);
+    }
+    Some(b)
+}
+
+/// Whether a box with image bounds `view` can hide a sample with bounds `sample`.
+fn may_hide(view: Option<&[f32; 5]>, sample: &[f32; 5]) -> bool {
+    view.is_none_or(|v| {
+        sample[1] >= v[0] && sample[0] <= v[1] && sample[3] >= v[2] && sample[2] <= v[3] && sample[4] > v[4]
+    })
+}
+
+/// The samples a box would hide (some sample point behind it), as a bitset over samples.
+pub fn hidden_by(samples: &TargetSamples, shape: &UprightBox, scene: &ShelfScene) -> Vec<u64> {
+    let mut bits = vec![0u64; samples.len().div_ceil(64)];
+    let eye = scene.model_from_camera * Point3::origin();
+    let camera_from_model = scene.model_from_camera.inverse();
+    // Only samples whose image bounds meet the box's, and that reach farther than its
+    // nearest point, can be behind it; samples something static hides do not matter.
+    let view = image_bounds(shape, &camera_from_model);
+    let candidates: Box<dyn Iterator<Item = usize>> = match &view {
+        Some(v) => Box::new(samples.index.near(v[0], v[1], v[2], v[3]).map(|s| s as usize)),
+        None => Box::new(0..samples.len()),
+    };
+    let candidates =
+        candidates.filter(|&s| !samples.static_hidden[s] && may_hide(view.as_ref(), &samples.bounds[s]));
+    let slab = Slab::from(shape);
+    let eye_local = slab.in_box_frame(&eye);
+    for s in candidates {
+        if samples.points[s].iter().any(|p| slab.hit_local(&eye_local, p)) {
+            bits[s / 64] |= 1 << (s % 64);
+        }
+    }
+    bits
+}

@@ -1,0 +1,124 @@
+//! What the shelf planner is given: the objects as boxes on the support, the world model,
+//! the camera, and the parameters of the search.
+
+use crate::math::{Isometry3, Point2, Point3, Vector3};
+use crate::perception::{Intrinsics, ObjectBox, Rectangle};
+use crate::world::{UprightBox, WorldModel};
+
+/// One object the planner may move.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShelfObject {
+    /// The id perception gave it.
+    pub id: u32,
+    /// Footprint on the support.
+    pub footprint: Rectangle,
+    /// Height.
+    pub height: f32,
+    /// The gripper can pick it (else it can only be pushed).
+    pub graspable: bool,
+    /// Movable in the observation (not partially occluded, clear front path).
+    pub movable: bool,
+    /// Ids of the objects that occlude it in the observation.
+    pub occluded_by: Vec<u32>,
+    /// Mean colour, when the cloud had colour.
+    pub colour: Option<[u8; 3]>,
+}
+
+impl ShelfObject {
+    /// The object as perception saw it.
+    pub fn from_box(o: &ObjectBox) -> Self {
+        Self {
+            id: o.id,
+            footprint: o.footprint(),
+            height: o.size.z,
+            graspable: o.graspable,
+            movable: o.movable,
+            occluded_by: o.occluded_by.clone(),
+            colour: o.colour,
+        }
+    }
+
+    /// Its box standing with footprint `at`.
+    pub fn upright(&self, at: &Rectangle) -> UprightBox {
+        UprightBox {
+            center: Point3::new(at.center.x, at.center.y, self.height / 2.0),
+            size: Vector3::new(at.size.x, at.size.y, self.height),
+            yaw: at.yaw,
+        }
+    }
+}
+
+/// An arm and the part of the support it reaches.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArmReach {
+    /// Lower corner of the reachable area (support x, y).
+    pub min: Point2,
+    /// Upper corner.
+    pub max: Point2,
+}
+
+/// Search parameters.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShelfParams {
+    /// The target's box: x, y footprint and height, metres.
+    pub target_size: Vector3,
+    /// Target poses sampled in the hidden space (k_t).
+    pub target_samples: usize,
+    /// Destinations sampled per movable object (k_v).
+    pub placement_samples: usize,
+    /// Seed of the samples.
+    pub seed: u64,
+    /// Reach of the left and right arms; `None`: each reaches the whole support.
+    pub arms: Option<[ArmReach; 2]>,
+    /// Clearance kept between objects and around the gripper's path, metres.
+    pub clearance: f32,
+    /// Push distances tried, metres.
+    pub push_steps: Vec<f32>,
+}
+
+impl Default for ShelfParams {
+    fn default() -> Self {
+        Self {
+            target_size: Vector3::new(0.04, 0.04, 0.1),
+            target_samples: 20_000,
+            placement_samples: 50,
+            seed: 1,
+            arms: None,
+            clearance: 0.01,
+            push_steps: vec![0.05, 0.1, 0.15, 0.2, 0.3],
+        }
+    }
+}
+
+impl<'a> ShelfScene<'a> {
+    /// The scene of one perception and the world model built in its support frame.
+    pub fn new(
+        perception: &crate::perception::Perception,
+        world: &'a WorldModel,
+        model_from_camera: Isometry3,
+        intrinsics: Intrinsics,
+    ) -> Self {
+        Self {
+            objects: perception.objects.iter().map(ShelfObject::from_box).collect(),
+            extent: perception.extent,
+            world,
+            model_from_camera,
+            intrinsics,
+        }
+    }
+}
+
+/// Everything the planner looks at.
+#[derive(Debug, Clone)]
+pub struct ShelfScene<'a> {
+    /// The objects, in perception's order.
+    pub objects: Vec<ShelfObject>,
+    /// The support's extent (support x, y).
+    pub extent: (Point2, Point2),
+    /// The world model (support frame).
+    pub world: &'a WorldModel,
+    /// The camera in the support frame.
+    pub model_from_camera: Isometry3,
+    /// The camera's intrinsics.
+    pub intrinsics: Intrinsics,
+}

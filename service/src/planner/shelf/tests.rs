@@ -1,0 +1,211 @@
+//! Known-answer tests of the shelf planner on scenes built in code (issue 5).
+
+use super::*;
+use crate::math::{Point2, Vector2, Vector3};
+use crate::perception::{Intrinsics, Rectangle};
+use crate::planner::{ExplorationModel, SearchLimits, Strategy, best_sequence};
+
+fn object(id: u32, x: f32, y: f32, w: f32, d: f32, h: f32, graspable: bool) -> ShelfObject {
+    ShelfObject {
+        id,
+        footprint: Rectangle {
+            center: Point2::new(x, y),
+            size: Vector2::new(w, d),
+            yaw: 0.0,
+        },
+        height: h,
+        graspable,
+        movable: true,
+        occluded_by: Vec::new(),
+        colour: None,
+    }
+}
+
+const EXTENT: (Point2, Point2) = (Point2::new(-0.4, 0.35), Point2::new(0.4, 0.85));
+
+fn params(k_t: usize) -> ShelfParams {
+    ShelfParams {
+        target_samples: k_t,
+        ..ShelfParams::default()
+    }
+}
+
+fn adaptive() -> Strategy {
+    Strategy::Adaptive {
+        initial: 1,
+        cap: Some(3),
+    }
+}
+
+fn run(objects: Vec<ShelfObject>, p: &ShelfParams) -> (ShelfPlan, ShelfModel) {
+    let camera = camera_over_support(0.35, 25.0);
+    let world = synthetic_world(&objects, EXTENT, 0.35, &camera, 0.01).unwrap();
+    let scene = ShelfScene {
+        objects,
+        extent: EXTENT,
+        world: &world,
+        model_from_camera: camera,
+        intrinsics: Intrinsics::KINECT,
+    };
+    let plan = plan_shelf(
+        &scene,
+        p,
+        &TargetSpec::of_size(p.target_size),
+        adaptive(),
+        SearchLimits::default(),
+    );
+    (plan, ShelfModel::new(&scene, p))
+}
+
+#[test]
+fn moving_the_one_object_that_hides_everything_reveals_everything() {
+    let (plan, model) = run(vec![object(0, 0.0, 0.55, 0.12, 0.06, 0.2, true)], &params(2000));
+    assert!(model.samples().len() > 500, "{} samples", model.samples().len());
+    assert!(
+        model.samples().occluders.iter().all(|m| *m == 1),
+        "object 0 hides every sample"
+    );
+    assert_eq!(plan.status, ShelfStatus::Planned);
+    assert_eq!(plan.moves.len(), 1);
+    assert!((plan.info_gain - 1.0).abs() < 1e-9, "gain {}", plan.info_gain);
+    assert_eq!(plan.moves[0].kind, MoveKind::PickAndPlace);
+}
+
+#[test]
+fn samples_behind_two_objects_in_a_line_need_a_two_step_plan() {
+    // A short box in front of a tall one: what the tall one hides, the short one hides too
+    // (for the low sample points), and the tall one cannot move before the short one has.
+    let front = object(0, 0.0, 0.5, 0.12, 0.05, 0.12, true);
+    let mut back = object(1, 0.0, 0.56, 0.12, 0.05, 0.25, true);
+    back.movable = false;
+    back.occluded_by = vec![0];
+    let objects = vec![front, back];
+    let p = params(2000);
+    let camera = camera_over_support(0.35, 25.0);
+    let world = synthetic_world(&objects, EXTENT, 0.35, &camera, 0.01).unwrap();
+    let scene = ShelfScene {
+        objects,
+        extent: EXTENT,
+        world: &world,
+        model_from_camera: camera,
+        intrinsics: Intrinsics::KINECT,
+    };
+    let model = ShelfModel::new(&scene, &p);
+    let one = best_sequence(&model, model.root(), 1, SearchLimits::default())
+        .best
+        .unwrap();
+    assert_eq!(one.gain, 0, "no single move reveals anything");
+    let plan = plan_shelf(
+        &scene,
+        &p,
+        &TargetSpec::of_size(p.target_size),
+        adaptive(),
+        SearchLimits::default(),
+    );
+    assert_eq!(plan.status, ShelfStatus::Planned);
+    assert_eq!(plan.horizon_used, 2);
+    let moved: Vec<u32> = plan.moves.iter().map(|m| m.object).collect();
+    assert_eq!(moved, vec![0, 1], "the front object first, then the one behind");
+    assert!(plan.info_gain > 0.5, "gain {}", plan.info_gain);
+}
+
+#[test]
+fn push_only_objects_are_never_picked() {
+    let objects = vec![
+        object(0, -0.15, 0.55, 0.2, 0.06, 0.2, false),
+        object(1, 0.2, 0.6, 0.06, 0.06, 0.15, true),
+    ];
+    let (plan, model) = run(objects, &params(2000));
+    assert!(!model.placements_of(0).is_empty());
+    assert!(model.placements_of(0).iter().all(|p| p.kind == MoveKind::Push));
+    assert!(
+        model
+            .placements_of(1)
+            .iter()
+            .all(|p| p.kind == MoveKind::PickAndPlace)
+    );
+    for m in plan.moves.iter().filter(|m| m.object == 0) {
+        assert_eq!(m.kind, MoveKind::Push);
+    }
+}
+
+#[test]
+fn destinations_are_never_inside_another_object_or_out_of_reach() {
+    let objects = vec![
+        object(0, -0.2, 0.5, 0.06, 0.06, 0.15, true),
+        object(1, 0.0, 0.6, 0.1, 0.08, 0.2, true),
+        object(2, 0.2, 0.5, 0.06, 0.06, 0.15, true),
+    ];
+    let reach = [
+        ArmReach {
+            min: Point2::new(-0.4, 0.35),
+            max: Point2::new(-0.05, 0.7),
+        },
+        ArmReach {
+            min: Point2::new(0.05, 0.35),
+            max: Point2::new(0.4, 0.7),
+        },
+    ];
+    let p = ShelfParams {
+        arms: Some(reach),
+        ..params(2000)
+    };
+    let (plan, model) = run(objects.clone(), &p);
+    for j in 0..objects.len() {
+        for placement in model.placements_of(j) {
+            let c = placement.footprint.center;
+            let r = reach[if placement.arm == Arm::Left { 0 } else { 1 }];
+            assert!(
+                c.x >= r.min.x && c.x <= r.max.x && c.y >= r.min.y && c.y <= r.max.y,
+                "{c:?}"
+            );
+            for (k, other) in objects.iter().enumerate() {
+                if k != j {
+                    assert!(!footprints_overlap(&placement.footprint, &other.footprint, 0.0));
+                }
+            }
+        }
+    }
+    // And along a plan, a destination never lands on an object moved before it.
+    let mut placed: Vec<Rectangle> = Vec::new();
+    for m in &plan.moves {
+        assert!(placed.iter().all(|r| !footprints_overlap(r, &m.to, 0.0)));
+        placed.push(m.to);
+    }
+}
+
+#[test]
+fn a_visible_target_ends_the_search() {
+    let objects = vec![
+        object(0, 0.0, 0.55, 0.04, 0.04, 0.1, true),
+        object(1, 0.2, 0.55, 0.1, 0.1, 0.2, true),
+    ];
+    let (plan, _) = run(objects, &params(500));
+    assert_eq!(plan.status, ShelfStatus::TargetVisible { object: 0 });
+}
+
+#[test]
+fn nothing_hidden_is_explored() {
+    let (plan, _) = run(vec![object(0, 0.0, 0.84, 0.1, 0.02, 0.02, true)], &params(500));
+    assert_eq!(plan.status, ShelfStatus::Explored, "{plan:?}");
+}
+
+#[test]
+fn predictions_reveal_only_what_every_occluder_uncovers() {
+    let (_, model) = run(
+        vec![
+            object(0, -0.1, 0.55, 0.1, 0.06, 0.2, true),
+            object(1, 0.12, 0.55, 0.1, 0.06, 0.2, true),
+        ],
+        &params(1000),
+    );
+    let mut actions = Vec::new();
+    model.actions(model.root(), &mut actions);
+    assert!(!actions.is_empty());
+    for a in actions.iter().take(20) {
+        let after = model.predict(model.root(), a);
+        assert!(model.gain(model.root(), &after) <= model.gain_bound(model.root(), 1));
+        assert!(model.gain(model.root(), &after) <= model.unknown(model.root()));
+    }
+    let _ = Vector3::zeros();
+}

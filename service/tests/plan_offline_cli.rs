@@ -1,0 +1,124 @@
+//! `rummage plan-offline` end to end on the real fixture (issue 5).
+#![allow(clippy::unwrap_used, clippy::expect_used)] // a test fails loudly on bad data
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn fixture(name: &str) -> String {
+    let root = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| env!("CARGO_MANIFEST_DIR").into());
+    PathBuf::from(root)
+        .join("../../shared/fixtures/real")
+        .join(name)
+        .to_string_lossy()
+        .into_owned()
+}
+
+fn rummage(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_rummage"))
+        .args(args)
+        .output()
+        .expect("runs")
+}
+
+#[test]
+fn issue_5_floor_laptop_box_plans_a_push_of_the_laptop_with_positive_gain() {
+    let file = fixture("floor_laptop_box.pcd");
+    let out = rummage(&[
+        "plan-offline",
+        &file,
+        "--target-size",
+        "0.04,0.04,0.1",
+        "--max-range",
+        "1.1",
+        "--json",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(r["status"], "planned", "{r}");
+    assert!(r["info_gain"].as_f64().unwrap() > 0.0);
+    assert!(r["samples"]["hidden"].as_u64().unwrap() > 1000);
+    // The laptop (perception's larger object) only ever moves by a push.
+    let perceived = rummage(&["perceive", &file, "--max-range", "1.1", "--json"]);
+    let p: serde_json::Value = serde_json::from_slice(&perceived.stdout).unwrap();
+    let laptop = p["objects"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .max_by_key(|o| o["points"].as_u64().unwrap())
+        .unwrap()["id"]
+        .clone();
+    let actions = r["actions"].as_array().unwrap();
+    assert!(!actions.is_empty());
+    for a in actions {
+        if a["object"] == laptop {
+            assert_eq!(a["kind"], "push", "{a}");
+        }
+        for key in ["box", "from", "to", "arm", "waypoints", "gain"] {
+            assert!(a.get(key).is_some(), "missing {key}");
+        }
+        assert!(a["waypoints"].as_array().unwrap().len() >= 3);
+    }
+    for key in ["perceive", "map", "sample", "plan", "total"] {
+        assert!(r["timings_ms"][key].as_f64().unwrap() >= 0.0);
+    }
+}
+
+#[test]
+fn plan_offline_bad_input_is_one_line_and_exit_code_2() {
+    let file = fixture("floor_laptop_box.pcd");
+    for (args, needle) in [
+        (
+            vec!["plan-offline", &file, "--target-size", "0.04,0.04"],
+            "3 comma-separated",
+        ),
+        (
+            vec!["plan-offline", &file, "--target-size", "-1,0.04,0.1"],
+            "between 0 and 1",
+        ),
+        (
+            vec![
+                "plan-offline",
+                &file,
+                "--target-size",
+                "0.04,0.04,0.1",
+                "--target-samples",
+                "0",
+            ],
+            "0",
+        ),
+        (
+            vec![
+                "plan-offline",
+                &file,
+                "--target-size",
+                "0.04,0.04,0.1",
+                "--horizon",
+                "50",
+            ],
+            "50",
+        ),
+        (
+            vec![
+                "plan-offline",
+                &file,
+                "--target-size",
+                "0.04,0.04,0.1",
+                "--horizon",
+                "3",
+                "--max-horizon",
+                "2",
+            ],
+            "below",
+        ),
+        (
+            vec!["plan-offline", "/nope.pcd", "--target-size", "0.04,0.04,0.1"],
+            "cannot read",
+        ),
+    ] {
+        let out = rummage(&args);
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+    }
+}
