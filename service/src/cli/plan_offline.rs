@@ -9,12 +9,13 @@ use rummage_schemas::plan::PlanTimings;
 use super::args::PlanOfflineArgs;
 use super::error::CliError;
 use super::perceive::read_cloud;
+use crate::math::Isometry3;
 use crate::math::Vector3;
 use crate::perception::{Intrinsics, PerceptionConfig, decode, estimate_intrinsics, perceive_decoded};
 use crate::planner::shelf::{ShelfParams, ShelfPlan, ShelfScene, TargetSpec, plan_shelf};
 use crate::planner::{SearchLimits, Strategy};
 use crate::wire::{millis, plan_report};
-use crate::world::{SensorModel, map_clouds, scene_frame};
+use crate::world::{SensorModel, frame_of, map_clouds};
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(f64::total_cmp);
@@ -59,7 +60,13 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
         let t_perceive = t0.elapsed();
         let t1 = Instant::now();
         let clouds = std::slice::from_ref(&cloud);
-        let frame = scene_frame(clouds, None, &config, args.resolution)?;
+        let frame = frame_of(
+            perception.clone(),
+            clouds,
+            &[Isometry3::identity()],
+            &config,
+            args.resolution,
+        )?;
         let (world, _) = map_clouds(&frame, clouds, args.resolution, &SensorModel::default())?;
         let t_map = t1.elapsed();
         let scene = ShelfScene::new(&perception, &world, frame.model_from_camera[0], intrinsics);

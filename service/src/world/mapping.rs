@@ -65,8 +65,26 @@ pub fn scene_frame(
         world_from_camera: world_from_camera.map(|_| poses[0]),
         ..config.clone()
     };
-    let world_from_camera = poses;
     let perception = perceive_decoded(first, &config)?;
+    frame_of(perception, clouds, poses, &config, margin)
+}
+
+/// [`scene_frame`] for a first cloud already perceived with `config` (its camera pose, if
+/// any, in `config.world_from_camera`).
+pub fn frame_of(
+    perception: Perception,
+    clouds: &[CameraCloud],
+    world_from_camera: &[Isometry3],
+    config: &PerceptionConfig,
+    margin: f32,
+) -> Result<SceneFrame, MapError> {
+    let first = clouds.first().ok_or(MapError::NoClouds)?;
+    if world_from_camera.len() != clouds.len() {
+        return Err(MapError::PoseCount {
+            poses: world_from_camera.len(),
+            clouds: clouds.len(),
+        });
+    }
     let support_from_camera0 = perception.frame.support_from_camera;
     let support_from_world = support_from_camera0 * world_from_camera[0].inverse();
     let model_from_camera = world_from_camera.iter().map(|w| support_from_world * w).collect();

@@ -16,7 +16,7 @@ mod visibility;
 pub use bricks::{BRICK, BRICK_VOXELS};
 pub use error::WorldError;
 pub use integrate::{Changes, SensorModel, integrate, traverse};
-pub use mapping::{MapError, SceneFrame, map_clouds, scene_frame};
+pub use mapping::{MapError, SceneFrame, frame_of, map_clouds, scene_frame};
 pub use model::{MAX_VOXELS, VoxelKey, WorldModel};
 pub use octomap::{OctomapCounts, OctomapError, read_octomap_counts, write_octomap};
 pub use pcd::write_voxel_pcd;

@@ -52,9 +52,9 @@ fn popcount(bits: &[u64]) -> u64 {
 impl ShelfModel {
     /// Samples the target poses and the moves of `scene`, and precomputes what hides what.
     pub fn new(scene: &ShelfScene, params: &ShelfParams) -> Self {
-        let samples = sample_targets(scene, params);
-        let words = samples.len().div_ceil(64);
         let columns = FreeColumns::new(scene.world, scene.world.resolution(), params.target_size.z);
+        let samples = sample_targets(scene, params, &columns);
+        let words = samples.len().div_ceil(64);
         let placements = (0..scene.objects.len())
             .map(|j| placements(scene, params, &samples, &columns, j))
             .collect();

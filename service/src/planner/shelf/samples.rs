@@ -94,9 +94,14 @@ impl ImageIndex {
 /// Coordinate `k` of point `i` of Roberts' R4 sequence (additive recurrence on powers of
 /// the generalised golden ratio for four dimensions).
 fn r4(i: u64, k: usize) -> f64 {
-    const PHI4: f64 = 1.167_303_978_261_418_7;
-    let alpha = 1.0 / PHI4.powi(k as i32 + 1);
-    (0.5 + alpha * i as f64).fract()
+    // 1 / φ^(k+1) for φ = 1.1673039782614187, the root of x^5 = x + 1.
+    const ALPHA: [f64; 4] = [
+        0.856_674_883_854_503,
+        0.733_891_856_627_126,
+        0.628_707_787_880_657,
+        0.538_597_650_773_492,
+    ];
+    (0.5 + ALPHA[k] * i as f64).fract()
 }
 
 impl TargetSamples {
@@ -208,6 +213,59 @@ impl FreeColumns {
         true
     }
 
+    /// Per column, the distance (metres, chamfer 3-4 approximation from below) to the
+    /// nearest column seen free.
+    pub(super) fn free_distance(&self) -> Vec<f32> {
+        let (nx, ny) = (self.nx, self.ny);
+        let far = 1e9f32;
+        let mut d: Vec<f32> = self.free.iter().map(|&f| if f { 0.0 } else { far }).collect();
+        let (a, b) = (1.0f32, std::f32::consts::SQRT_2);
+        for y in 0..ny {
+            for x in 0..nx {
+                let mut v = d[y * nx + x];
+                if x > 0 {
+                    v = v.min(d[y * nx + x - 1] + a);
+                }
+                if y > 0 {
+                    v = v.min(d[(y - 1) * nx + x] + a);
+                    if x > 0 {
+                        v = v.min(d[(y - 1) * nx + x - 1] + b);
+                    }
+                    if x + 1 < nx {
+                        v = v.min(d[(y - 1) * nx + x + 1] + b);
+                    }
+                }
+                d[y * nx + x] = v;
+            }
+        }
+        for y in (0..ny).rev() {
+            for x in (0..nx).rev() {
+                let mut v = d[y * nx + x];
+                if x + 1 < nx {
+                    v = v.min(d[y * nx + x + 1] + a);
+                }
+                if y + 1 < ny {
+                    v = v.min(d[(y + 1) * nx + x] + a);
+                    if x + 1 < nx {
+                        v = v.min(d[(y + 1) * nx + x + 1] + b);
+                    }
+                    if x > 0 {
+                        v = v.min(d[(y + 1) * nx + x - 1] + b);
+                    }
+                }
+                d[y * nx + x] = v;
+            }
+        }
+        d.iter().map(|v| v * self.res).collect()
+    }
+
+    /// The distance map entry under `p`.
+    pub(super) fn at(&self, map: &[f32], p: &Point2) -> f32 {
+        let x = (((p.x - self.origin.x) / self.res).max(0.0) as usize).min(self.nx - 1);
+        let y = (((p.y - self.origin.y) / self.res).max(0.0) as usize).min(self.ny - 1);
+        map[y * self.nx + x]
+    }
+
     /// Centres of the columns inside `lo..hi` never seen free.
     pub(super) fn hidden_cells(&self, lo: &Point2, hi: &Point2) -> Vec<Point2> {
         let mut out = Vec::new();
@@ -286,7 +344,7 @@ fn static_occluders(scene: &ShelfScene, boxes: &[UprightBox]) -> WorldModel {
 
 /// Draws up to `params.target_samples` target poses (Halton points over the workspace and
 /// yaw, shifted by the seed) and classifies what hides each.
-pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams) -> TargetSamples {
+pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeColumns) -> TargetSamples {
     let world = scene.world;
     let res = world.resolution();
     let (lo, hi) = scene.extent;
@@ -299,11 +357,24 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams) -> TargetSamples
         (params.seed.wrapping_mul(0x85EB_CA6B) % 1000) as f32 / 1000.0,
         (params.seed.wrapping_mul(0xC2B2_AE35) % 1000) as f32 / 1000.0,
     ];
-    let columns = FreeColumns::new(world, res, t.z);
     // Candidate centres come from the columns never seen free (the hidden space), so few
     // are rejected; a four-dimensional low-discrepancy point (Roberts' R4 sequence, shifted
     // by the seed) picks the column, the offset within it and the yaw.
-    let hidden_cells = columns.hidden_cells(&lo, &hi);
+    // Hidden columns a target could stand on: not under an object (nor so close to one that
+    // the target would overlap it).
+    let grown: Vec<Obb2> = object_obbs
+        .iter()
+        .map(|o| Obb2 {
+            half: o.half + Vector2::repeat(t.x.min(t.y) / 2.0),
+            ..*o
+        })
+        .collect();
+    let mut hidden_cells = columns.hidden_cells(&lo, &hi);
+    hidden_cells.retain(|c| !grown.iter().any(|o| o.contains(c)));
+    let distance = columns.free_distance();
+    // A footprint is clear of free columns when its circumradius (plus a column's
+    // half-diagonal) is below the distance to the nearest one.
+    let reach = t.xy().norm() / 2.0 + res;
     let mut footprints = Vec::with_capacity(params.target_samples);
     let attempts = if hidden_cells.is_empty() {
         0
@@ -329,7 +400,8 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams) -> TargetSamples
         if object_obbs.iter().any(|o| o.overlaps(&obb, 0.0)) {
             continue;
         }
-        if columns.any_free_under_obb(&obb) {
+        // Far from every free column: accepted at once; else checked column by column.
+        if columns.at(&distance, &footprint.center) < reach && columns.any_free_under_obb(&obb) {
             continue;
         }
         footprints.push(footprint);
