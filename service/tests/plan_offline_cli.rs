@@ -61,6 +61,7 @@ fn issue_5_floor_laptop_box_plans_a_push_of_the_laptop_with_positive_gain() {
     for key in ["perceive", "map", "sample", "plan", "total"] {
         assert!(r["timings_ms"][key].as_f64().unwrap() >= 0.0);
     }
+    assert_eq!(&std::fs::read(&picture).unwrap()[..8], b"\x89PNG\r\n\x1a\n");
 }
 
 #[test]

@@ -88,6 +88,10 @@ pub struct PlanOfflineArgs {
     /// Run N times and report the median time of each stage.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub repeat: u32,
+    /// Draw a top view: free and unknown space, objects, target samples (green: revealed by
+    /// the plan), and the moves as numbered arrows, as PNG.
+    #[arg(long, value_name = "OUT.png")]
+    pub picture: Option<std::path::PathBuf>,
     /// Print the report as one JSON object.
     #[arg(long)]
     pub json: bool,

@@ -12,6 +12,7 @@ use super::perceive::read_cloud;
 use crate::math::Isometry3;
 use crate::math::Vector3;
 use crate::perception::{Intrinsics, PerceptionConfig, decode, estimate_intrinsics, perceive_decoded};
+use crate::picture::plan_picture;
 use crate::planner::shelf::{ShelfParams, ShelfPlan, ShelfScene, TargetSpec, plan_shelf};
 use crate::planner::{SearchLimits, Strategy};
 use crate::wire::{millis, plan_report};
@@ -71,12 +72,16 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
         let t_map = t1.elapsed();
         let scene = ShelfScene::new(&perception, &world, frame.model_from_camera[0], intrinsics);
         let plan = plan_shelf(&scene, &params, &target, strategy, SearchLimits::default());
+        let t_total = t0.elapsed();
+        if let Some(path) = args.picture.as_ref().filter(|_| last.is_none()) {
+            plan_picture(path, &world, perception.extent, &scene.objects, &plan)?;
+        }
         for (k, ms) in [
             millis(t_perceive),
             millis(t_map),
             millis(plan.sample_time),
             millis(plan.plan_time),
-            millis(t0.elapsed()),
+            millis(t_total),
         ]
         .into_iter()
         .enumerate()

@@ -2,6 +2,8 @@
 
 mod canvas;
 mod perception;
+mod plan;
 
 pub use canvas::PictureError;
 pub use perception::perception_picture;
+pub use plan::plan_picture;

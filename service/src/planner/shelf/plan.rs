@@ -110,6 +110,9 @@ pub struct ShelfPlan {
     pub samples_hidden: u64,
     /// Candidate moves over all objects.
     pub moves_considered: usize,
+    /// Every target sample's footprint centre, and whether the plan reveals it (for
+    /// pictures).
+    pub samples: Vec<(crate::math::Point2, bool)>,
     /// Time to sample and precompute.
     pub sample_time: Duration,
     /// Time to search.
@@ -171,6 +174,7 @@ pub fn plan_shelf(
         samples_total,
         samples_hidden,
         moves_considered,
+        samples: Vec::new(),
         sample_time,
         plan_time: Duration::ZERO,
     };
@@ -221,8 +225,25 @@ pub fn plan_shelf(
                 previous = p.prefix_gains[step];
                 belief = model.predict(&belief, action);
             }
+            let root = model.root();
+            result.samples = (0..model.samples().len())
+                .map(|s| {
+                    let bit = |b: &[u64]| b[s / 64] & (1 << (s % 64)) != 0;
+                    (
+                        model.samples().footprints[s].center,
+                        bit(&belief.revealed) && !bit(&root.revealed),
+                    )
+                })
+                .collect();
+            return result;
         }
     }
+    result.samples = model
+        .samples()
+        .footprints
+        .iter()
+        .map(|f| (f.center, false))
+        .collect();
     result
 }
 

@@ -1,0 +1,144 @@
+//! The picture of one shelf plan: a top view of the support with known-free, occupied and
+//! unknown space, the object boxes, the target samples (revealed by the plan or not) and
+//! each planned move as a numbered arrow.
+
+use std::path::Path;
+
+use plotters::prelude::*;
+
+use super::canvas::{PictureError, colour_of, register_fonts};
+use crate::math::Point2;
+use crate::planner::shelf::{ShelfObject, ShelfPlan};
+use crate::world::{VoxelState, WorldModel};
+
+/// Writes the top view of `plan` over `world` to `path` as PNG.
+pub fn plan_picture(
+    path: &Path,
+    world: &WorldModel,
+    extent: (Point2, Point2),
+    objects: &[ShelfObject],
+    plan: &ShelfPlan,
+) -> Result<(), PictureError> {
+    register_fonts();
+    let fail = |e: String| PictureError::Draw {
+        path: path.to_path_buf(),
+        message: e,
+    };
+    let root = BitMapBackend::new(path, (900, 720)).into_drawing_area();
+    root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
+    let (lo, hi) = extent;
+    let pad = 0.05;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(
+            format!(
+                "plan: {} move(s), reveals {:.1}% of hidden target poses",
+                plan.moves.len(),
+                plan.info_gain * 100.0
+            ),
+            ("sans-serif", 20),
+        )
+        .margin(12)
+        .x_label_area_size(34)
+        .y_label_area_size(48)
+        .build_cartesian_2d((lo.x - pad)..(hi.x + pad), (lo.y - pad)..(hi.y + pad))
+        .map_err(|e| fail(e.to_string()))?;
+    chart
+        .configure_mesh()
+        .x_desc("x (m)")
+        .y_desc("y (m), away from the camera")
+        .disable_mesh()
+        .draw()
+        .map_err(|e| fail(e.to_string()))?;
+    // Columns: occupied if any voxel near the support is, else free if any is, else unknown.
+    let res = world.resolution();
+    let dims = world.dims();
+    let o = world.origin();
+    let z_top = ((0.12 - o.z) / res).ceil().clamp(1.0, dims[2] as f32) as u32;
+    let z0 = ((res - o.z) / res).floor().clamp(0.0, dims[2] as f32) as u32;
+    let mut cells = Vec::new();
+    for y in 0..dims[1] {
+        for x in 0..dims[0] {
+            let (cx, cy) = (o.x + x as f32 * res, o.y + y as f32 * res);
+            if cx < lo.x - pad || cx > hi.x + pad || cy < lo.y - pad || cy > hi.y + pad {
+                continue;
+            }
+            let states: Vec<VoxelState> = (z0..z_top).map(|z| world.state([x, y, z])).collect();
+            let colour = if states.contains(&VoxelState::Occupied) {
+                RGBColor(90, 90, 90)
+            } else if states.contains(&VoxelState::Free) {
+                RGBColor(215, 240, 215)
+            } else {
+                RGBColor(200, 200, 210)
+            };
+            cells.push(Rectangle::new([(cx, cy), (cx + res, cy + res)], colour.filled()));
+        }
+    }
+    chart.draw_series(cells).map_err(|e| fail(e.to_string()))?;
+    chart
+        .draw_series(plan.samples.iter().map(|(c, revealed)| {
+            let colour = if *revealed {
+                RGBColor(20, 150, 40)
+            } else {
+                RGBColor(200, 40, 40)
+            };
+            Circle::new((c.x, c.y), 2, colour.filled())
+        }))
+        .map_err(|e| fail(e.to_string()))?;
+    for (i, obj) in objects.iter().enumerate() {
+        let colour = colour_of(i);
+        let mut corners: Vec<(f32, f32)> = obj.footprint.corners().iter().map(|p| (p.x, p.y)).collect();
+        corners.push(corners[0]);
+        chart
+            .draw_series(std::iter::once(PathElement::new(corners, colour.stroke_width(3))))
+            .map_err(|e| fail(e.to_string()))?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!("{}", obj.id),
+                (obj.footprint.center.x, obj.footprint.center.y),
+                ("sans-serif", 18).into_font().color(&BLACK),
+            )))
+            .map_err(|e| fail(e.to_string()))?;
+    }
+    for (n, m) in plan.moves.iter().enumerate() {
+        let colour = RGBColor(30, 60, 200);
+        let (a, b) = (m.from.center, m.to.center);
+        let mut corners: Vec<(f32, f32)> = m.to.corners().iter().map(|p| (p.x, p.y)).collect();
+        corners.push(corners[0]);
+        chart
+            .draw_series(std::iter::once(PathElement::new(corners, colour.stroke_width(2))))
+            .map_err(|e| fail(e.to_string()))?;
+        chart
+            .draw_series(std::iter::once(PathElement::new(
+                vec![(a.x, a.y), (b.x, b.y)],
+                colour.stroke_width(3),
+            )))
+            .map_err(|e| fail(e.to_string()))?;
+        let d = b - a;
+        let len = d.norm().max(1e-6);
+        let (u, v) = (d / len, nalgebra::Vector2::new(-d.y, d.x) / len);
+        let head = |s: f32| b - u * 0.02 + v * s;
+        let (h1, h2) = (head(0.012), head(-0.012));
+        chart
+            .draw_series(std::iter::once(Polygon::new(
+                vec![(b.x, b.y), (h1.x, h1.y), (h2.x, h2.y)],
+                colour.filled(),
+            )))
+            .map_err(|e| fail(e.to_string()))?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                format!(
+                    "{} {}",
+                    n + 1,
+                    if matches!(m.kind, crate::planner::shelf::MoveKind::Push) {
+                        "push"
+                    } else {
+                        "pick"
+                    }
+                ),
+                ((a.x + b.x) / 2.0, (a.y + b.y) / 2.0 + 0.015),
+                ("sans-serif", 16).into_font().color(&colour),
+            )))
+            .map_err(|e| fail(e.to_string()))?;
+    }
+    root.present().map_err(|e| fail(e.to_string()))
+}
