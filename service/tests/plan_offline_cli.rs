@@ -23,6 +23,8 @@ fn rummage(args: &[&str]) -> Output {
 #[test]
 fn issue_5_floor_laptop_box_plans_a_push_of_the_laptop_with_positive_gain() {
     let file = fixture("floor_laptop_box.pcd");
+    let dir = tempfile::tempdir().unwrap();
+    let picture = dir.path().join("plan.png");
     let out = rummage(&[
         "plan-offline",
         &file,
@@ -31,6 +33,8 @@ fn issue_5_floor_laptop_box_plans_a_push_of_the_laptop_with_positive_gain() {
         "--max-range",
         "1.1",
         "--json",
+        "--picture",
+        picture.to_str().unwrap(),
     ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
