@@ -27,6 +27,8 @@ pub struct TargetSamples {
     /// Per sample: its points' image bounds (normalised x/z, y/z: min u, max u, min v,
     /// max v) and its farthest point's depth, to skip samples a box cannot hide.
     pub(super) bounds: Vec<[f32; 5]>,
+    /// Per sample point: normalised image coordinates and depth.
+    pub(super) projected: Vec<[[f32; 3]; 8]>,
     /// The samples binned by the centre of their image bounds.
     index: ImageIndex,
 }
@@ -415,6 +417,7 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     let mut occluders = Vec::with_capacity(footprints.len());
     let mut static_hidden = Vec::with_capacity(footprints.len());
     let mut bounds = Vec::with_capacity(footprints.len());
+    let mut projected = Vec::with_capacity(footprints.len());
     let object_views: Vec<Option<[f32; 5]>> = boxes
         .iter()
         .map(|b| image_bounds(b, &camera_from_model))
@@ -432,15 +435,18 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
             f32::NEG_INFINITY,
             0.0,
         ];
-        for p in &pts {
+        let mut image = [[0.0f32; 3]; 8];
+        for (k, p) in pts.iter().enumerate() {
             let c = rotation * p.coords + translation;
             let z = c.z.max(1e-3);
+            image[k] = [c.x / z, c.y / z, c.z];
             b[0] = b[0].min(c.x / z);
             b[1] = b[1].max(c.x / z);
             b[2] = b[2].min(c.y / z);
             b[3] = b[3].max(c.y / z);
             b[4] = b[4].max(c.z);
         }
+        projected.push(image);
         let mut mask = 0u32;
         for (j, slab) in slabs.iter().enumerate().take(32) {
             if may_hide(object_views[j].as_ref(), &b) && pts.iter().any(|p| slab.hit_local(&eye_local[j], p))
@@ -459,6 +465,7 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         static_hidden,
         index: ImageIndex::new(&bounds),
         bounds,
+        projected,
     }
 }
 
@@ -515,8 +522,17 @@ pub fn hidden_by(samples: &TargetSamples, shape: &UprightBox, scene: &ShelfScene
         candidates.filter(|&s| !samples.static_hidden[s] && may_hide(view.as_ref(), &samples.bounds[s]));
     let slab = Slab::from(shape);
     let eye_local = slab.in_box_frame(&eye);
+    // A point outside the box's image bounds, or nearer than the box, cannot be behind it.
+    let behind_bounds = |q: &[f32; 3]| {
+        view.as_ref()
+            .is_none_or(|v| q[0] >= v[0] && q[0] <= v[1] && q[1] >= v[2] && q[1] <= v[3] && q[2] > v[4])
+    };
     for s in candidates {
-        if samples.points[s].iter().any(|p| slab.hit_local(&eye_local, p)) {
+        let hit = samples.points[s]
+            .iter()
+            .zip(&samples.projected[s])
+            .any(|(p, q)| behind_bounds(q) && slab.hit_local(&eye_local, p));
+        if hit {
             bits[s / 64] |= 1 << (s % 64);
         }
     }
