@@ -22,14 +22,29 @@ impl VisibilityMap {
     /// Renders the occupied voxels of `model` seen from `model_from_camera`. Cost: one
     /// splat per occupied voxel (a few pixels each).
     pub fn new(model: &WorldModel, model_from_camera: &Isometry3, intrinsics: &Intrinsics) -> Self {
+        Self::with_filter(model, model_from_camera, intrinsics, |_| true)
+    }
+
+    /// [`VisibilityMap::new`] over the occupied voxels whose centres pass `keep` only (the
+    /// planner leaves out the objects it may move, and the support itself).
+    pub fn with_filter(
+        model: &WorldModel,
+        model_from_camera: &Isometry3,
+        intrinsics: &Intrinsics,
+        keep: impl Fn(&Point3) -> bool,
+    ) -> Self {
         let camera_from_model = model_from_camera.inverse();
+        let rotation = camera_from_model.rotation.to_rotation_matrix().into_inner();
+        let translation = camera_from_model.translation.vector;
         let (w, h) = (intrinsics.width, intrinsics.height);
         let mut nearest = vec![f32::INFINITY; w * h];
         let res = model.resolution();
         let half_diagonal = 0.87 * res;
-        let dims = model.dims();
-        let mut splat = |v: [u32; 3]| {
-            let p = camera_from_model * model.center(v);
+        let mut splat = |c: Point3| {
+            if !keep(&c) {
+                return;
+            }
+            let p = rotation * c.coords + translation;
             if p.z <= half_diagonal {
                 return;
             }
@@ -56,31 +71,50 @@ impl VisibilityMap {
                 }
             }
         };
+        let dims = model.dims();
         let brick_dims = [dims[0] / BRICK, dims[1] / BRICK, dims[2] / BRICK];
         for bz in 0..brick_dims[2] {
             for by in 0..brick_dims[1] {
                 for bx in 0..brick_dims[0] {
                     let slot = model.grid.slot_index([bx, by, bz]);
-                    if let Some(VoxelState::Unknown | VoxelState::Free) = model.grid.uniform(slot) {
-                        continue;
-                    }
-                    for z in 0..BRICK {
-                        for y in 0..BRICK {
-                            for x in 0..BRICK {
-                                let v = [bx * BRICK + x, by * BRICK + y, bz * BRICK + z];
-                                if model.state(v) == VoxelState::Occupied {
-                                    splat(v);
+                    let base = [bx * BRICK, by * BRICK, bz * BRICK];
+                    match (model.grid.uniform(slot), model.grid.brick(slot)) {
+                        (Some(VoxelState::Occupied), _) => {
+                            for i in 0..BRICK * BRICK * BRICK {
+                                let v = [
+                                    base[0] + i % BRICK,
+                                    base[1] + (i / BRICK) % BRICK,
+                                    base[2] + i / (BRICK * BRICK),
+                                ];
+                                splat(model.center(v));
+                            }
+                        }
+                        (None, Some(brick)) => {
+                            // Occupied voxels have the high bit of their pair set.
+                            for (word, &bits) in brick.iter().enumerate() {
+                                let mut high = (bits >> 1) & 0x5555_5555_5555_5555;
+                                while high != 0 {
+                                    let bit = high.trailing_zeros();
+                                    high &= high - 1;
+                                    let i = (word as u32 * 64 + bit) / 2;
+                                    let v = [
+                                        base[0] + i % BRICK,
+                                        base[1] + (i / BRICK) % BRICK,
+                                        base[2] + i / (BRICK * BRICK),
+                                    ];
+                                    splat(model.center(v));
                                 }
                             }
                         }
+                        _ => {}
                     }
                 }
             }
         }
         Self {
             intrinsics: *intrinsics,
-            rotation: camera_from_model.rotation.to_rotation_matrix().into_inner(),
-            translation: camera_from_model.translation.vector,
+            rotation,
+            translation,
             nearest,
         }
     }

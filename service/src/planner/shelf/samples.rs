@@ -322,28 +322,6 @@ fn under(r: &Rectangle, p: &Point2) -> bool {
 
 impl FreeColumns {}
 
-/// A model of the occupied voxels that no object explains (walls, unseen clutter), for
-/// the static visibility test: the objects' own voxels and the support layer removed.
-fn static_occluders(scene: &ShelfScene, boxes: &[UprightBox]) -> WorldModel {
-    let mut model = scene.world.clone();
-    let res = model.resolution();
-    for b in boxes {
-        let grown = UprightBox {
-            size: b.size + crate::math::Vector3::repeat(2.0 * res),
-            ..*b
-        };
-        model.fill_box(&grown, VoxelState::Unknown);
-    }
-    let (lo, hi) = (model.origin(), model.max_corner());
-    let floor = UprightBox {
-        center: Point3::new((lo.x + hi.x) / 2.0, (lo.y + hi.y) / 2.0, (lo.z + res) / 2.0),
-        size: crate::math::Vector3::new(hi.x - lo.x, hi.y - lo.y, res - lo.z),
-        yaw: 0.0,
-    };
-    model.fill_box(&floor, VoxelState::Unknown);
-    model
-}
-
 /// Draws up to `params.target_samples` target poses (Halton points over the workspace and
 /// yaw, shifted by the seed) and classifies what hides each.
 pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeColumns) -> TargetSamples {
@@ -409,8 +387,18 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         footprints.push(footprint);
     }
 
-    let statics = static_occluders(scene, &boxes);
-    let view = VisibilityMap::new(&statics, &scene.model_from_camera, &scene.intrinsics);
+    // The static occluders: occupied voxels that no object explains (walls, unseen clutter),
+    // the objects' own voxels (one voxel around their boxes) and the support layer left out.
+    let grown: Vec<UprightBox> = boxes
+        .iter()
+        .map(|b| UprightBox {
+            size: b.size + crate::math::Vector3::repeat(2.0 * res),
+            ..*b
+        })
+        .collect();
+    let view = VisibilityMap::with_filter(world, &scene.model_from_camera, &scene.intrinsics, |c| {
+        c.z > res && !grown.iter().any(|b| b.contains(c))
+    });
     let eye = scene.model_from_camera * Point3::origin();
     let camera_from_model = scene.model_from_camera.inverse();
     let mut points = Vec::with_capacity(footprints.len());
