@@ -1,24 +1,10 @@
 //! `rummage map` end to end (issue 4).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a test fails loudly on bad data
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+#[allow(dead_code)] // each test crate uses a part of it
+mod support;
 
-fn fixture(name: &str) -> String {
-    let root = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| env!("CARGO_MANIFEST_DIR").into());
-    PathBuf::from(root)
-        .join("../../shared/fixtures/real")
-        .join(name)
-        .to_string_lossy()
-        .into_owned()
-}
-
-fn rummage(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rummage"))
-        .args(args)
-        .output()
-        .expect("runs")
-}
+use support::cli::{assert_bad_input, fixture, rummage};
 
 #[test]
 fn issue_4_map_reports_counts_and_exports() {
@@ -95,10 +81,6 @@ fn map_bad_input_is_one_line_and_exit_code_2() {
         (vec!["map", "/no/such.pcd"], "cannot read"),
         (vec!["map", &f, "--resolution", "0.0001"], "exceed the cap"),
     ] {
-        let out = rummage(&args);
-        let stderr = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
-        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
-        assert!(stderr.contains(needle), "{args:?}: {stderr}");
+        assert_bad_input(&args, needle);
     }
 }

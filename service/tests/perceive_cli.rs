@@ -1,27 +1,12 @@
 //! `rummage perceive` end to end on the real fixtures in `../shared` (issue 3).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a test fails loudly on bad data
 
-use std::path::PathBuf;
-use std::process::{Command, Output};
+#[allow(dead_code)] // each test crate uses a part of it
+mod support;
+
+use support::cli::{assert_bad_input, fixture, rummage};
 
 use serde_json::Value;
-
-fn fixture(name: &str) -> String {
-    let path = PathBuf::from(
-        std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| env!("CARGO_MANIFEST_DIR").into()),
-    )
-    .join("../../shared/fixtures/real")
-    .join(name);
-    assert!(path.exists(), "fixture {} is missing", path.display());
-    path.to_string_lossy().into_owned()
-}
-
-fn rummage(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_rummage"))
-        .args(args)
-        .output()
-        .expect("the rummage binary runs")
-}
 
 fn perceive_json(args: &[&str]) -> Value {
     let mut all = vec!["perceive", "--json"];
@@ -105,14 +90,6 @@ fn repeat_and_picture() {
     assert!(text.contains("support:") && text.contains("ms: crop"), "{text}");
     let png = std::fs::read(&picture).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
-}
-
-fn assert_bad_input(args: &[&str], needle: &str) {
-    let out = rummage(args);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
-    assert_eq!(stderr.trim_end().lines().count(), 1, "one line: {stderr}");
-    assert!(stderr.contains(needle), "{args:?}: `{stderr}` lacks `{needle}`");
 }
 
 #[test]

@@ -4,6 +4,6 @@ mod canvas;
 mod perception;
 mod plan;
 
-pub use canvas::PictureError;
+pub use canvas::{PictureError, register_fonts};
 pub use perception::perception_picture;
 pub use plan::plan_picture;

@@ -2,7 +2,6 @@
 //! Sans that the `dejavu` crate embeds, so a fresh machine needs no system fonts).
 
 use std::path::{Path, PathBuf};
-use std::sync::Once;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -71,19 +70,9 @@ const COLOURS: [RGBColor; 6] = [
     RGBColor(140, 86, 75),
 ];
 
-fn register_fonts() {
-    static FONTS: Once = Once::new();
-    FONTS.call_once(|| {
-        // A font that fails to parse only leaves the PNG without text; SVG text is
-        // rendered by the viewer.
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Normal, dejavu::sans::regular());
-        let _ = plotters::style::register_font("sans-serif", FontStyle::Bold, dejavu::sans::bold());
-    });
-}
-
 /// Writes `figure` as `DIR/<stem>.svg` and `DIR/<stem>.png`; returns both paths.
 pub fn write_figure(dir: &Path, figure: &Figure) -> Result<Vec<PathBuf>, PlotError> {
-    register_fonts();
+    crate::picture::register_fonts();
     std::fs::create_dir_all(dir).map_err(|source| PlotError::Folder {
         path: dir.to_path_buf(),
         source,

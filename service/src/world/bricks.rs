@@ -148,15 +148,7 @@ impl BrickGrid {
             return state;
         }
         let index = self.densify(slot);
-        let bit = Self::bit([v[0] % BRICK, v[1] % BRICK, v[2] % BRICK]);
-        let word = &mut self.bricks[index][bit / 64];
-        let before = VoxelState::from_code(*word >> (bit % 64));
-        if before != state {
-            *word = (*word & !(3u64 << (bit % 64))) | (state.code() << (bit % 64));
-            self.counts.0[before as usize] -= 1;
-            self.counts.0[state as usize] += 1;
-        }
-        before
+        self.set_local(index, [v[0] % BRICK, v[1] % BRICK, v[2] % BRICK], state)
     }
 
     /// Sets the whole brick at `slot` to `state` (collapsed); returns the voxels that were

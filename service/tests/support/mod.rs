@@ -1,0 +1,3 @@
+//! Helpers shared by the command-line tests.
+
+pub mod cli;
