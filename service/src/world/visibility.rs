@@ -119,6 +119,20 @@ impl VisibilityMap {
         }
     }
 
+    /// [`VisibilityMap::visible`] for a point already in normalised image coordinates
+    /// (x/z, y/z) at camera depth `z`.
+    pub fn visible_normalised(&self, x: f32, y: f32, z: f32) -> bool {
+        if z <= 1e-4 {
+            return false;
+        }
+        let u = self.intrinsics.fx * x + self.intrinsics.cx + 0.5;
+        let v = self.intrinsics.fy * y + self.intrinsics.cy + 0.5;
+        if !(u >= 0.0 && v >= 0.0 && u < self.intrinsics.width as f32 && v < self.intrinsics.height as f32) {
+            return false;
+        }
+        z < self.nearest[v as usize * self.intrinsics.width + u as usize]
+    }
+
     /// Whether the camera sees `point_in_model`: inside the image and nearer than every
     /// occupied voxel on its pixel.
     pub fn visible(&self, point_in_model: &Point3) -> bool {

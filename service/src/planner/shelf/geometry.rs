@@ -31,9 +31,14 @@ impl From<&Rectangle> for Obb2 {
 }
 
 impl Obb2 {
-    /// Whether the two overlap, each grown by `margin` (separating axes).
+    /// Whether the two overlap, each grown by `margin` (separating axes, after a quick
+    /// test of their bounding circles).
     pub fn overlaps(&self, b: &Obb2, margin: f32) -> bool {
         let d = b.center - self.center;
+        let reach = self.half.norm() + b.half.norm() + 2.0 * margin * std::f32::consts::SQRT_2;
+        if d.norm_squared() > reach * reach {
+            return false;
+        }
         for axis in [self.u, self.v, b.u, b.v] {
             let ra = (self.half.x + margin) * self.u.dot(&axis).abs()
                 + (self.half.y + margin) * self.v.dot(&axis).abs();

@@ -5,7 +5,7 @@
 
 use super::geometry::{footprints_overlap, inside};
 use super::moves::{MoveKind, Placement, placements};
-use super::samples::{FreeColumns, TargetSamples, sample_targets};
+use super::samples::{FreeColumns, TargetSamples, hidden_by, sample_targets};
 use super::scene::{ShelfObject, ShelfParams, ShelfScene};
 use crate::math::{Point2, Vector2};
 use crate::perception::Rectangle;
@@ -42,6 +42,7 @@ pub struct ShelfModel {
     revealable: Vec<u64>,
     extent: (Point2, Point2),
     clearance: f32,
+    model_from_camera: crate::math::Isometry3,
     root: ShelfBelief,
 }
 
@@ -56,7 +57,7 @@ impl ShelfModel {
         let samples = sample_targets(scene, params, &columns);
         let words = samples.len().div_ceil(64);
         let placements = (0..scene.objects.len())
-            .map(|j| placements(scene, params, &samples, &columns, j))
+            .map(|j| placements(scene, params, &columns, j))
             .collect();
         let mut start_hides = vec![vec![0u64; words]; scene.objects.len()];
         let mut revealable = vec![0u64; words];
@@ -78,6 +79,7 @@ impl ShelfModel {
             revealable,
             extent: scene.extent,
             clearance: params.clearance,
+            model_from_camera: scene.model_from_camera,
             root: ShelfBelief {
                 at: vec![0; scene.objects.len()],
                 revealed: vec![0; words],
@@ -127,13 +129,22 @@ impl ShelfModel {
         }
     }
 
+    /// The samples object `j` hides at its candidate destination `p`.
+    pub fn hides(&self, j: usize, p: usize) -> &[u64] {
+        let placement = &self.placements[j][p];
+        placement.hides.get_or_init(|| {
+            let shape = self.objects[j].upright(&placement.footprint);
+            hidden_by(&self.samples, &shape, &self.model_from_camera)
+        })
+    }
+
     /// Samples seen with the objects at `at`.
     fn seen(&self, at: &[u16]) -> Vec<u64> {
         let mut blocked = vec![0u64; self.revealable.len()];
         for (j, &p) in at.iter().enumerate() {
             let hides = match p {
                 0 => &self.start_hides[j],
-                p => &self.placements[j][p as usize - 1].hides,
+                p => self.hides(j, p as usize - 1),
             };
             for (b, h) in blocked.iter_mut().zip(hides) {
                 *b |= h;

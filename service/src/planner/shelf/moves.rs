@@ -4,7 +4,7 @@
 //! serves it and the samples it would hide there.
 
 use super::geometry::{footprints_overlap, halton, inside, swept};
-use super::samples::{FreeColumns, TargetSamples, hidden_by};
+use super::samples::FreeColumns;
 use super::scene::{ShelfParams, ShelfScene};
 use crate::math::{Point2, Vector2};
 use crate::perception::Rectangle;
@@ -38,8 +38,9 @@ pub struct Placement {
     pub arm: Arm,
     /// For pushes: the area swept on the way.
     pub sweep: Option<Rectangle>,
-    /// Samples the object would hide standing there (bitset).
-    pub hides: Vec<u64>,
+    /// Samples the object would hide standing there (bitset), worked out the first time a
+    /// plan moves the object there: objects that never become movable cost nothing.
+    pub hides: std::sync::OnceLock<Vec<u64>>,
 }
 
 fn arm_for(scene: &ShelfScene, params: &ShelfParams, at: &Point2) -> Option<Arm> {
@@ -63,7 +64,6 @@ fn arm_for(scene: &ShelfScene, params: &ShelfParams, at: &Point2) -> Option<Arm>
 pub fn placements(
     scene: &ShelfScene,
     params: &ShelfParams,
-    samples: &TargetSamples,
     columns: &FreeColumns,
     index: usize,
 ) -> Vec<Placement> {
@@ -80,13 +80,12 @@ pub fn placements(
     let mut out = Vec::new();
     let mut push = |footprint: Rectangle, kind: MoveKind, sweep: Option<Rectangle>| {
         if let Some(arm) = arm_for(scene, params, &footprint.center) {
-            let hides = hidden_by(samples, &object.upright(&footprint), scene);
             out.push(Placement {
                 footprint,
                 kind,
                 arm,
                 sweep,
-                hides,
+                hides: std::sync::OnceLock::new(),
             });
         }
     };

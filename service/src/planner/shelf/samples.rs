@@ -46,7 +46,7 @@ struct ImageIndex {
 }
 
 impl ImageIndex {
-    fn new(bounds: &[[f32; 5]]) -> Self {
+    fn new(bounds: &[[f32; 5]], skip: &[bool]) -> Self {
         let cell = 0.02;
         let centre = |b: &[f32; 5]| [(b[0] + b[1]) / 2.0, (b[2] + b[3]) / 2.0];
         let (mut lo, mut hi, mut pad) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2], [0.0f32; 2]);
@@ -65,6 +65,9 @@ impl ImageIndex {
         let rows = (((hi[1] - lo[1]) / cell) as usize + 1).min(4096);
         let mut cells = vec![Vec::new(); cols * rows];
         for (i, b) in bounds.iter().enumerate() {
+            if skip[i] {
+                continue;
+            }
             let c = centre(b);
             let x = (((c[0] - lo[0]) / cell) as usize).min(cols - 1);
             let y = (((c[1] - lo[1]) / cell) as usize).min(rows - 1);
@@ -80,8 +83,8 @@ impl ImageIndex {
         }
     }
 
-    /// Samples whose bounds may meet `u0..u1` x `v0..v1`.
-    fn near(&self, u0: f32, u1: f32, v0: f32, v1: f32) -> impl Iterator<Item = u32> + '_ {
+    /// Calls `f` with every indexed sample whose bounds may meet `u0..u1` x `v0..v1`.
+    fn for_each_near(&self, u0: f32, u1: f32, v0: f32, v1: f32, mut f: impl FnMut(usize)) {
         let span = |a: f32, b: f32, k: usize, n: usize| {
             let lo = ((a - self.pad[k] - self.origin[k]) / self.cell).floor().max(0.0) as usize;
             let hi = (((b + self.pad[k] - self.origin[k]) / self.cell).floor().max(-1.0) + 1.0) as usize;
@@ -89,7 +92,13 @@ impl ImageIndex {
         };
         let (x0, x1) = span(u0, u1, 0, self.cols);
         let (y0, y1) = span(v0, v1, 1, self.rows);
-        (y0..y1).flat_map(move |y| (x0..x1).flat_map(move |x| self.cells[y * self.cols + x].iter().copied()))
+        for y in y0..y1 {
+            for cell in &self.cells[y * self.cols + x0..y * self.cols + x1] {
+                for &s in cell {
+                    f(s as usize);
+                }
+            }
+        }
     }
 }
 
@@ -118,12 +127,12 @@ impl TargetSamples {
     }
 }
 
-fn sample_points(footprint: &Rectangle, height: f32, res: f32) -> [Point3; 8] {
-    let inner = Rectangle {
-        size: footprint.size - Vector2::repeat(res).inf(&(footprint.size * 0.5)),
-        ..*footprint
-    };
-    let c = inner.corners();
+fn sample_points(footprint: &Obb2, height: f32, res: f32) -> [Point3; 8] {
+    // The footprint pulled half a voxel in (never past half its size).
+    let half = footprint.half - (Vector2::repeat(res) / 2.0).inf(&(footprint.half * 0.5));
+    let (u, v) = (footprint.u * half.x, footprint.v * half.y);
+    let o = footprint.center;
+    let c = [o - u - v, o + u - v, o + u + v, o - u + v];
     let (low, high) = (1.5 * res, height - 0.5 * res);
     [
         Point3::new(c[0].x, c[0].y, low),
@@ -349,13 +358,23 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
             ..*o
         })
         .collect();
-    let mut hidden_cells = columns.hidden_cells(&lo, &hi);
-    hidden_cells.retain(|c| !grown.iter().any(|o| o.contains(c)));
     let distance = columns.free_distance();
     // A footprint is clear of free columns when its circumradius (plus a column's
     // half-diagonal) is below the distance to the nearest one.
     let reach = t.xy().norm() / 2.0 + res;
+    // A free column nearer the centre than this lies under the footprint whatever its yaw
+    // (the chamfer distance overestimates by at most 8%).
+    let inner = t.x.min(t.y) / 2.0 / 1.09 - 0.71 * res;
+    // Columns no sample can be centred on are dropped before drawing: too near the
+    // workspace's edge, or a free column, for any yaw.
+    let edge = t.x.min(t.y) / 2.0 - res;
+    let mut hidden_cells = columns.hidden_cells(
+        &Point2::new(lo.x + edge, lo.y + edge),
+        &Point2::new(hi.x - edge, hi.y - edge),
+    );
+    hidden_cells.retain(|c| !grown.iter().any(|o| o.contains(c)) && columns.at(&distance, c) >= inner);
     let mut footprints = Vec::with_capacity(params.target_samples);
+    let mut obbs = Vec::with_capacity(params.target_samples);
     let attempts = if hidden_cells.is_empty() {
         0
     } else {
@@ -380,11 +399,14 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         if object_obbs.iter().any(|o| o.overlaps(&obb, 0.0)) {
             continue;
         }
-        // Far from every free column: accepted at once; else checked column by column.
-        if columns.at(&distance, &footprint.center) < reach && columns.any_free_under_obb(&obb) {
+        // Far from every free column: accepted at once; a free column well inside the
+        // footprint: rejected at once; in between, checked column by column.
+        let clearance = columns.at(&distance, &footprint.center);
+        if clearance < inner || (clearance < reach && columns.any_free_under_obb(&obb)) {
             continue;
         }
         footprints.push(footprint);
+        obbs.push(obb);
     }
 
     // The static occluders: occupied voxels that no object explains (walls, unseen clutter),
@@ -413,9 +435,8 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     let eye_local: Vec<_> = slabs.iter().map(|s| s.in_box_frame(&eye)).collect();
     let rotation = camera_from_model.rotation.to_rotation_matrix().into_inner();
     let translation = camera_from_model.translation.vector;
-    for f in &footprints {
+    for f in &obbs {
         let pts = sample_points(f, t.z, res);
-        static_hidden.push(pts.iter().any(|p| !view.visible(p)));
         let mut b = [
             f32::INFINITY,
             f32::NEG_INFINITY,
@@ -426,19 +447,36 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         let mut image = [[0.0f32; 3]; 8];
         for (k, p) in pts.iter().enumerate() {
             let c = rotation * p.coords + translation;
-            let z = c.z.max(1e-3);
-            image[k] = [c.x / z, c.y / z, c.z];
-            b[0] = b[0].min(c.x / z);
-            b[1] = b[1].max(c.x / z);
-            b[2] = b[2].min(c.y / z);
-            b[3] = b[3].max(c.y / z);
+            let inverse = 1.0 / c.z.max(1e-3);
+            let (x, y) = (c.x * inverse, c.y * inverse);
+            image[k] = [x, y, c.z];
+            b[0] = b[0].min(x);
+            b[1] = b[1].max(x);
+            b[2] = b[2].min(y);
+            b[3] = b[3].max(y);
             b[4] = b[4].max(c.z);
         }
         projected.push(image);
+        let hidden_for_good = image.iter().any(|q| !view.visible_normalised(q[0], q[1], q[2]));
+        static_hidden.push(hidden_for_good);
         let mut mask = 0u32;
-        for (j, slab) in slabs.iter().enumerate().take(32) {
-            if may_hide(object_views[j].as_ref(), &b) && pts.iter().any(|p| slab.hit_local(&eye_local[j], p))
-            {
+        // What something static hides, no object's move reveals: no mask needed.
+        for (j, slab) in slabs
+            .iter()
+            .enumerate()
+            .take(if hidden_for_good { 0 } else { 32 })
+        {
+            let view = object_views[j].as_ref();
+            if !may_hide(view, &b) {
+                continue;
+            }
+            // Only points inside the object's image bounds and beyond its nearest depth.
+            let hidden = pts.iter().zip(&image).any(|(p, q)| {
+                view.is_none_or(|v| {
+                    q[0] >= v[0] && q[0] <= v[1] && q[1] >= v[2] && q[1] <= v[3] && q[2] > v[4]
+                }) && slab.hit_local(&eye_local[j], p)
+            });
+            if hidden {
                 mask |= 1 << j;
             }
         }
@@ -446,12 +484,13 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         bounds.push(b);
         points.push(pts);
     }
+    let index = ImageIndex::new(&bounds, &static_hidden);
     TargetSamples {
         footprints,
         points,
         occluders,
         static_hidden,
-        index: ImageIndex::new(&bounds),
+        index,
         bounds,
         projected,
     }
@@ -495,34 +534,46 @@ fn may_hide(view: Option<&[f32; 5]>, sample: &[f32; 5]) -> bool {
 }
 
 /// The samples a box would hide (some sample point behind it), as a bitset over samples.
-pub fn hidden_by(samples: &TargetSamples, shape: &UprightBox, scene: &ShelfScene) -> Vec<u64> {
+pub fn hidden_by(
+    samples: &TargetSamples,
+    shape: &UprightBox,
+    model_from_camera: &crate::math::Isometry3,
+) -> Vec<u64> {
     let mut bits = vec![0u64; samples.len().div_ceil(64)];
-    let eye = scene.model_from_camera * Point3::origin();
-    let camera_from_model = scene.model_from_camera.inverse();
+    let eye = model_from_camera * Point3::origin();
+    let camera_from_model = model_from_camera.inverse();
     // Only samples whose image bounds meet the box's, and that reach farther than its
     // nearest point, can be behind it; samples something static hides do not matter.
     let view = image_bounds(shape, &camera_from_model);
-    let candidates: Box<dyn Iterator<Item = usize>> = match &view {
-        Some(v) => Box::new(samples.index.near(v[0], v[1], v[2], v[3]).map(|s| s as usize)),
-        None => Box::new(0..samples.len()),
-    };
-    let candidates =
-        candidates.filter(|&s| !samples.static_hidden[s] && may_hide(view.as_ref(), &samples.bounds[s]));
+    // A point outside the box's image bounds, or nearer than the box, cannot be behind it.
     let slab = Slab::from(shape);
     let eye_local = slab.in_box_frame(&eye);
-    // A point outside the box's image bounds, or nearer than the box, cannot be behind it.
-    let behind_bounds = |q: &[f32; 3]| {
-        view.as_ref()
-            .is_none_or(|v| q[0] >= v[0] && q[0] <= v[1] && q[1] >= v[2] && q[1] <= v[3] && q[2] > v[4])
-    };
-    for s in candidates {
-        let hit = samples.points[s]
-            .iter()
-            .zip(&samples.projected[s])
-            .any(|(p, q)| behind_bounds(q) && slab.hit_local(&eye_local, p));
+    let mut test = |s: usize| {
+        let b = &samples.bounds[s];
+        let Some(v) = view.as_ref() else {
+            if !samples.static_hidden[s] && samples.points[s].iter().any(|p| slab.hit_local(&eye_local, p)) {
+                bits[s / 64] |= 1 << (s % 64);
+            }
+            return;
+        };
+        if !(b[1] >= v[0] && b[0] <= v[1] && b[3] >= v[2] && b[2] <= v[3] && b[4] > v[4]) {
+            return;
+        }
+        let hit = samples.points[s].iter().zip(&samples.projected[s]).any(|(p, q)| {
+            q[0] >= v[0]
+                && q[0] <= v[1]
+                && q[1] >= v[2]
+                && q[1] <= v[3]
+                && q[2] > v[4]
+                && slab.hit_local(&eye_local, p)
+        });
         if hit {
             bits[s / 64] |= 1 << (s % 64);
         }
+    };
+    match &view {
+        Some(v) => samples.index.for_each_near(v[0], v[1], v[2], v[3], &mut test),
+        None => (0..samples.len()).for_each(&mut test),
     }
     bits
 }
