@@ -10,7 +10,7 @@ use super::args::PerceiveArgs;
 use super::error::CliError;
 use crate::perception::{Perception, PerceptionConfig, StageTimings, decode, perceive};
 use crate::picture::perception_picture;
-use crate::wire::{perception_report, timings};
+use crate::wire::perception_report;
 
 /// Reads a cloud file by name, mapping failures to input errors.
 pub fn read_cloud(path: &Path, max_points: usize) -> Result<rummage_client::cloud::CloudFile, CliError> {
@@ -63,7 +63,7 @@ pub fn run(args: &PerceiveArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if args.json {
         writeln!(out, "{}", serde_json::to_string(&report).unwrap_or_default())?;
     } else {
-        write_table(out, &report, &timings(&perception.timings))?;
+        write_table(out, &report)?;
         if let Some(path) = &args.picture {
             writeln!(out, "wrote {}", path.display())?;
         }
@@ -71,7 +71,7 @@ pub fn run(args: &PerceiveArgs, out: &mut dyn Write) -> Result<(), CliError> {
     Ok(())
 }
 
-fn write_table(out: &mut dyn Write, r: &PerceptionReport, _last: &PerceptionTimings) -> Result<(), CliError> {
+fn write_table(out: &mut dyn Write, r: &PerceptionReport) -> Result<(), CliError> {
     writeln!(
         out,
         "points: {} total, {} valid, {} in workspace",
