@@ -6,7 +6,7 @@ use clap::{Args, Parser, Subcommand, ValueEnum};
 
 /// Rummage: plan which objects a robot should move so that its camera sees what they hide.
 #[derive(Debug, Parser)]
-#[command(name = "rummage", version, about, long_about = None, propagate_version = true)]
+#[command(name = "rummage", version, propagate_version = true)]
 pub struct Cli {
     /// What to do.
     #[command(subcommand)]
