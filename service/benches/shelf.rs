@@ -33,6 +33,7 @@ fn object(
         movable: occluded_by.is_empty(),
         occluded_by,
         colour: None,
+        depth_guessed: false,
     }
 }
 

@@ -35,7 +35,8 @@ impl TargetSpec {
         }
     }
 
-    /// Whether `o` is the target (its size, or its colour when one is given).
+    /// Whether `o` is the target: its colour when one is given, else its size (only its
+    /// width and height when its depth was guessed from a front view).
     pub fn matches(&self, o: &ShelfObject) -> bool {
         if let (Some(want), Some(got)) = (self.colour, o.colour) {
             let d: f32 = (0..3)
@@ -44,13 +45,19 @@ impl TargetSpec {
                 .sqrt();
             return d <= self.colour_tolerance;
         }
+        let tall = (o.height - self.size.z).abs() <= self.size_tolerance;
+        if o.depth_guessed {
+            // Only the front was seen: its width must match one of the target's sides.
+            let w = o.seen_width();
+            return tall
+                && ((w - self.size.x).abs() <= self.size_tolerance
+                    || (w - self.size.y).abs() <= self.size_tolerance);
+        }
         let mut a = [o.footprint.size.x, o.footprint.size.y];
         let mut b = [self.size.x, self.size.y];
         a.sort_by(f32::total_cmp);
         b.sort_by(f32::total_cmp);
-        (a[0] - b[0]).abs() <= self.size_tolerance
-            && (a[1] - b[1]).abs() <= self.size_tolerance
-            && (o.height - self.size.z).abs() <= self.size_tolerance
+        tall && (a[0] - b[0]).abs() <= self.size_tolerance && (a[1] - b[1]).abs() <= self.size_tolerance
     }
 }
 

@@ -22,6 +22,8 @@ pub struct ShelfObject {
     pub occluded_by: Vec<u32>,
     /// Mean colour, when the cloud had colour.
     pub colour: Option<[u8; 3]>,
+    /// Only its front was seen: its depth (along the view) is a guess.
+    pub depth_guessed: bool,
 }
 
 impl ShelfObject {
@@ -35,6 +37,17 @@ impl ShelfObject {
             movable: o.movable,
             occluded_by: o.occluded_by.clone(),
             colour: o.colour,
+            depth_guessed: o.depth_extended,
+        }
+    }
+
+    /// The footprint side seen across the view (the one less aligned with support y).
+    pub fn seen_width(&self) -> f32 {
+        let (u, v) = self.footprint.axes();
+        if u.y.abs() <= v.y.abs() {
+            self.footprint.size.x
+        } else {
+            self.footprint.size.y
         }
     }
 

@@ -18,6 +18,7 @@ fn object(id: u32, x: f32, y: f32, w: f32, d: f32, h: f32, graspable: bool) -> S
         movable: true,
         occluded_by: Vec::new(),
         colour: None,
+        depth_guessed: false,
     }
 }
 
@@ -182,6 +183,19 @@ fn a_visible_target_ends_the_search() {
     ];
     let (plan, _) = run(objects, &params(500));
     assert_eq!(plan.status, ShelfStatus::TargetVisible { object: 0 });
+}
+
+#[test]
+fn a_target_seen_only_from_the_front_still_matches() {
+    let target = TargetSpec::of_size(Vector3::new(0.04, 0.04, 0.1));
+    // Perception extends a front view to the default depth of 8 cm.
+    let mut front = object(0, 0.0, 0.55, 0.045, 0.08, 0.1, true);
+    assert!(!target.matches(&front), "an 8 cm deep box is not the target");
+    front.depth_guessed = true;
+    assert!(target.matches(&front), "but its depth was only guessed");
+    let mut wide = object(1, 0.0, 0.55, 0.12, 0.08, 0.1, true);
+    wide.depth_guessed = true;
+    assert!(!target.matches(&wide));
 }
 
 #[test]
