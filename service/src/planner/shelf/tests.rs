@@ -38,24 +38,31 @@ fn adaptive() -> Strategy {
     }
 }
 
-fn run(objects: Vec<ShelfObject>, p: &ShelfParams) -> (ShelfPlan, ShelfModel) {
+/// Calls `f` with the scene a perfect sensor 0.35 m above the support would see.
+fn with_scene<R>(objects: Vec<ShelfObject>, f: impl FnOnce(&ShelfScene) -> R) -> R {
     let camera = camera_over_support(0.35, 25.0);
     let world = synthetic_world(&objects, EXTENT, 0.35, &camera, 0.01).unwrap();
-    let scene = ShelfScene {
+    f(&ShelfScene {
         objects,
         extent: EXTENT,
         world: &world,
         model_from_camera: camera,
         intrinsics: Intrinsics::KINECT,
-    };
-    let plan = plan_shelf(
-        &scene,
+    })
+}
+
+fn plan_of(scene: &ShelfScene, p: &ShelfParams) -> ShelfPlan {
+    plan_shelf(
+        scene,
         p,
         &TargetSpec::of_size(p.target_size),
         adaptive(),
         SearchLimits::default(),
-    );
-    (plan, ShelfModel::new(&scene, p))
+    )
+}
+
+fn run(objects: Vec<ShelfObject>, p: &ShelfParams) -> (ShelfPlan, ShelfModel) {
+    with_scene(objects, |scene| (plan_of(scene, p), ShelfModel::new(scene, p)))
 }
 
 #[test]
@@ -80,29 +87,15 @@ fn samples_behind_two_objects_in_a_line_need_a_two_step_plan() {
     let mut back = object(1, 0.0, 0.56, 0.12, 0.05, 0.25, true);
     back.movable = false;
     back.occluded_by = vec![0];
-    let objects = vec![front, back];
     let p = params(2000);
-    let camera = camera_over_support(0.35, 25.0);
-    let world = synthetic_world(&objects, EXTENT, 0.35, &camera, 0.01).unwrap();
-    let scene = ShelfScene {
-        objects,
-        extent: EXTENT,
-        world: &world,
-        model_from_camera: camera,
-        intrinsics: Intrinsics::KINECT,
-    };
-    let model = ShelfModel::new(&scene, &p);
-    let one = best_sequence(&model, model.root(), 1, SearchLimits::default())
-        .best
-        .unwrap();
+    let (one, plan) = with_scene(vec![front, back], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let one = best_sequence(&model, model.root(), 1, SearchLimits::default())
+            .best
+            .unwrap();
+        (one, plan_of(scene, &p))
+    });
     assert_eq!(one.gain, 0, "no single move reveals anything");
-    let plan = plan_shelf(
-        &scene,
-        &p,
-        &TargetSpec::of_size(p.target_size),
-        adaptive(),
-        SearchLimits::default(),
-    );
     assert_eq!(plan.status, ShelfStatus::Planned);
     assert_eq!(plan.horizon_used, 2);
     let moved: Vec<u32> = plan.moves.iter().map(|m| m.object).collect();
