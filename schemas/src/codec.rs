@@ -30,6 +30,33 @@ pub enum CodecError {
     Json(#[from] serde_json::Error),
 }
 
+impl Encoding {
+    /// The Zenoh encoding (MIME-like string) a payload of this encoding travels with.
+    pub fn mime(self) -> &'static str {
+        match self {
+            Self::Bincode => BINCODE_MIME,
+            Self::Json => JSON_MIME,
+        }
+    }
+
+    /// The encoding a Zenoh encoding string names: `application/json` (or `text/json`)
+    /// is JSON; `application/octet-stream` and `zenoh/bytes` (Zenoh's default when a
+    /// sender sets none) are bincode; a `;schema` suffix is ignored. Anything else: `None`.
+    pub fn from_mime(mime: &str) -> Option<Self> {
+        let base = mime.split(';').next().unwrap_or("").trim();
+        match base {
+            "application/json" | "text/json" => Some(Self::Json),
+            "application/octet-stream" | "zenoh/bytes" | "" => Some(Self::Bincode),
+            _ => None,
+        }
+    }
+}
+
+/// The Zenoh encoding of JSON payloads.
+pub const JSON_MIME: &str = "application/json";
+/// The Zenoh encoding of bincode payloads.
+pub const BINCODE_MIME: &str = "application/octet-stream";
+
 fn bincode_config() -> bincode::config::Configuration {
     bincode::config::standard()
 }

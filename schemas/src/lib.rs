@@ -5,11 +5,14 @@
 //! private to `rummage-service` and are converted at its boundary.
 #![warn(missing_docs)]
 
+pub mod bus;
 mod bytes;
 pub mod cloud;
 pub mod codec;
+pub mod keys;
 pub mod perception;
 pub mod plan;
+pub mod store;
 pub mod study;
 pub mod world;
 

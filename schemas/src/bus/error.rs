@@ -1,0 +1,50 @@
+//! The error a query is refused with (or an error event for a put).
+
+use serde::{Deserialize, Serialize};
+
+/// What kind of error, for programs; the message is for people.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ErrorCode {
+    /// The payload is not a valid message of the key's type.
+    Decode,
+    /// The Zenoh encoding is neither JSON nor bincode.
+    Encoding,
+    /// The message speaks another protocol version.
+    Version,
+    /// The key names no valid scene or part.
+    Key,
+    /// The cloud has more points than the daemon accepts.
+    CloudTooLarge,
+    /// The cloud is malformed or has no usable point.
+    BadCloud,
+    /// A parameter is out of its range.
+    InvalidParameter,
+    /// The scene has no observation yet.
+    UnknownScene,
+    /// The observation the plan names was not integrated in time.
+    ObservationTimeout,
+    /// The observation was seen, but perception found no support in it.
+    Perception,
+    /// The plan was not ready before the deadline.
+    Deadline,
+    /// The scene's mailbox is full; try again.
+    Busy,
+    /// The daemon is shutting down.
+    ShuttingDown,
+    /// State could not be made durable.
+    Storage,
+    /// A bug: please report it.
+    Internal,
+}
+
+/// The payload of a `reply_err`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ErrorReply {
+    /// [`crate::PROTOCOL_VERSION`].
+    pub version: u16,
+    /// What kind.
+    pub code: ErrorCode,
+    /// Why, in a sentence.
+    pub message: String,
+}

@@ -1,0 +1,109 @@
+//! Golden bytes: the wire forms of the bus messages must not change by accident.
+
+use super::*;
+use crate::codec::{Encoding, decode, encode};
+
+fn request() -> PlanRequest {
+    PlanRequest {
+        seed: 7,
+        ..PlanRequest::for_target([0.04, 0.04, 0.1])
+    }
+}
+
+#[test]
+fn plan_request_json_golden() {
+    let json = String::from_utf8(encode(&request(), Encoding::Json).unwrap()).unwrap();
+    assert_eq!(
+        json,
+        r#"{"version":1,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null}"#
+    );
+    assert_eq!(decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap(), request());
+}
+
+#[test]
+fn plan_request_bincode_golden() {
+    let bytes = encode(&request(), Encoding::Bincode).unwrap();
+    let f = |x: f32| x.to_le_bytes();
+    let mut expected = vec![1u8]; // version; then the size, an array: no length
+    for x in [0.04f32, 0.04, 0.1] {
+        expected.extend(f(x));
+    }
+    expected.push(0); // no colour
+    expected.extend([1, 3]); // horizons
+    expected.extend([251, 0x20, 0x4e]); // 20,000 as a u16 varint
+    expected.push(50);
+    expected.push(7);
+    expected.extend([251, 0x10, 0x27]); // 10,000
+    expected.extend([0, 0]); // no sequence, no observation
+    assert_eq!(bytes, expected);
+    assert_eq!(decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(), request());
+}
+
+#[test]
+fn error_reply_golden() {
+    let reply = ErrorReply {
+        version: 1,
+        code: ErrorCode::UnknownScene,
+        message: "no".into(),
+    };
+    let json = String::from_utf8(encode(&reply, Encoding::Json).unwrap()).unwrap();
+    assert_eq!(json, r#"{"version":1,"code":"unknown_scene","message":"no"}"#);
+    let bytes = encode(&reply, Encoding::Bincode).unwrap();
+    assert_eq!(bytes, [1, 7, 2, b'n', b'o']);
+}
+
+#[test]
+fn event_json_names_its_kind() {
+    let event = Event {
+        version: 1,
+        scene: "s".into(),
+        stamp_ms: 5,
+        event: EventKind::TargetFound { object: Some(2) },
+    };
+    let json = String::from_utf8(encode(&event, Encoding::Json).unwrap()).unwrap();
+    assert_eq!(
+        json,
+        r#"{"version":1,"scene":"s","stamp_ms":5,"event":{"target_found":{"object":2}}}"#
+    );
+    assert_eq!(decode::<Event>(json.as_bytes(), Encoding::Json).unwrap(), event);
+    let bytes = encode(&event, Encoding::Bincode).unwrap();
+    assert_eq!(decode::<Event>(&bytes, Encoding::Bincode).unwrap(), event);
+}
+
+#[test]
+fn world_request_golden() {
+    let req = WorldRequest {
+        version: 1,
+        snapshot: true,
+    };
+    assert_eq!(encode(&req, Encoding::Bincode).unwrap(), [1, 1]);
+    assert_eq!(
+        encode(&req, Encoding::Json).unwrap(),
+        br#"{"version":1,"snapshot":true}"#
+    );
+}
+
+#[test]
+fn versions_are_read_before_the_rest() {
+    let bytes = encode(&request(), Encoding::Bincode).unwrap();
+    assert_eq!(peek_version(&bytes, Encoding::Bincode), Some(1));
+    assert_eq!(check_version(&bytes, Encoding::Bincode), Ok(()));
+    let future = br#"{"version":9,"whatever":[]}"#;
+    assert_eq!(
+        check_version(future, Encoding::Json),
+        Err(VersionError::Unsupported { got: 9, expected: 1 })
+    );
+    assert_eq!(check_version(b"[]", Encoding::Json), Err(VersionError::Missing));
+    assert_eq!(check_version(b"", Encoding::Bincode), Err(VersionError::Missing));
+}
+
+#[test]
+fn mimes_name_encodings() {
+    assert_eq!(Encoding::from_mime("application/json"), Some(Encoding::Json));
+    assert_eq!(Encoding::from_mime("zenoh/bytes"), Some(Encoding::Bincode));
+    assert_eq!(Encoding::from_mime("application/octet-stream;x"), Some(Encoding::Bincode));
+    assert_eq!(Encoding::from_mime("text/plain"), None);
+    for e in [Encoding::Json, Encoding::Bincode] {
+        assert_eq!(Encoding::from_mime(e.mime()), Some(e));
+    }
+}

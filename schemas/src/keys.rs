@@ -1,0 +1,186 @@
+//! Every Zenoh key expression Rummage uses, built in one place, with what travels on it.
+//!
+//! A scene is one robot's shelf, named by a scene id of 1 to 64 characters from
+//! `[A-Za-z0-9_.-]` (so that it is always exactly one key chunk).
+//!
+//! | key | kind | request → reply |
+//! |---|---|---|
+//! | `rummage/<scene>/observation` | put | [`crate::bus::ObservationPut`] (errors on `events`) |
+//! | `rummage/<scene>/plan` | query | [`crate::bus::PlanRequest`] → [`crate::bus::PlanReply`] |
+//! | `rummage/<scene>/world` | query | [`crate::bus::WorldRequest`] → [`crate::bus::WorldReply`] |
+//! | `rummage/<scene>/executed` | put | [`crate::bus::ExecutedPut`] (errors on `events`) |
+//! | `rummage/<scene>/reset` | query | [`crate::bus::ResetRequest`] → [`crate::bus::ResetReply`] |
+//! | `rummage/<scene>/events` | published by the daemon | [`crate::bus::Event`] |
+//! | `rummage/@daemons/<id>` | liveliness token | none: present while the daemon runs |
+//! | `rummage/@daemons/<id>/status` | query | empty → [`crate::bus::DaemonStatus`] |
+//!
+//! A failed query is answered with `reply_err` carrying a [`crate::bus::ErrorReply`]. Every
+//! payload is bincode or JSON, told apart by the Zenoh encoding ([`crate::Encoding::mime`]);
+//! replies come in the encoding of the request.
+
+/// The first chunk of every key.
+pub const ROOT: &str = "rummage";
+/// Where daemons announce themselves.
+pub const DAEMONS: &str = "rummage/@daemons";
+/// Longest scene (and daemon) id.
+pub const MAX_ID_LEN: usize = 64;
+
+/// The parts of a scene's key space.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SceneKey {
+    /// `observation` (put).
+    Observation,
+    /// `plan` (query).
+    Plan,
+    /// `world` (query).
+    World,
+    /// `executed` (put).
+    Executed,
+    /// `reset` (query).
+    Reset,
+    /// `events` (published).
+    Events,
+}
+
+impl SceneKey {
+    /// Every part, in the table's order.
+    pub const ALL: [SceneKey; 6] = [
+        Self::Observation,
+        Self::Plan,
+        Self::World,
+        Self::Executed,
+        Self::Reset,
+        Self::Events,
+    ];
+
+    /// The last chunk of the key.
+    pub fn chunk(self) -> &'static str {
+        match self {
+            Self::Observation => "observation",
+            Self::Plan => "plan",
+            Self::World => "world",
+            Self::Executed => "executed",
+            Self::Reset => "reset",
+            Self::Events => "events",
+        }
+    }
+
+    /// The key of this part for one scene.
+    pub fn of(self, scene: &SceneId) -> String {
+        format!("{ROOT}/{}/{}", scene.as_str(), self.chunk())
+    }
+
+    /// The key expression matching this part of every scene (`rummage/*/<chunk>`).
+    pub fn every_scene(self) -> String {
+        format!("{ROOT}/*/{}", self.chunk())
+    }
+}
+
+/// A scene id (or daemon id) that is known to be one valid key chunk.
+#[derive(Debug, Clone, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct SceneId(String);
+
+/// Why a string is not a valid id.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum IdError {
+    /// Empty, or longer than [`MAX_ID_LEN`].
+    #[error("an id has 1 to {MAX_ID_LEN} characters, this one {0}")]
+    Length(usize),
+    /// A character outside `[A-Za-z0-9_.-]`, or an id starting with `@`.
+    #[error("{0:?} is not allowed in an id (use A-Z, a-z, 0-9, '_', '.', '-')")]
+    Character(char),
+}
+
+impl SceneId {
+    /// Checks `id`.
+    pub fn new(id: impl Into<String>) -> Result<Self, IdError> {
+        let id = id.into();
+        if id.is_empty() || id.len() > MAX_ID_LEN {
+            return Err(IdError::Length(id.chars().count()));
+        }
+        if let Some(c) = id
+            .chars()
+            .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '-')))
+        {
+            return Err(IdError::Character(c));
+        }
+        Ok(Self(id))
+    }
+
+    /// The id.
+    pub fn as_str(&self) -> &str {
+        &self.0
+    }
+}
+
+impl std::fmt::Display for SceneId {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+/// Reads `rummage/<scene>/<chunk>` back into its scene and part.
+pub fn parse(key: &str) -> Option<(SceneId, SceneKey)> {
+    let mut parts = key.split('/');
+    let (root, scene, chunk) = (parts.next()?, parts.next()?, parts.next()?);
+    if root != ROOT || parts.next().is_some() {
+        return None;
+    }
+    let part = SceneKey::ALL.into_iter().find(|k| k.chunk() == chunk)?;
+    Some((SceneId::new(scene).ok()?, part))
+}
+
+/// The liveliness token of daemon `id`.
+pub fn daemon_token(id: &SceneId) -> String {
+    format!("{DAEMONS}/{}", id.as_str())
+}
+
+/// The status queryable of daemon `id`.
+pub fn daemon_status(id: &SceneId) -> String {
+    format!("{DAEMONS}/{}/status", id.as_str())
+}
+
+/// Matches every daemon's liveliness token.
+pub fn every_daemon() -> String {
+    format!("{DAEMONS}/*")
+}
+
+/// Matches every daemon's status queryable.
+pub fn every_daemon_status() -> String {
+    format!("{DAEMONS}/*/status")
+}
+
+/// The daemon id of a liveliness token's key.
+pub fn daemon_of_token(key: &str) -> Option<&str> {
+    key.strip_prefix(DAEMONS)?.strip_prefix('/').filter(|id| !id.contains('/'))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_round_trip() {
+        let scene = SceneId::new("fridge-1").unwrap();
+        for part in SceneKey::ALL {
+            let key = part.of(&scene);
+            assert_eq!(parse(&key), Some((scene.clone(), part)));
+        }
+        assert_eq!(SceneKey::Plan.of(&scene), "rummage/fridge-1/plan");
+        assert_eq!(SceneKey::Plan.every_scene(), "rummage/*/plan");
+        assert_eq!(daemon_status(&scene), "rummage/@daemons/fridge-1/status");
+        assert_eq!(daemon_of_token("rummage/@daemons/d1"), Some("d1"));
+        assert_eq!(daemon_of_token("rummage/@daemons/d1/status"), None);
+    }
+
+    #[test]
+    fn bad_ids_are_refused() {
+        assert_eq!(SceneId::new(""), Err(IdError::Length(0)));
+        assert_eq!(SceneId::new("a/b"), Err(IdError::Character('/')));
+        assert_eq!(SceneId::new("a*"), Err(IdError::Character('*')));
+        assert_eq!(SceneId::new("@x"), Err(IdError::Character('@')));
+        assert!(SceneId::new("x".repeat(65)).is_err());
+        assert_eq!(parse("rummage/a/b/plan"), None);
+        assert_eq!(parse("rummage/a/unknown"), None);
+    }
+}
