@@ -9,6 +9,7 @@ pub mod bus;
 mod bytes;
 pub mod cloud;
 pub mod codec;
+pub mod config;
 pub mod keys;
 pub mod perception;
 pub mod plan;

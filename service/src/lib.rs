@@ -4,11 +4,14 @@
 //! nothing of Zenoh or tokio; `study` runs seeded experiments on the engine; `cli` holds the
 //! `rummage` command line, whose binary only parses arguments and calls [`cli::run`].
 
+pub mod bus;
 pub mod cli;
+pub mod daemon;
 pub mod math;
 pub mod perception;
 pub mod picture;
 pub mod planner;
+pub mod store;
 pub mod study;
 #[cfg(test)]
 pub(crate) mod testing;

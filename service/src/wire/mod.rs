@@ -2,8 +2,10 @@
 
 mod perception;
 mod plan;
+mod scene;
 mod world;
 
 pub use perception::{millis, object_info, perception_report, timings};
 pub use plan::{plan_report, planned_action, status_name};
+pub use scene::{camera_intrinsics, intrinsics, isometry, object_box, pose3};
 pub use world::{voxel_counts, world_from_snapshot, world_snapshot};

@@ -1,0 +1,120 @@
+//! The daemon's configuration file (TOML): every field has a default, so an empty file
+//! (or none) is a working configuration. `deploy/rummaged.toml` lists them all.
+
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+/// `rummaged`'s configuration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DaemonConfig {
+    /// The daemon's id, in its liveliness token `rummage/@daemons/<id>` (default
+    /// `rummaged`).
+    pub id: String,
+    /// Where scene state is kept; `None`: `$XDG_STATE_HOME/rummage` (or
+    /// `~/.local/state/rummage`).
+    pub state_dir: Option<PathBuf>,
+    /// The Zenoh session.
+    pub zenoh: ZenohConfig,
+    /// Limits on what the daemon accepts.
+    pub limits: LimitsConfig,
+    /// The world model.
+    pub world: WorldConfig,
+}
+
+/// The Zenoh session.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ZenohConfig {
+    /// Zenoh's own JSON5 configuration file; the fields below override it.
+    pub config_file: Option<PathBuf>,
+    /// `peer` or `client` (default `peer`).
+    pub mode: String,
+    /// Endpoints to listen on, e.g. `tcp/0.0.0.0:7447` (default: Zenoh's).
+    pub listen: Vec<String>,
+    /// Endpoints to connect to, e.g. a router's `tcp/10.0.0.2:7447`.
+    pub connect: Vec<String>,
+    /// Multicast scouting (default on; turn off on shared networks and in tests).
+    pub multicast: bool,
+    /// Gossip scouting (default on).
+    pub gossip: bool,
+}
+
+/// Limits on what the daemon accepts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct LimitsConfig {
+    /// Most points in one cloud (default 5,000,000).
+    pub max_points: usize,
+    /// Most scenes held at once (default 64).
+    pub max_scenes: usize,
+    /// Requests queued per scene before it answers `busy` (default 32).
+    pub mailbox: usize,
+    /// Longest a plan waits for the observation it names, milliseconds (default 5,000;
+    /// never past the plan's own deadline).
+    pub observation_wait_ms: u64,
+    /// On shutdown, how long in-flight work may take before it is cancelled,
+    /// milliseconds (default 5,000).
+    pub shutdown_grace_ms: u64,
+}
+
+/// The world model.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct WorldConfig {
+    /// Voxel edge, metres (default 0.01).
+    pub resolution: f32,
+    /// Margin around the first cloud's workspace, metres (default 0.02).
+    pub margin: f32,
+    /// Range of the automatic workspace when an observation gives none, metres (default
+    /// 1.5).
+    pub max_range: f32,
+}
+
+impl Default for DaemonConfig {
+    fn default() -> Self {
+        Self {
+            id: "rummaged".into(),
+            state_dir: None,
+            zenoh: ZenohConfig::default(),
+            limits: LimitsConfig::default(),
+            world: WorldConfig::default(),
+        }
+    }
+}
+
+impl Default for ZenohConfig {
+    fn default() -> Self {
+        Self {
+            config_file: None,
+            mode: "peer".into(),
+            listen: Vec::new(),
+            connect: Vec::new(),
+            multicast: true,
+            gossip: true,
+        }
+    }
+}
+
+impl Default for LimitsConfig {
+    fn default() -> Self {
+        Self {
+            max_points: 5_000_000,
+            max_scenes: 64,
+            mailbox: 32,
+            observation_wait_ms: 5_000,
+            shutdown_grace_ms: 5_000,
+        }
+    }
+}
+
+impl Default for WorldConfig {
+    fn default() -> Self {
+        Self {
+            resolution: 0.01,
+            margin: 0.02,
+            max_range: 1.5,
+        }
+    }
+}

@@ -1,0 +1,11 @@
+//! The Zenoh adapter: the only module that touches Zenoh. It opens the session, declares
+//! the daemon's key expressions, decodes requests, hands them to the scenes and encodes
+//! the replies.
+
+mod payload;
+mod server;
+mod session;
+
+pub use payload::{decode_request, encoding_of};
+pub use server::{Server, serve};
+pub use session::{BusError, open_session, zenoh_config};

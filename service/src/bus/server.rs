@@ -1,0 +1,280 @@
+//! The daemon on the bus: a subscriber per put, a queryable per query, the liveliness
+//! token and the event publisher; one tracked task per query so scenes answer in parallel.
+
+use std::sync::Arc;
+
+use rummage_schemas::bus::{Event, EventKind, ExecutedPut, ObservationPut, PlanRequest, WorldRequest};
+use rummage_schemas::keys::{self, SceneId, SceneKey};
+use rummage_schemas::{Encoding, PROTOCOL_VERSION, encode};
+use tokio::sync::mpsc;
+use tokio_util::sync::CancellationToken;
+use tokio_util::task::TaskTracker;
+use zenoh::Session;
+use zenoh::query::Query;
+use zenoh::sample::Sample;
+
+use super::payload::{decode_request, encode_reply, encoding_of, error_payload, zenoh_encoding};
+use super::session::BusError;
+use crate::daemon::{RequestError, Scenes, now_ms};
+
+/// What the daemon declared; dropping it (or [`Server::stop`]) undeclares everything.
+pub struct Server {
+    stop: CancellationToken,
+    tracker: TaskTracker,
+    token: Option<zenoh::liveliness::LivelinessToken>,
+}
+
+impl std::fmt::Debug for Server {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Server").finish_non_exhaustive()
+    }
+}
+
+impl Server {
+    /// Stops taking requests and undeclares the daemon's keys and token; in-flight
+    /// queries are left to finish (the daemon bounds that).
+    pub async fn stop(mut self) {
+        self.stop.cancel();
+        self.tracker.close();
+        self.tracker.wait().await;
+        if let Some(token) = self.token.take()
+            && let Err(e) = token.undeclare().await
+        {
+            tracing::warn!("undeclaring the liveliness token: {e}");
+        }
+    }
+}
+
+fn declare_error(key: &str, e: impl std::fmt::Display) -> BusError {
+    BusError::Declare {
+        key: key.to_string(),
+        message: e.to_string(),
+    }
+}
+
+/// Declares the daemon's keys on `session`; requests go to `scenes`, events from
+/// `events` are published. Query tasks run on `queries` (the daemon waits for them on
+/// shutdown).
+pub async fn serve(
+    session: Session,
+    scenes: Arc<Scenes>,
+    mut events: mpsc::Receiver<Event>,
+    daemon_id: &SceneId,
+    queries: TaskTracker,
+) -> Result<Server, BusError> {
+    let stop = CancellationToken::new();
+    let loops = TaskTracker::new();
+
+    let status_key = keys::daemon_status(daemon_id);
+    let token_key = keys::daemon_token(daemon_id);
+    let mut subscribers = Vec::new();
+    for part in [SceneKey::Observation, SceneKey::Executed] {
+        let key = part.every_scene();
+        let sub = session
+            .declare_subscriber(&key)
+            .await
+            .map_err(|e| declare_error(&key, e))?;
+        subscribers.push((part, sub));
+    }
+    let mut queryables = Vec::new();
+    for part in [SceneKey::Plan, SceneKey::World, SceneKey::Reset] {
+        let key = part.every_scene();
+        let q = session
+            .declare_queryable(&key)
+            .await
+            .map_err(|e| declare_error(&key, e))?;
+        queryables.push(q);
+    }
+    let status = session
+        .declare_queryable(&status_key)
+        .await
+        .map_err(|e| declare_error(&status_key, e))?;
+    let token = session
+        .liveliness()
+        .declare_token(&token_key)
+        .await
+        .map_err(|e| declare_error(&token_key, e))?;
+
+    for (part, sub) in subscribers {
+        let (scenes, session, stop) = (scenes.clone(), session.clone(), stop.clone());
+        let queries = queries.clone();
+        loops.spawn(async move {
+            loop {
+                let sample = tokio::select! {
+                    s = sub.recv_async() => match s { Ok(s) => s, Err(_) => break },
+                    () = stop.cancelled() => break,
+                };
+                on_put(&scenes, &session, part, &sample, &queries).await;
+            }
+            if let Err(e) = sub.undeclare().await {
+                tracing::warn!("undeclaring a subscriber: {e}");
+            }
+        });
+    }
+    for q in queryables.into_iter().chain([status]) {
+        let (scenes, stop, queries) = (scenes.clone(), stop.clone(), queries.clone());
+        loops.spawn(async move {
+            loop {
+                let query = tokio::select! {
+                    q = q.recv_async() => match q { Ok(q) => q, Err(_) => break },
+                    () = stop.cancelled() => break,
+                };
+                let scenes = scenes.clone();
+                queries.spawn(async move { on_query(&scenes, query).await });
+            }
+            if let Err(e) = q.undeclare().await {
+                tracing::warn!("undeclaring a queryable: {e}");
+            }
+        });
+    }
+    {
+        let (session, stop) = (session.clone(), stop.clone());
+        loops.spawn(async move {
+            loop {
+                let event = tokio::select! {
+                    e = events.recv() => match e { Some(e) => e, None => break },
+                    () = stop.cancelled() => break,
+                };
+                publish(&session, &event).await;
+            }
+            // Whatever the scenes said before the stop still goes out.
+            while let Ok(event) = events.try_recv() {
+                publish(&session, &event).await;
+            }
+        });
+    }
+    Ok(Server {
+        stop,
+        tracker: loops,
+        token: Some(token),
+    })
+}
+
+async fn publish(session: &Session, event: &Event) {
+    let Ok(id) = SceneId::new(event.scene.as_str()) else {
+        return;
+    };
+    // Events are JSON: small, and readable by every dashboard.
+    let Ok(bytes) = encode(event, Encoding::Json) else {
+        return;
+    };
+    let key = SceneKey::Events.of(&id);
+    if let Err(e) = session
+        .put(&key, bytes)
+        .encoding(zenoh_encoding(Encoding::Json))
+        .await
+    {
+        tracing::warn!("publishing on {key}: {e}");
+    }
+}
+
+async fn on_put(scenes: &Arc<Scenes>, session: &Session, part: SceneKey, sample: &Sample, tasks: &TaskTracker) {
+    let key = sample.key_expr().as_str().to_string();
+    let Some((scene, _)) = keys::parse(&key) else {
+        scenes.refused();
+        tracing::debug!("put on {key}: not a scene key");
+        return;
+    };
+    let bytes = sample.payload().to_bytes();
+    // Queued here, in arrival order; the outcome is awaited aside (the scene publishes
+    // its own refusals as events, this only counts them).
+    let queued = encoding_of(Some(sample.encoding())).and_then(|enc| match part {
+        SceneKey::Observation => decode_request::<ObservationPut>(&bytes, enc)
+            .and_then(|put| scenes.observe(&scene, put))
+            .map(|pending| {
+                let scenes = scenes.clone();
+                tasks.spawn(async move {
+                    if Scenes::outcome(pending).await.is_err() {
+                        scenes.refused();
+                    }
+                });
+            }),
+        _ => decode_request::<ExecutedPut>(&bytes, enc)
+            .and_then(|put| scenes.executed(&scene, put))
+            .map(|pending| {
+                let scenes = scenes.clone();
+                tasks.spawn(async move {
+                    if Scenes::outcome(pending).await.is_err() {
+                        scenes.refused();
+                    }
+                });
+            }),
+    });
+    // A refused put has no reply: it becomes an error event on the scene.
+    if let Err(e) = queued {
+        scenes.refused();
+        tracing::debug!("put on {key} refused: {e}");
+        let event = Event {
+            version: PROTOCOL_VERSION,
+            scene: scene.to_string(),
+            stamp_ms: now_ms(),
+            event: EventKind::Error {
+                code: e.code(),
+                message: e.to_string(),
+            },
+        };
+        publish(session, &event).await;
+    }
+}
+
+async fn on_query(scenes: &Scenes, query: Query) {
+    let key = query.key_expr().as_str().to_string();
+    let encoding = match encoding_of(query.encoding()) {
+        Ok(e) => e,
+        Err(e) => {
+            scenes.refused();
+            reply_err(&query, &e, Encoding::Json).await;
+            return;
+        }
+    };
+    let bytes = query.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
+    let result = answer(scenes, &key, &bytes, encoding).await;
+    match result {
+        Ok(payload) => {
+            if let Err(e) = query
+                .reply(query.key_expr().clone(), payload)
+                .encoding(zenoh_encoding(encoding))
+                .await
+            {
+                tracing::warn!("replying on {key}: {e}");
+            }
+        }
+        Err(e) => {
+            scenes.refused();
+            tracing::debug!("query on {key} refused: {e}");
+            reply_err(&query, &e, encoding).await;
+        }
+    }
+}
+
+async fn reply_err(query: &Query, e: &RequestError, encoding: Encoding) {
+    if let Err(err) = query
+        .reply_err(error_payload(e, encoding))
+        .encoding(zenoh_encoding(encoding))
+        .await
+    {
+        tracing::warn!("replying an error on {}: {err}", query.key_expr());
+    }
+}
+
+async fn answer(scenes: &Scenes, key: &str, bytes: &[u8], encoding: Encoding) -> Result<Vec<u8>, RequestError> {
+    if key.starts_with(keys::DAEMONS) {
+        return encode_reply(&scenes.status(), encoding);
+    }
+    let (scene, part) = keys::parse(key).ok_or_else(|| RequestError::Key(key.to_string()))?;
+    match part {
+        SceneKey::Plan => {
+            let request: PlanRequest = decode_request(bytes, encoding)?;
+            encode_reply(&scenes.plan(&scene, request).await?, encoding)
+        }
+        SceneKey::World => {
+            let request: WorldRequest = decode_request(bytes, encoding)?;
+            encode_reply(&scenes.world(&scene, request.snapshot).await?, encoding)
+        }
+        SceneKey::Reset => {
+            let _: rummage_schemas::bus::ResetRequest = decode_request(bytes, encoding)?;
+            encode_reply(&scenes.reset(&scene).await?, encoding)
+        }
+        _ => Err(RequestError::Key(key.to_string())),
+    }
+}

@@ -1,0 +1,340 @@
+//! One task per scene, owning its state: requests arrive through a bounded mailbox and are
+//! applied in order; planning runs on the blocking pool under the request's deadline; the
+//! state is stored before the reply that acknowledges it.
+
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
+
+use rummage_schemas::PROTOCOL_VERSION;
+use rummage_schemas::bus::{
+    Event, EventKind, ExecutedPut, ObservationPut, PlanReply, PlanRequest, ResetReply, SceneBrief,
+    WorldReply,
+};
+use tokio::sync::{mpsc, oneshot, watch};
+use tokio_util::sync::CancellationToken;
+
+use super::error::RequestError;
+use super::params::{ObservationLimits, check_plan};
+use super::scene::{Integrated, Scene};
+use super::stats::{Counter, Stats};
+use crate::store::SceneStore;
+
+/// Where a reply goes.
+pub type Reply<T> = oneshot::Sender<Result<T, RequestError>>;
+
+/// A request to a scene.
+#[derive(Debug)]
+pub enum Command {
+    /// Integrate an observation.
+    Observe(Box<ObservationPut>, Option<Reply<Integrated>>),
+    /// Plan (integrating the request's observation first, if it has one).
+    Plan(Box<PlanRequest>, Reply<PlanReply>),
+    /// Summarize.
+    World(bool, Reply<WorldReply>),
+    /// Apply an executed report.
+    Executed(Box<ExecutedPut>, Option<Reply<u32>>),
+    /// Forget everything.
+    Reset(Reply<ResetReply>),
+}
+
+/// What every scene task shares.
+#[derive(Debug, Clone)]
+pub struct SceneContext {
+    /// Durable state.
+    pub store: Arc<SceneStore>,
+    /// Counters.
+    pub stats: Arc<Stats>,
+    /// Where events go (the bus publishes them).
+    pub events: mpsc::Sender<Event>,
+    /// Observation limits.
+    pub limits: ObservationLimits,
+    /// Cancelled on shutdown.
+    pub shutdown: CancellationToken,
+}
+
+/// Milliseconds since the Unix epoch.
+pub fn now_ms() -> u64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.as_millis() as u64)
+        .unwrap_or(0)
+}
+
+struct Actor {
+    scene: Scene,
+    cx: SceneContext,
+    sequence: watch::Sender<Option<u64>>,
+    brief: Arc<Mutex<SceneBrief>>,
+}
+
+impl Actor {
+    fn update_brief(&self) {
+        let mut b = self.brief.lock().unwrap_or_else(|p| p.into_inner());
+        b.iteration = self.scene.iteration();
+        b.last_sequence = self.scene.last_sequence();
+    }
+
+    fn emit(&self, event: EventKind) {
+        let event = Event {
+            version: PROTOCOL_VERSION,
+            scene: self.scene.id().to_string(),
+            stamp_ms: now_ms(),
+            event,
+        };
+        if self.cx.events.try_send(event).is_err() {
+            tracing::warn!("event queue full or closed; an event was dropped");
+        }
+    }
+
+    /// Publishes a refused request, and hands the error on to its reply (the bus counts
+    /// it).
+    fn refused(&self, e: RequestError) -> RequestError {
+        self.emit(EventKind::Error {
+            code: e.code(),
+            message: e.to_string(),
+        });
+        e
+    }
+
+    async fn persist(&self) -> Result<(), RequestError> {
+        let store = self.cx.store.clone();
+        let id = self.scene.id().to_string();
+        let record = self.scene.record();
+        tokio::task::spawn_blocking(move || match record {
+            Some(r) => store.put(&r),
+            None => store.remove(&id).map(|_| ()),
+        })
+        .await
+        .map_err(|e| RequestError::Internal(e.to_string()))?
+        .map_err(|e| RequestError::Storage(e.to_string()))
+    }
+
+    async fn observe(&mut self, put: &ObservationPut) -> Result<Integrated, RequestError> {
+        let limits = self.cx.limits;
+        // Perception and integration take milliseconds of CPU: off the executor. The scene
+        // travels to the blocking thread and back (a failed observation changes nothing).
+        let id = self.scene.id().to_string();
+        let mut scene = std::mem::replace(&mut self.scene, Scene::new(&id));
+        let put = put.clone();
+        let joined = tokio::task::spawn_blocking(move || {
+            let r = scene.observe(&put, &limits);
+            (scene, r)
+        })
+        .await;
+        let (scene, result) = joined.map_err(|e| RequestError::Internal(e.to_string()))?;
+        self.scene = scene;
+        let done = result?;
+        self.persist().await?;
+        self.cx.stats.count(Counter::Observation);
+        self.sequence.send_replace(self.scene.last_sequence());
+        self.emit(EventKind::ObservationIntegrated {
+            sequence: done.sequence,
+            objects: done.objects,
+            changed_voxels: done.changed,
+        });
+        Ok(done)
+    }
+
+    async fn plan(&mut self, mut request: PlanRequest) -> Result<PlanReply, RequestError> {
+        let started = Instant::now();
+        check_plan(&request)?;
+        if let Some(put) = request.observation.take() {
+            self.observe(&put).await?;
+        }
+        if let Some(wanted) = request.after_sequence
+            && self.scene.last_sequence().is_none_or(|s| s < wanted)
+        {
+            return Err(RequestError::ObservationTimeout {
+                wanted,
+                latest: self.scene.last_sequence(),
+                waited_ms: started.elapsed().as_millis() as u64,
+            });
+        }
+        let job = self.scene.plan_job(&request)?;
+        let deadline = Duration::from_millis(u64::from(request.deadline_ms));
+        let left = deadline.saturating_sub(started.elapsed());
+        let task = tokio::task::spawn_blocking(move || job.run());
+        let plan = tokio::select! {
+            r = tokio::time::timeout(left, task) => match r {
+                Ok(Ok(plan)) => plan,
+                Ok(Err(e)) => return Err(RequestError::Internal(e.to_string())),
+                Err(_) => return Err(RequestError::Deadline(request.deadline_ms)),
+            },
+            () = self.cx.shutdown.cancelled() => return Err(RequestError::ShuttingDown),
+        };
+        let total_ms = started.elapsed().as_secs_f64() * 1e3;
+        let (iteration, report) = self.scene.commit_plan(&plan, total_ms);
+        self.persist().await?;
+        self.cx.stats.count(Counter::Plan);
+        self.cx.stats.plan_latency(total_ms);
+        self.emit(EventKind::PlanMade {
+            iteration,
+            status: report.status.clone(),
+            actions: report.actions.len() as u32,
+            info_gain: report.info_gain,
+        });
+        if report.status == "target_visible" {
+            self.emit(EventKind::TargetFound {
+                object: report.target_object,
+            });
+        }
+        Ok(PlanReply {
+            version: PROTOCOL_VERSION,
+            scene: self.scene.id().to_string(),
+            iteration,
+            observation_sequence: self.scene.last_sequence().unwrap_or(0),
+            plan: report,
+        })
+    }
+
+    async fn executed(&mut self, put: &ExecutedPut) -> Result<u32, RequestError> {
+        let applied = self.scene.executed(put)?;
+        self.persist().await?;
+        self.cx.stats.count(Counter::Executed);
+        self.emit(EventKind::Executed {
+            iteration: put.iteration,
+            applied,
+        });
+        Ok(applied)
+    }
+
+    async fn reset(&mut self) -> Result<ResetReply, RequestError> {
+        let existed = self.scene.is_mapped();
+        let id = self.scene.id().to_string();
+        self.scene = Scene::new(&id);
+        self.persist().await?;
+        self.sequence.send_replace(None);
+        self.cx.stats.count(Counter::Reset);
+        self.emit(EventKind::Reset);
+        Ok(ResetReply {
+            version: PROTOCOL_VERSION,
+            scene: id,
+            existed,
+        })
+    }
+
+    fn world(&self, snapshot: bool) -> Result<WorldReply, RequestError> {
+        if !self.scene.is_mapped() {
+            return Err(RequestError::UnknownScene(self.scene.id().to_string()));
+        }
+        self.cx.stats.count(Counter::World);
+        Ok(WorldReply {
+            version: PROTOCOL_VERSION,
+            summary: self.scene.summary(),
+            snapshot: if snapshot { self.scene.snapshot() } else { None },
+        })
+    }
+
+    async fn handle(&mut self, command: Command) {
+        self.dispatch(command).await;
+        self.update_brief();
+    }
+
+    async fn dispatch(&mut self, command: Command) {
+        fn answer<T>(reply: Option<Reply<T>>, r: Result<T, RequestError>) {
+            if let Some(reply) = reply {
+                // The asker may have given up (its own timeout); nothing to do then.
+                let _ = reply.send(r);
+            }
+        }
+        match command {
+            Command::Observe(put, reply) => {
+                let r = self.observe(&put).await.map_err(|e| self.refused(e));
+                answer(reply, r);
+            }
+            Command::Plan(request, reply) => {
+                let r = self.plan(*request).await.map_err(|e| self.refused(e));
+                answer(Some(reply), r);
+            }
+            Command::World(snapshot, reply) => answer(Some(reply), self.world(snapshot)),
+            Command::Executed(put, reply) => {
+                let r = self.executed(&put).await.map_err(|e| self.refused(e));
+                answer(reply, r);
+            }
+            Command::Reset(reply) => {
+                let r = self.reset().await.map_err(|e| self.refused(e));
+                answer(Some(reply), r);
+            }
+        }
+    }
+}
+
+/// The sending side of a scene's mailbox.
+#[derive(Debug, Clone)]
+pub struct SceneHandle {
+    tx: mpsc::Sender<Command>,
+    sequence: watch::Receiver<Option<u64>>,
+}
+
+impl SceneHandle {
+    /// Starts the task of `scene`; it ends when every handle is dropped or on shutdown.
+    pub fn spawn(
+        scene: Scene,
+        cx: SceneContext,
+        brief: Arc<Mutex<SceneBrief>>,
+        mailbox: usize,
+        tracker: &tokio_util::task::TaskTracker,
+    ) -> Self {
+        let (tx, mut rx) = mpsc::channel(mailbox.max(1));
+        let (sequence, sequence_rx) = watch::channel(scene.last_sequence());
+        let mut actor = Actor {
+            scene,
+            cx,
+            sequence,
+            brief,
+        };
+        tracker.spawn(async move {
+            loop {
+                let command = tokio::select! {
+                    c = rx.recv() => c,
+                    () = actor.cx.shutdown.cancelled() => None,
+                };
+                let Some(command) = command else { break };
+                actor.handle(command).await;
+            }
+            // Refuse whatever is still queued, so no asker waits for nothing.
+            rx.close();
+            while let Ok(command) = rx.try_recv() {
+                fn refuse<T>(reply: Reply<T>) {
+                    let _ = reply.send(Err(RequestError::ShuttingDown));
+                }
+                match command {
+                    Command::Observe(_, Some(r)) => refuse(r),
+                    Command::Plan(_, r) => refuse(r),
+                    Command::World(_, r) => refuse(r),
+                    Command::Executed(_, Some(r)) => refuse(r),
+                    Command::Reset(r) => refuse(r),
+                    Command::Observe(_, None) | Command::Executed(_, None) => {}
+                }
+            }
+        });
+        Self {
+            tx,
+            sequence: sequence_rx,
+        }
+    }
+
+    /// Queues a command; a full mailbox is `busy`.
+    pub fn send(&self, scene: &str, command: Command) -> Result<(), RequestError> {
+        self.tx.try_send(command).map_err(|e| match e {
+            mpsc::error::TrySendError::Full(_) => RequestError::Busy(scene.to_string()),
+            mpsc::error::TrySendError::Closed(_) => RequestError::ShuttingDown,
+        })
+    }
+
+    /// Waits until observation `wanted` is integrated, at most `wait`.
+    pub async fn wait_for(&self, wanted: u64, wait: Duration) -> Result<(), RequestError> {
+        let mut rx = self.sequence.clone();
+        let started = Instant::now();
+        let r = tokio::time::timeout(wait, rx.wait_for(|s| s.is_some_and(|s| s >= wanted))).await;
+        match r {
+            Ok(Ok(_)) => Ok(()),
+            Ok(Err(_)) => Err(RequestError::ShuttingDown),
+            Err(_) => Err(RequestError::ObservationTimeout {
+                wanted,
+                latest: *self.sequence.borrow(),
+                waited_ms: started.elapsed().as_millis() as u64,
+            }),
+        }
+    }
+}

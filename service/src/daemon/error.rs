@@ -1,0 +1,83 @@
+//! Why the daemon refused a request: one enum, each variant mapped to its wire code.
+
+use rummage_schemas::bus::ErrorCode;
+
+/// A refused request.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum RequestError {
+    /// The payload is not a valid message of the key's type.
+    #[error("undecodable payload: {0}")]
+    Decode(String),
+    /// The Zenoh encoding is neither JSON nor bincode.
+    #[error("unsupported encoding {0:?} (use application/json or application/octet-stream)")]
+    Encoding(String),
+    /// Another protocol version.
+    #[error("{0}")]
+    Version(String),
+    /// The key names no valid scene or part.
+    #[error("bad key {0:?}")]
+    Key(String),
+    /// The cloud has more points than the daemon accepts.
+    #[error("{0}")]
+    CloudTooLarge(String),
+    /// The cloud is malformed or has no usable point.
+    #[error("{0}")]
+    BadCloud(String),
+    /// A parameter is out of its range.
+    #[error("{0}")]
+    InvalidParameter(String),
+    /// The scene has no observation yet.
+    #[error("scene {0:?} has no observation yet")]
+    UnknownScene(String),
+    /// The observation a plan names was not integrated in time.
+    #[error("observation {wanted} was not integrated within {waited_ms} ms (latest: {latest:?})")]
+    ObservationTimeout {
+        /// The sequence number asked for.
+        wanted: u64,
+        /// The latest integrated.
+        latest: Option<u64>,
+        /// How long the plan waited.
+        waited_ms: u64,
+    },
+    /// Perception found no support in the observation.
+    #[error("{0}")]
+    Perception(String),
+    /// The plan was not ready before the deadline.
+    #[error("no plan within the {0} ms deadline")]
+    Deadline(u32),
+    /// The scene's mailbox is full.
+    #[error("scene {0:?} is busy (its mailbox is full); try again")]
+    Busy(String),
+    /// The daemon is shutting down.
+    #[error("the daemon is shutting down")]
+    ShuttingDown,
+    /// State could not be made durable.
+    #[error("state not stored: {0}")]
+    Storage(String),
+    /// A bug.
+    #[error("internal error: {0}")]
+    Internal(String),
+}
+
+impl RequestError {
+    /// Its wire code.
+    pub fn code(&self) -> ErrorCode {
+        match self {
+            Self::Decode(_) => ErrorCode::Decode,
+            Self::Encoding(_) => ErrorCode::Encoding,
+            Self::Version(_) => ErrorCode::Version,
+            Self::Key(_) => ErrorCode::Key,
+            Self::CloudTooLarge(_) => ErrorCode::CloudTooLarge,
+            Self::BadCloud(_) => ErrorCode::BadCloud,
+            Self::InvalidParameter(_) => ErrorCode::InvalidParameter,
+            Self::UnknownScene(_) => ErrorCode::UnknownScene,
+            Self::ObservationTimeout { .. } => ErrorCode::ObservationTimeout,
+            Self::Perception(_) => ErrorCode::Perception,
+            Self::Deadline(_) => ErrorCode::Deadline,
+            Self::Busy(_) => ErrorCode::Busy,
+            Self::ShuttingDown => ErrorCode::ShuttingDown,
+            Self::Storage(_) => ErrorCode::Storage,
+            Self::Internal(_) => ErrorCode::Internal,
+        }
+    }
+}

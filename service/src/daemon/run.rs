@@ -1,0 +1,126 @@
+//! `run(config, shutdown)`: the whole daemon, as `rummaged` and the tests start it.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Duration;
+
+use rummage_schemas::config::DaemonConfig;
+use rummage_schemas::keys::SceneId;
+use tokio::sync::mpsc;
+use tokio_util::sync::CancellationToken;
+use tokio_util::task::TaskTracker;
+
+use super::actor::SceneContext;
+use super::params::ObservationLimits;
+use super::scene::Scene;
+use super::scenes::{Scenes, ScenesConfig};
+use super::stats::Stats;
+use crate::bus::{BusError, open_session, serve};
+use crate::store::{SceneStore, StoreError};
+
+/// Why the daemon could not start (or stop cleanly).
+#[derive(Debug, thiserror::Error)]
+pub enum DaemonError {
+    /// The configuration is unusable.
+    #[error("configuration: {0}")]
+    Config(String),
+    /// The state directory is unusable.
+    #[error("{0}")]
+    Store(#[from] StoreError),
+    /// Zenoh refused.
+    #[error("{0}")]
+    Bus(#[from] BusError),
+}
+
+/// Where state goes when the configuration names no directory.
+pub fn default_state_dir() -> PathBuf {
+    dirs::state_dir()
+        .or_else(dirs::data_local_dir)
+        .unwrap_or_else(|| PathBuf::from("."))
+        .join("rummage")
+}
+
+/// Runs the daemon until `shutdown` is cancelled: restores the stored scenes, serves the
+/// bus, then stops taking requests, lets in-flight work finish within the grace period,
+/// and closes the session. Every acknowledged state was stored before its reply.
+pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<(), DaemonError> {
+    let id = SceneId::new(config.id.as_str()).map_err(|e| DaemonError::Config(format!("id: {e}")))?;
+    let world = &config.world;
+    if !(world.resolution.is_finite() && (0.002..=0.2).contains(&world.resolution)) {
+        return Err(DaemonError::Config(format!(
+            "world.resolution {} is not in 0.002..=0.2 m",
+            world.resolution
+        )));
+    }
+    let state_dir = config.state_dir.clone().unwrap_or_else(default_state_dir);
+    let store = Arc::new(SceneStore::open(&state_dir)?);
+    let mut restored = Vec::new();
+    for record in store.load_all()? {
+        match record.map_err(|(scene, e)| format!("{scene}: {e}")).and_then(|r| Scene::from_record(&r)) {
+            Ok(scene) => restored.push(scene),
+            Err(e) => tracing::error!("a stored scene was not restored: {e}"),
+        }
+    }
+    tracing::info!(
+        "state in {}; {} scene(s) restored",
+        store.path().display(),
+        restored.len()
+    );
+
+    let (events_tx, events_rx) = mpsc::channel(1024);
+    let scene_shutdown = CancellationToken::new();
+    let tracker = TaskTracker::new();
+    let cx = SceneContext {
+        store,
+        stats: Arc::new(Stats::default()),
+        events: events_tx,
+        limits: ObservationLimits {
+            max_points: config.limits.max_points,
+            resolution: world.resolution,
+            margin: world.margin,
+            max_range: world.max_range,
+        },
+        shutdown: scene_shutdown.clone(),
+    };
+    let scenes = Arc::new(Scenes::new(
+        ScenesConfig {
+            id: id.to_string(),
+            mailbox: config.limits.mailbox,
+            max_scenes: config.limits.max_scenes,
+            observation_wait: Duration::from_millis(config.limits.observation_wait_ms),
+        },
+        cx,
+        tracker.clone(),
+        restored,
+    ));
+    let session = open_session(&config.zenoh).await?;
+    let queries = TaskTracker::new();
+    let server = serve(session.clone(), scenes.clone(), events_rx, &id, queries.clone()).await?;
+    tracing::info!("rummaged {id} serving as zenoh {}", session.zid());
+
+    shutdown.cancelled().await;
+    tracing::info!("shutting down");
+    let grace = Duration::from_millis(config.limits.shutdown_grace_ms);
+    // 1. No new requests; 2. in-flight queries and scene work get the grace period;
+    // 3. then the scenes stop (queued requests are refused), their state already stored.
+    let stop_serving = server.stop();
+    queries.close();
+    let drained = tokio::time::timeout(grace, async {
+        stop_serving.await;
+        queries.wait().await;
+    })
+    .await;
+    if drained.is_err() {
+        tracing::warn!("in-flight requests did not finish within {grace:?}; cancelling them");
+    }
+    scene_shutdown.cancel();
+    tracker.close();
+    drop(scenes);
+    if tokio::time::timeout(grace, tracker.wait()).await.is_err() {
+        tracing::warn!("scene tasks did not stop within {grace:?}");
+    }
+    if let Err(e) = tokio::time::timeout(grace, session.close()).await {
+        tracing::warn!("closing the zenoh session timed out: {e}");
+    }
+    Ok(())
+}

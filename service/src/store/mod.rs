@@ -1,0 +1,5 @@
+//! Durability: each scene's record, written before the reply that acknowledges it.
+
+mod scenes;
+
+pub use scenes::{SceneStore, StoreError};

@@ -1,0 +1,99 @@
+//! The scene records in one redb database in the state directory: one key per scene, one
+//! fsynced transaction per write (redb's default durability), so a record is either the
+//! old one or the new one after a crash.
+
+use std::path::{Path, PathBuf};
+
+use redb::{Database, ReadableTable, TableDefinition};
+use rummage_schemas::store::SceneRecord;
+use rummage_schemas::{Encoding, decode, encode};
+
+const SCENES: TableDefinition<&str, &[u8]> = TableDefinition::new("scenes");
+
+/// Why the state directory could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum StoreError {
+    /// The directory could not be created.
+    #[error("state directory {path}: {source}")]
+    Directory {
+        /// The directory.
+        path: PathBuf,
+        /// Why.
+        source: std::io::Error,
+    },
+    /// redb refused.
+    #[error("state database: {0}")]
+    Database(String),
+    /// A record could not be encoded.
+    #[error("scene record: {0}")]
+    Encode(#[from] rummage_schemas::CodecError),
+}
+
+fn db_error(e: impl std::fmt::Display) -> StoreError {
+    StoreError::Database(e.to_string())
+}
+
+/// The scene records.
+#[derive(Debug)]
+pub struct SceneStore {
+    db: Database,
+    path: PathBuf,
+}
+
+impl SceneStore {
+    /// Opens (or creates) `dir/scenes.redb`.
+    pub fn open(dir: &Path) -> Result<Self, StoreError> {
+        std::fs::create_dir_all(dir).map_err(|source| StoreError::Directory {
+            path: dir.to_path_buf(),
+            source,
+        })?;
+        let path = dir.join("scenes.redb");
+        let db = Database::create(&path).map_err(db_error)?;
+        let txn = db.begin_write().map_err(db_error)?;
+        txn.open_table(SCENES).map_err(db_error)?;
+        txn.commit().map_err(db_error)?;
+        Ok(Self { db, path })
+    }
+
+    /// The database file.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+
+    /// Writes one scene's record, durably.
+    pub fn put(&self, record: &SceneRecord) -> Result<(), StoreError> {
+        let bytes = encode(record, Encoding::Bincode)?;
+        let txn = self.db.begin_write().map_err(db_error)?;
+        {
+            let mut table = txn.open_table(SCENES).map_err(db_error)?;
+            table.insert(record.scene.as_str(), bytes.as_slice()).map_err(db_error)?;
+        }
+        txn.commit().map_err(db_error)
+    }
+
+    /// Forgets a scene; whether it was stored.
+    pub fn remove(&self, scene: &str) -> Result<bool, StoreError> {
+        let txn = self.db.begin_write().map_err(db_error)?;
+        let existed = {
+            let mut table = txn.open_table(SCENES).map_err(db_error)?;
+            table.remove(scene).map_err(db_error)?.is_some()
+        };
+        txn.commit().map_err(db_error)?;
+        Ok(existed)
+    }
+
+    /// Every stored record; records that no longer decode are returned as errors, by scene.
+    pub fn load_all(&self) -> Result<Vec<Result<SceneRecord, (String, String)>>, StoreError> {
+        let txn = self.db.begin_read().map_err(db_error)?;
+        let table = txn.open_table(SCENES).map_err(db_error)?;
+        let mut out = Vec::new();
+        for entry in table.iter().map_err(db_error)? {
+            let (key, value) = entry.map_err(db_error)?;
+            let scene = key.value().to_string();
+            out.push(
+                decode::<SceneRecord>(value.value(), Encoding::Bincode).map_err(|e| (scene, e.to_string())),
+            );
+        }
+        Ok(out)
+    }
+}
