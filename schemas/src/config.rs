@@ -65,7 +65,7 @@ pub struct LimitsConfig {
 pub struct WorldConfig {
     /// Voxel edge, metres (default 0.01).
     pub resolution: f32,
-    /// Margin around the first cloud's workspace, metres (default 0.02).
+    /// Margin around the first cloud's workspace, metres (default 0.01, as `rummage plan-offline`).
     pub margin: f32,
     /// Range of the automatic workspace when an observation gives none, metres (default
     /// 1.5).
@@ -113,7 +113,7 @@ impl Default for WorldConfig {
     fn default() -> Self {
         Self {
             resolution: 0.01,
-            margin: 0.02,
+            margin: 0.01,
             max_range: 1.5,
         }
     }

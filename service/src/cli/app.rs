@@ -4,7 +4,7 @@ use std::io::Write;
 
 use super::args::{Cli, Command};
 use super::error::CliError;
-use super::{grid_study, map, perceive, plan_offline};
+use super::{grid_study, map, online, perceive, plan_offline};
 
 /// Runs one `rummage` command, writing its report to standard output.
 pub fn run(cli: &Cli) -> Result<(), CliError> {
@@ -22,5 +22,12 @@ pub fn run_to(cli: &Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Perceive(args) => perceive::run(args, out),
         Command::Map(args) => map::run(args, out),
         Command::PlanOffline(args) => plan_offline::run(args, out),
+        Command::Observe(args) => online::observe(&cli.bus, args, out),
+        Command::Plan(args) => online::plan(&cli.bus, args, out),
+        Command::World(args) => online::world(&cli.bus, args, out),
+        Command::Report(args) => online::report(&cli.bus, args, out),
+        Command::Watch(args) => online::watch(&cli.bus, args, out),
+        Command::Status(args) => online::status(&cli.bus, args, out),
+        Command::Reset(args) => online::reset(&cli.bus, args, out),
     }
 }

@@ -4,6 +4,11 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+pub use super::online_args::{
+    BusArgs, ObservationArgs, ObserveArgs, PlanArgs, ReportArgs, ResetArgs, StatusArgs, WatchArgs,
+    Wire, WorldArgs,
+};
+
 /// Rummage: plan which objects a robot should move so that its camera sees what they hide.
 #[derive(Debug, Parser)]
 #[command(name = "rummage", version, propagate_version = true)]
@@ -11,6 +16,9 @@ pub struct Cli {
     /// What to do.
     #[command(subcommand)]
     pub command: Command,
+    /// How the online commands reach the daemon.
+    #[command(flatten)]
+    pub bus: BusArgs,
 }
 
 /// The subcommands.
@@ -48,6 +56,30 @@ pub enum Command {
     ///   rummage plan-offline scene.pcd --target-size 0.04,0.04,0.1 --json
     #[command(name = "plan-offline")]
     PlanOffline(PlanOfflineArgs),
+    /// Send a cloud file to the daemon as the scene's next observation.
+    ///
+    /// Waits for the daemon's event saying it was integrated (or why not). Example:
+    ///
+    ///   rummage --connect tcp/127.0.0.1:7447 observe --scene fridge shelf.pcd
+    Observe(ObserveArgs),
+    /// Ask the daemon for the scene's next moves.
+    ///
+    /// Example (observe and plan in one round trip):
+    ///
+    ///   rummage plan --scene fridge --target-size 0.04,0.04,0.1 --observe shelf.pcd --json
+    Plan(PlanArgs),
+    /// Print what the daemon holds of a scene: voxels, objects, the latest plan.
+    World(WorldArgs),
+    /// Tell the daemon which planned actions succeeded, and what a person moved.
+    ///
+    /// Example: rummage report --scene fridge --iteration 3 --succeeded 0 --failed 1
+    Report(ReportArgs),
+    /// Print a scene's events (or every scene's) as they happen.
+    Watch(WatchArgs),
+    /// List the daemons on the bus, their scenes and request counts.
+    Status(StatusArgs),
+    /// Make the daemon forget a scene.
+    Reset(ResetArgs),
 }
 
 /// `rummage plan-offline`.
@@ -97,7 +129,7 @@ pub struct PlanOfflineArgs {
     pub json: bool,
 }
 
-fn parse_size(text: &str) -> Result<[f32; 3], String> {
+pub(crate) fn parse_size(text: &str) -> Result<[f32; 3], String> {
     let v = parse_numbers::<3>(text, "a target size")?;
     if v.iter().any(|x| *x <= 0.0 || *x > 1.0) {
         return Err("target sizes must be between 0 and 1 m".into());
@@ -105,7 +137,7 @@ fn parse_size(text: &str) -> Result<[f32; 3], String> {
     Ok(v)
 }
 
-fn parse_colour(text: &str) -> Result<[u8; 3], String> {
+pub(crate) fn parse_colour(text: &str) -> Result<[u8; 3], String> {
     let v = parse_numbers::<3>(text, "a colour")?;
     if v.iter().any(|x| !(0.0..=255.0).contains(x)) {
         return Err("colour channels are 0-255".into());
@@ -299,7 +331,7 @@ fn parse_numbers<const N: usize>(text: &str, what: &str) -> Result<[f32; N], Str
     Ok(values)
 }
 
-fn parse_workspace(text: &str) -> Result<WorkspaceArg, String> {
+pub(crate) fn parse_workspace(text: &str) -> Result<WorkspaceArg, String> {
     if text.eq_ignore_ascii_case("auto") {
         return Ok(WorkspaceArg::Auto);
     }
@@ -310,7 +342,7 @@ fn parse_workspace(text: &str) -> Result<WorkspaceArg, String> {
     Ok(WorkspaceArg::Box(b))
 }
 
-fn parse_pose(text: &str) -> Result<PoseArg, String> {
+pub(crate) fn parse_pose(text: &str) -> Result<PoseArg, String> {
     let p = parse_numbers::<7>(text, "a camera pose")?;
     let norm = (p[3] * p[3] + p[4] * p[4] + p[5] * p[5] + p[6] * p[6]).sqrt();
     if (norm - 1.0).abs() > 1e-3 {

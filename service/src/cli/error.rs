@@ -79,6 +79,9 @@ pub enum CliError {
     /// A picture could not be written.
     #[error("{0}")]
     Picture(#[from] PictureError),
+    /// The daemon refused, or could not be reached.
+    #[error("{0}")]
+    Client(#[from] rummage_client::ClientError),
     /// Standard output could not be written.
     #[error("cannot write output: {0}")]
     Output(#[from] std::io::Error),
@@ -97,6 +100,10 @@ impl CliError {
             | CliError::World(_)
             | CliError::Map(_)
             | CliError::Usage(_) => 2,
+            CliError::Client(e) => match e {
+                rummage_client::ClientError::Daemon { .. } => 2,
+                _ => 1,
+            },
             CliError::Plot(_)
             | CliError::Picture(_)
             | CliError::Output(_)

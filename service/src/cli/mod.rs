@@ -6,6 +6,8 @@ mod config;
 mod error;
 mod grid_study;
 mod map;
+mod online;
+mod online_args;
 mod perceive;
 mod plan_offline;
 mod progress;

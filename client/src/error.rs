@@ -1,0 +1,40 @@
+//! What can go wrong talking to a daemon.
+
+use rummage_schemas::bus::ErrorCode;
+
+/// A failed request.
+#[derive(Debug, thiserror::Error)]
+pub enum ClientError {
+    /// Zenoh refused (configuration, session, declaration).
+    #[error("zenoh: {0}")]
+    Zenoh(String),
+    /// No daemon answered on the key within the timeout.
+    #[error("no daemon answered on {key} within {timeout_ms} ms")]
+    NoReply {
+        /// The key expression asked.
+        key: String,
+        /// The wait, milliseconds.
+        timeout_ms: u64,
+    },
+    /// The daemon refused the request.
+    #[error("daemon refused ({code:?}): {message}")]
+    Daemon {
+        /// What kind of error.
+        code: ErrorCode,
+        /// Why.
+        message: String,
+    },
+    /// A payload could not be encoded or decoded.
+    #[error("payload: {0}")]
+    Codec(String),
+}
+
+impl ClientError {
+    /// The daemon's error code, if the daemon refused.
+    pub fn code(&self) -> Option<ErrorCode> {
+        match self {
+            Self::Daemon { code, .. } => Some(*code),
+            _ => None,
+        }
+    }
+}
