@@ -11,7 +11,8 @@
 //! # async fn demo() -> Result<(), Box<dyn std::error::Error>> {
 //! let client = Client::connect(ClientConfig::connect_to("tcp/127.0.0.1:7447")).await?;
 //! let scene = SceneId::new("fridge")?;
-//! let file = rummage_client::cloud::read_cloud_file("shelf.pcd".as_ref(), 5_000_000)?;
+//! let bytes = std::fs::read("shelf.pcd")?;
+//! let file = rummage_client::cloud::read_cloud_file("shelf.pcd", &bytes, 5_000_000)?;
 //! let reply = client
 //!     .observe_and_plan(&scene, observation(file.cloud, 1), PlanRequest::for_target([0.04, 0.04, 0.1]))
 //!     .await?;

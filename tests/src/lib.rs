@@ -40,3 +40,5 @@ pub fn rust_files(dir: &Path) -> Vec<PathBuf> {
     found.sort();
     found
 }
+
+pub mod daemon;

@@ -129,7 +129,8 @@ impl Scenes {
 
     /// Plans, after waiting (bounded) for the observation the request names.
     pub async fn plan(&self, id: &SceneId, request: PlanRequest) -> Result<PlanReply, RequestError> {
-        let handle = if request.observation.is_some() {
+        // A plan that brings or names an observation may be the scene's first request.
+        let handle = if request.observation.is_some() || request.after_sequence.is_some() {
             self.get_or_start(id)?
         } else {
             self.known(id)?

@@ -1,0 +1,195 @@
+//! Daemons for the end-to-end tests: in this process (the same `run` as `rummaged`) or
+//! as a child process, each on its own free loopback port with scouting off.
+#![allow(clippy::expect_used, clippy::unwrap_used)] // test helpers fail loudly
+
+use std::net::TcpListener;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use rummage_client::schemas::bus::{ObservationPut, PlanRequest};
+use rummage_client::schemas::config::DaemonConfig;
+use rummage_client::{Client, ClientConfig, observation};
+use tokio::task::JoinHandle;
+use tokio_util::sync::CancellationToken;
+
+/// A loopback port nobody listens on (bound once, then released).
+pub fn free_port() -> u16 {
+    TcpListener::bind("127.0.0.1:0")
+        .and_then(|l| l.local_addr())
+        .map(|a| a.port())
+        .unwrap_or(17_447)
+}
+
+/// The endpoint of `port`.
+pub fn endpoint(port: u16) -> String {
+    format!("tcp/127.0.0.1:{port}")
+}
+
+/// A daemon configuration listening on `port` only, state in `state_dir`.
+pub fn config(port: u16, state_dir: &Path) -> DaemonConfig {
+    let mut c = DaemonConfig {
+        id: format!("test-{port}"),
+        state_dir: Some(state_dir.to_path_buf()),
+        ..DaemonConfig::default()
+    };
+    c.zenoh.listen = vec![endpoint(port)];
+    c.zenoh.multicast = false;
+    c.zenoh.gossip = false;
+    c.limits.shutdown_grace_ms = 2_000;
+    c
+}
+
+/// A daemon running in this process.
+pub struct InProcess {
+    /// Cancel to stop it.
+    pub shutdown: CancellationToken,
+    /// Its task; `Ok` after a clean stop.
+    pub task: JoinHandle<Result<(), String>>,
+    /// Its endpoint.
+    pub endpoint: String,
+}
+
+impl InProcess {
+    /// Starts `config` and waits until it answers on the bus.
+    pub async fn start(config: DaemonConfig) -> Self {
+        let endpoint = config.zenoh.listen[0].clone();
+        let id = config.id.clone();
+        let shutdown = CancellationToken::new();
+        let token = shutdown.clone();
+        let task = tokio::spawn(async move {
+            rummage_service::daemon::run(config, token)
+                .await
+                .map_err(|e| e.to_string())
+        });
+        let daemon = Self {
+            shutdown,
+            task,
+            endpoint,
+        };
+        wait_for_daemon(&daemon.endpoint, &id, Duration::from_secs(20)).await;
+        daemon
+    }
+
+    /// Stops it and waits for a clean end.
+    pub async fn stop(self) {
+        self.shutdown.cancel();
+        let result = tokio::time::timeout(Duration::from_secs(15), self.task)
+            .await
+            .expect("the daemon stops within 15 s")
+            .expect("the daemon task does not panic");
+        assert_eq!(result, Ok(()));
+    }
+}
+
+/// Waits until daemon `id` is alive at `endpoint` (its liveliness token is seen).
+pub async fn wait_for_daemon(endpoint: &str, id: &str, within: Duration) {
+    let started = Instant::now();
+    while started.elapsed() < within {
+        if let Ok(client) = Client::connect(client_config(endpoint)).await {
+            let seen = client.daemons().await.unwrap_or_default();
+            let _ = client.close().await;
+            if seen.iter().any(|d| d == id) {
+                return;
+            }
+        }
+        tokio::time::sleep(Duration::from_millis(100)).await;
+    }
+    panic!("daemon {id} did not come up at {endpoint} within {within:?}");
+}
+
+/// A client of `endpoint` with scouting off.
+pub fn client_config(endpoint: &str) -> ClientConfig {
+    ClientConfig {
+        timeout: Duration::from_secs(30),
+        ..ClientConfig::connect_to(endpoint)
+    }
+}
+
+/// The real cloud the tests observe (`../shared/fixtures/real/floor_laptop_box.pcd`).
+pub fn fixture_observation(sequence: u64) -> ObservationPut {
+    let path = crate::shared_fixtures().join("real/floor_laptop_box.pcd");
+    let bytes = std::fs::read(&path).expect("the fixture is there (../shared/fixtures)");
+    let file = rummage_client::cloud::read_cloud_file("floor_laptop_box.pcd", &bytes, 5_000_000)
+        .expect("the fixture reads");
+    observation(file.cloud, sequence)
+}
+
+/// A cheap plan request (debug builds plan slowly): 2,000 samples, 10 destinations.
+pub fn small_plan() -> PlanRequest {
+    PlanRequest {
+        target_samples: 2_000,
+        placement_samples: 10,
+        max_horizon: 2,
+        deadline_ms: 60_000,
+        ..PlanRequest::for_target([0.04, 0.04, 0.1])
+    }
+}
+
+/// The `rummaged` binary of this build (built if it is not there yet).
+pub fn daemon_binary() -> PathBuf {
+    let exe = std::env::current_exe().expect("the test binary has a path");
+    let dir = exe
+        .parent()
+        .and_then(Path::parent)
+        .map(Path::to_path_buf)
+        .unwrap_or_default();
+    let binary = dir.join("rummaged");
+    if !binary.exists() {
+        let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+        let status = Command::new(cargo)
+            .args(["build", "-p", "rummage-service", "--bin", "rummaged"])
+            .current_dir(crate::workspace_root())
+            .status()
+            .expect("cargo runs");
+        assert!(status.success(), "building rummaged failed");
+    }
+    binary
+}
+
+/// A daemon as a child process; killed on drop.
+pub struct Process {
+    /// The child.
+    pub child: Child,
+}
+
+impl Process {
+    /// Starts `rummaged` listening on `port` with state in `state_dir`, id `id`.
+    pub fn start(port: u16, state_dir: &Path, id: &str) -> Self {
+        let child = Command::new(daemon_binary())
+            .args(["--listen", &endpoint(port), "--no-multicast", "--id", id, "--state-dir"])
+            .arg(state_dir)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("rummaged starts");
+        Self { child }
+    }
+
+    /// kill -9.
+    pub fn kill(mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+
+    /// SIGINT, then the exit status.
+    pub fn interrupt(mut self) -> Option<i32> {
+        let pid = self.child.id().to_string();
+        let _ = Command::new("kill").args(["-INT", &pid]).status();
+        let started = Instant::now();
+        while started.elapsed() < Duration::from_secs(15) {
+            if let Ok(Some(status)) = self.child.try_wait() {
+                return status.code();
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        None
+    }
+}
+
+impl Drop for Process {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
