@@ -107,11 +107,13 @@ impl Client {
         let reply = replies.recv_async().await.map_err(|_| no_reply())?;
         match reply.result() {
             Ok(sample) => {
-                let encoding = Encoding::from_mime(&sample.encoding().to_string()).unwrap_or(self.config.encoding);
+                let encoding =
+                    Encoding::from_mime(&sample.encoding().to_string()).unwrap_or(self.config.encoding);
                 decode(&sample.payload().to_bytes(), encoding).map_err(|e| ClientError::Codec(e.to_string()))
             }
             Err(err) => {
-                let encoding = Encoding::from_mime(&err.encoding().to_string()).unwrap_or(self.config.encoding);
+                let encoding =
+                    Encoding::from_mime(&err.encoding().to_string()).unwrap_or(self.config.encoding);
                 let bytes = err.payload().to_bytes();
                 match decode::<ErrorReply>(&bytes, encoding) {
                     Ok(e) => Err(ClientError::Daemon {
@@ -212,7 +214,10 @@ impl Client {
         let mut out = Vec::new();
         for id in self.daemons().await? {
             let id = SceneId::new(id).map_err(|e| ClientError::Codec(e.to_string()))?;
-            out.push(self.query(&keys::daemon_status(&id), None, self.config.timeout).await?);
+            out.push(
+                self.query(&keys::daemon_status(&id), None, self.config.timeout)
+                    .await?,
+            );
         }
         Ok(out)
     }

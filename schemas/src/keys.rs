@@ -152,7 +152,9 @@ pub fn every_daemon_status() -> String {
 
 /// The daemon id of a liveliness token's key.
 pub fn daemon_of_token(key: &str) -> Option<&str> {
-    key.strip_prefix(DAEMONS)?.strip_prefix('/').filter(|id| !id.contains('/'))
+    key.strip_prefix(DAEMONS)?
+        .strip_prefix('/')
+        .filter(|id| !id.contains('/'))
 }
 
 #[cfg(test)]

@@ -157,7 +157,14 @@ impl Process {
     /// Starts `rummaged` listening on `port` with state in `state_dir`, id `id`.
     pub fn start(port: u16, state_dir: &Path, id: &str) -> Self {
         let child = Command::new(daemon_binary())
-            .args(["--listen", &endpoint(port), "--no-multicast", "--id", id, "--state-dir"])
+            .args([
+                "--listen",
+                &endpoint(port),
+                "--no-multicast",
+                "--id",
+                id,
+                "--state-dir",
+            ])
             .arg(state_dir)
             .stdout(Stdio::null())
             .stderr(Stdio::null())

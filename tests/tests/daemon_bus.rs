@@ -105,9 +105,23 @@ async fn issue_6_observe_and_plan_in_one_query_then_report_and_reset() {
         .unwrap()
         .unwrap()
         .unwrap();
-    assert!(matches!(applied.event, EventKind::Executed { iteration: 1, applied: 1 }), "{applied:?}");
+    assert!(
+        matches!(
+            applied.event,
+            EventKind::Executed {
+                iteration: 1,
+                applied: 1
+            }
+        ),
+        "{applied:?}"
+    );
     let world = client.world(&scene, false).await.unwrap();
-    let moved = world.summary.objects.iter().find(|o| o.id == action.object).unwrap();
+    let moved = world
+        .summary
+        .objects
+        .iter()
+        .find(|o| o.id == action.object)
+        .unwrap();
     assert!((moved.center[0] - action.to.position[0]).abs() < 1e-5);
     assert!((moved.center[1] - action.to.position[1]).abs() < 1e-5);
 
@@ -164,7 +178,10 @@ async fn issue_6_liveliness_is_seen_and_lost() {
         if !seen.contains(&id) {
             break;
         }
-        assert!(std::time::Instant::now() < deadline, "the token outlived the daemon");
+        assert!(
+            std::time::Instant::now() < deadline,
+            "the token outlived the daemon"
+        );
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
 }

@@ -17,7 +17,10 @@ fn plan_request_json_golden() {
         json,
         r#"{"version":1,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null}"#
     );
-    assert_eq!(decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap(), request());
+    assert_eq!(
+        decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap(),
+        request()
+    );
 }
 
 #[test]
@@ -36,7 +39,10 @@ fn plan_request_bincode_golden() {
     expected.extend([251, 0x10, 0x27]); // 10,000
     expected.extend([0, 0]); // no sequence, no observation
     assert_eq!(bytes, expected);
-    assert_eq!(decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(), request());
+    assert_eq!(
+        decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(),
+        request()
+    );
 }
 
 #[test]
@@ -101,7 +107,10 @@ fn versions_are_read_before_the_rest() {
 fn mimes_name_encodings() {
     assert_eq!(Encoding::from_mime("application/json"), Some(Encoding::Json));
     assert_eq!(Encoding::from_mime("zenoh/bytes"), Some(Encoding::Bincode));
-    assert_eq!(Encoding::from_mime("application/octet-stream;x"), Some(Encoding::Bincode));
+    assert_eq!(
+        Encoding::from_mime("application/octet-stream;x"),
+        Some(Encoding::Bincode)
+    );
     assert_eq!(Encoding::from_mime("text/plain"), None);
     for e in [Encoding::Json, Encoding::Bincode] {
         assert_eq!(Encoding::from_mime(e.mime()), Some(e));

@@ -168,7 +168,13 @@ async fn publish(session: &Session, event: &Event) {
     }
 }
 
-async fn on_put(scenes: &Arc<Scenes>, session: &Session, part: SceneKey, sample: &Sample, tasks: &TaskTracker) {
+async fn on_put(
+    scenes: &Arc<Scenes>,
+    session: &Session,
+    part: SceneKey,
+    sample: &Sample,
+    tasks: &TaskTracker,
+) {
     let key = sample.key_expr().as_str().to_string();
     let Some((scene, _)) = keys::parse(&key) else {
         scenes.refused();
@@ -227,7 +233,10 @@ async fn on_query(scenes: &Scenes, query: Query) {
             return;
         }
     };
-    let bytes = query.payload().map(|p| p.to_bytes().into_owned()).unwrap_or_default();
+    let bytes = query
+        .payload()
+        .map(|p| p.to_bytes().into_owned())
+        .unwrap_or_default();
     let result = answer(scenes, &key, &bytes, encoding).await;
     match result {
         Ok(payload) => {
@@ -257,7 +266,12 @@ async fn reply_err(query: &Query, e: &RequestError, encoding: Encoding) {
     }
 }
 
-async fn answer(scenes: &Scenes, key: &str, bytes: &[u8], encoding: Encoding) -> Result<Vec<u8>, RequestError> {
+async fn answer(
+    scenes: &Scenes,
+    key: &str,
+    bytes: &[u8],
+    encoding: Encoding,
+) -> Result<Vec<u8>, RequestError> {
     if key.starts_with(keys::DAEMONS) {
         return encode_reply(&scenes.status(), encoding);
     }

@@ -39,7 +39,8 @@ pub fn zenoh_config(config: &ZenohConfig) -> Result<zenoh::Config, BusError> {
             config.mode
         )));
     }
-    z.insert_json5("mode", &format!("{:?}", config.mode)).map_err(bad)?;
+    z.insert_json5("mode", &format!("{:?}", config.mode))
+        .map_err(bad)?;
     if !config.listen.is_empty() {
         z.insert_json5("listen/endpoints", &json_list(&config.listen))
             .map_err(bad)?;
@@ -49,7 +50,8 @@ pub fn zenoh_config(config: &ZenohConfig) -> Result<zenoh::Config, BusError> {
             .map_err(bad)?;
     }
     if !config.multicast {
-        z.insert_json5("scouting/multicast/enabled", "false").map_err(bad)?;
+        z.insert_json5("scouting/multicast/enabled", "false")
+            .map_err(bad)?;
     }
     if !config.gossip {
         z.insert_json5("scouting/gossip/enabled", "false").map_err(bad)?;

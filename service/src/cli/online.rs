@@ -13,7 +13,7 @@ use rummage_client::{Client, ClientConfig, SceneId, observation};
 
 use super::args::{
     BusArgs, ObservationArgs, ObserveArgs, PlanArgs, ReportArgs, ResetArgs, StatusArgs, WatchArgs, Wire,
-    WorldArgs, WorkspaceArg,
+    WorkspaceArg, WorldArgs,
 };
 use super::error::CliError;
 use super::perceive::read_cloud;
@@ -150,7 +150,10 @@ pub fn observe(bus: &BusArgs, args: &ObserveArgs, out: &mut dyn Write) -> Result
             }
             Ok(Err(event)) => match event.event {
                 EventKind::Error { code, message } => {
-                    Err(CliError::Client(rummage_client::ClientError::Daemon { code, message }))
+                    Err(CliError::Client(rummage_client::ClientError::Daemon {
+                        code,
+                        message,
+                    }))
                 }
                 _ => Err(CliError::Usage("unexpected event".into())),
             },
@@ -209,7 +212,14 @@ pub fn plan(bus: &BusArgs, args: &PlanArgs, out: &mut dyn Write) -> Result<(), C
         writeln!(
             out,
             "{i}. {} object {} with the {} arm: ({:.3}, {:.3}) -> ({:.3}, {:.3}), reveals {:.3}",
-            a.kind, a.object, a.arm, a.from.position[0], a.from.position[1], a.to.position[0], a.to.position[1], a.gain
+            a.kind,
+            a.object,
+            a.arm,
+            a.from.position[0],
+            a.from.position[1],
+            a.to.position[0],
+            a.to.position[1],
+            a.gain
         )?;
     }
     Ok(())
@@ -261,7 +271,13 @@ pub fn world(bus: &BusArgs, args: &WorldArgs, out: &mut dyn Write) -> Result<(),
         )?;
     }
     if let Some(p) = &s.last_plan {
-        writeln!(out, "  latest plan: {}, {} actions, gain {:.3}", p.status, p.actions.len(), p.info_gain)?;
+        writeln!(
+            out,
+            "  latest plan: {}, {} actions, gain {:.3}",
+            p.status,
+            p.actions.len(),
+            p.info_gain
+        )?;
     }
     Ok(())
 }
@@ -349,8 +365,16 @@ pub fn status(bus: &BusArgs, args: &StatusArgs, out: &mut dyn Write) -> Result<(
         writeln!(
             out,
             "{} (rummaged {}), up {:.0} s: {} scenes; {} observations, {} plans, {} errors; plan ms p50 {:.1} p90 {:.1} p99 {:.1}",
-            s.id, s.build, s.uptime_s, s.scenes.len(), r.observations, r.plans, r.errors,
-            s.plan_latency_ms.p50, s.plan_latency_ms.p90, s.plan_latency_ms.p99
+            s.id,
+            s.build,
+            s.uptime_s,
+            s.scenes.len(),
+            r.observations,
+            r.plans,
+            r.errors,
+            s.plan_latency_ms.p50,
+            s.plan_latency_ms.p90,
+            s.plan_latency_ms.p99
         )?;
         for scene in &s.scenes {
             writeln!(

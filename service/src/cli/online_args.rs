@@ -156,7 +156,10 @@ fn parse_manual(text: &str) -> Result<(u32, [f32; 3]), String> {
     let (id, pose) = text
         .split_once(':')
         .ok_or_else(|| format!("{text:?} is not ID:x,y,yaw"))?;
-    let id = id.trim().parse().map_err(|_| format!("{id:?} is not an object id"))?;
+    let id = id
+        .trim()
+        .parse()
+        .map_err(|_| format!("{id:?} is not an object id"))?;
     let v: Vec<f32> = pose
         .split(',')
         .map(|p| p.trim().parse::<f32>())

@@ -7,8 +7,7 @@ use std::time::{Duration, Instant};
 
 use rummage_schemas::PROTOCOL_VERSION;
 use rummage_schemas::bus::{
-    Event, EventKind, ExecutedPut, ObservationPut, PlanReply, PlanRequest, ResetReply, SceneBrief,
-    WorldReply,
+    Event, EventKind, ExecutedPut, ObservationPut, PlanReply, PlanRequest, ResetReply, SceneBrief, WorldReply,
 };
 use tokio::sync::{mpsc, oneshot, watch};
 use tokio_util::sync::CancellationToken;

@@ -51,8 +51,7 @@ impl DaemonArgs {
     pub fn config(&self) -> Result<DaemonConfig, String> {
         let mut config = match &self.config {
             Some(path) => {
-                let text =
-                    std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+                let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
                 toml::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?
             }
             None => DaemonConfig::default(),

@@ -91,7 +91,10 @@ pub fn check_plan(request: &PlanRequest) -> Result<(), RequestError> {
         ));
     }
     if request.deadline_ms == 0 || request.deadline_ms > MAX_DEADLINE_MS {
-        return bad(format!("deadline_ms {} is not in 1..={MAX_DEADLINE_MS}", request.deadline_ms));
+        return bad(format!(
+            "deadline_ms {} is not in 1..={MAX_DEADLINE_MS}",
+            request.deadline_ms
+        ));
     }
     Ok(())
 }

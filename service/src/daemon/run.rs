@@ -56,7 +56,10 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
     let store = Arc::new(SceneStore::open(&state_dir)?);
     let mut restored = Vec::new();
     for record in store.load_all()? {
-        match record.map_err(|(scene, e)| format!("{scene}: {e}")).and_then(|r| Scene::from_record(&r)) {
+        match record
+            .map_err(|u| format!("{}: {}", u.scene, u.reason))
+            .and_then(|r| Scene::from_record(&r))
+        {
             Ok(scene) => restored.push(scene),
             Err(e) => tracing::error!("a stored scene was not restored: {e}"),
         }

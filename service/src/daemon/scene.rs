@@ -76,7 +76,13 @@ impl PlanJob {
             model_from_camera: m.model_from_camera,
             intrinsics: m.intrinsics,
         };
-        plan_shelf(&scene, &self.params, &self.target, self.strategy, SearchLimits::default())
+        plan_shelf(
+            &scene,
+            &self.params,
+            &self.target,
+            self.strategy,
+            SearchLimits::default(),
+        )
     }
 }
 
@@ -148,7 +154,11 @@ impl Scene {
     }
 
     /// Integrates one observation (the first one fixes the model frame and bounds).
-    pub fn observe(&mut self, put: &ObservationPut, limits: &ObservationLimits) -> Result<Integrated, RequestError> {
+    pub fn observe(
+        &mut self,
+        put: &ObservationPut,
+        limits: &ObservationLimits,
+    ) -> Result<Integrated, RequestError> {
         if let Some(last) = self.last_sequence.filter(|&last| put.sequence <= last) {
             return Err(RequestError::InvalidParameter(format!(
                 "observation sequence {} is not after the latest, {last} (reset the scene to start over)",
@@ -157,7 +167,9 @@ impl Scene {
         }
         let world_from_camera = match &put.world_from_camera {
             Some(p) => Some(isometry(p).ok_or_else(|| {
-                RequestError::InvalidParameter("world_from_camera is not a finite unit-quaternion pose".into())
+                RequestError::InvalidParameter(
+                    "world_from_camera is not a finite unit-quaternion pose".into(),
+                )
             })?),
             None => None,
         };
@@ -307,7 +319,9 @@ impl Scene {
         moves.extend(put.manual.iter().map(|m| (m.object, m.to.clone())));
         for (object, _) in &moves {
             if !mapped.objects.iter().any(|o| o.id == *object) {
-                return Err(RequestError::InvalidParameter(format!("no object {object} in the scene")));
+                return Err(RequestError::InvalidParameter(format!(
+                    "no object {object} in the scene"
+                )));
             }
         }
         let world = Arc::make_mut(&mut mapped.world);

@@ -21,7 +21,7 @@ use super::stats::Counter;
 /// The scenes and what they share.
 #[derive(Debug)]
 pub struct Scenes {
-    handles: Mutex<BTreeMap<SceneId, (SceneHandle, Arc<Mutex<SceneBrief>>)>>,
+    handles: Mutex<BTreeMap<SceneId, Entry>>,
     cx: SceneContext,
     tracker: TaskTracker,
     mailbox: usize,
@@ -43,6 +43,9 @@ pub struct ScenesConfig {
     /// Longest wait for a named observation.
     pub observation_wait: Duration,
 }
+
+/// A scene's mailbox and its brief (which its task keeps current).
+type Entry = (SceneHandle, Arc<Mutex<SceneBrief>>);
 
 /// A queued request's result, to come.
 pub type Pending<T> = oneshot::Receiver<Result<T, RequestError>>;
@@ -104,7 +107,8 @@ impl Scenes {
     }
 
     fn known(&self, id: &SceneId) -> Result<SceneHandle, RequestError> {
-        self.existing(id).ok_or_else(|| RequestError::UnknownScene(id.to_string()))
+        self.existing(id)
+            .ok_or_else(|| RequestError::UnknownScene(id.to_string()))
     }
 
     /// Counts a request refused before it reached a scene.

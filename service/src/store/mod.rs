@@ -2,4 +2,4 @@
 
 mod scenes;
 
-pub use scenes::{SceneStore, StoreError};
+pub use scenes::{SceneStore, StoreError, Unreadable};

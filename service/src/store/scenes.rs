@@ -33,6 +33,15 @@ fn db_error(e: impl std::fmt::Display) -> StoreError {
     StoreError::Database(e.to_string())
 }
 
+/// A stored record that no longer decodes: its scene and why.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Unreadable {
+    /// The scene.
+    pub scene: String,
+    /// Why.
+    pub reason: String,
+}
+
 /// The scene records.
 #[derive(Debug)]
 pub struct SceneStore {
@@ -66,7 +75,9 @@ impl SceneStore {
         let txn = self.db.begin_write().map_err(db_error)?;
         {
             let mut table = txn.open_table(SCENES).map_err(db_error)?;
-            table.insert(record.scene.as_str(), bytes.as_slice()).map_err(db_error)?;
+            table
+                .insert(record.scene.as_str(), bytes.as_slice())
+                .map_err(db_error)?;
         }
         txn.commit().map_err(db_error)
     }
@@ -83,7 +94,7 @@ impl SceneStore {
     }
 
     /// Every stored record; records that no longer decode are returned as errors, by scene.
-    pub fn load_all(&self) -> Result<Vec<Result<SceneRecord, (String, String)>>, StoreError> {
+    pub fn load_all(&self) -> Result<Vec<Result<SceneRecord, Unreadable>>, StoreError> {
         let txn = self.db.begin_read().map_err(db_error)?;
         let table = txn.open_table(SCENES).map_err(db_error)?;
         let mut out = Vec::new();
@@ -91,7 +102,10 @@ impl SceneStore {
             let (key, value) = entry.map_err(db_error)?;
             let scene = key.value().to_string();
             out.push(
-                decode::<SceneRecord>(value.value(), Encoding::Bincode).map_err(|e| (scene, e.to_string())),
+                decode::<SceneRecord>(value.value(), Encoding::Bincode).map_err(|e| Unreadable {
+                    scene,
+                    reason: e.to_string(),
+                }),
             );
         }
         Ok(out)
