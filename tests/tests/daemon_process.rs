@@ -42,3 +42,48 @@ async fn issue_6_restart_after_kill_9_keeps_every_scene() {
     client.close().await.unwrap();
     assert_eq!(daemon.interrupt(), Some(0), "SIGINT exits 0");
 }
+
+fn rss_mb(pid: u32) -> f64 {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+    let kb: f64 = status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmRSS:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+        .unwrap();
+    kb / 1024.0
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn issue_6_idle_under_30_mb_and_ten_scenes_at_1_cm_under_200_mb() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let daemon = Process::start(port, dir.path(), "memory");
+    wait_for_daemon(&endpoint(port), "memory", Duration::from_secs(30)).await;
+    let pid = daemon.child.id();
+    let idle = rss_mb(pid);
+    let client = Client::connect(client_config(&endpoint(port))).await.unwrap();
+    // One shelf after the other, each integrated before the next is sent (a debug build
+    // perceives slowly): the steady state of ten scenes, not ten clouds in flight.
+    for k in 0..10 {
+        let scene = SceneId::new(format!("shelf-{k}")).unwrap();
+        client.observe(&scene, &fixture_observation(1)).await.unwrap();
+        let deadline = std::time::Instant::now() + Duration::from_secs(60);
+        loop {
+            match client.world(&scene, false).await {
+                Ok(w) if w.summary.last_sequence == Some(1) => break,
+                _ => assert!(std::time::Instant::now() < deadline, "scene {k} never integrated"),
+            }
+            tokio::time::sleep(Duration::from_millis(100)).await;
+        }
+    }
+    let loaded = rss_mb(pid);
+    eprintln!("rummaged RSS: idle {idle:.1} MB, 10 scenes at 1 cm {loaded:.1} MB");
+    // A debug binary maps megabytes of debug info and unoptimized code: the idle goal
+    // holds for the release build (`cargo test --release`), which is what runs.
+    if !cfg!(debug_assertions) {
+        assert!(idle < 30.0, "idle RSS {idle:.1} MB");
+    }
+    assert!(loaded < 200.0, "10 scenes: RSS {loaded:.1} MB");
+    client.close().await.unwrap();
+    assert_eq!(daemon.interrupt(), Some(0));
+}

@@ -49,6 +49,10 @@ pub struct SceneContext {
     pub limits: ObservationLimits,
     /// Cancelled on shutdown.
     pub shutdown: CancellationToken,
+    /// One permit per core: engine work (perception, integration, planning) of all scenes
+    /// runs at most this many at once, so parallel scenes share the cores instead of
+    /// oversubscribing them (and each blocking thread's allocations stay bounded).
+    pub cpu: Arc<tokio::sync::Semaphore>,
 }
 
 /// Milliseconds since the Unix epoch.
@@ -108,14 +112,15 @@ impl Actor {
         .map_err(|e| RequestError::Storage(e.to_string()))
     }
 
-    async fn observe(&mut self, put: &ObservationPut) -> Result<Integrated, RequestError> {
+    async fn observe(&mut self, put: Box<ObservationPut>) -> Result<Integrated, RequestError> {
         let limits = self.cx.limits;
         // Perception and integration take milliseconds of CPU: off the executor. The scene
         // travels to the blocking thread and back (a failed observation changes nothing).
         let id = self.scene.id().to_string();
         let mut scene = std::mem::replace(&mut self.scene, Scene::new(&id));
-        let put = put.clone();
+        let permit = self.cx.cpu.clone().acquire_owned().await;
         let joined = tokio::task::spawn_blocking(move || {
+            let _permit = permit;
             let r = scene.observe(&put, &limits);
             (scene, r)
         })
@@ -138,7 +143,7 @@ impl Actor {
         let started = Instant::now();
         check_plan(&request)?;
         if let Some(put) = request.observation.take() {
-            self.observe(&put).await?;
+            self.observe(Box::new(put)).await?;
         }
         if let Some(wanted) = request.after_sequence
             && self.scene.last_sequence().is_none_or(|s| s < wanted)
@@ -152,9 +157,18 @@ impl Actor {
         let job = self.scene.plan_job(&request)?;
         let deadline = Duration::from_millis(u64::from(request.deadline_ms));
         let left = deadline.saturating_sub(started.elapsed());
-        let task = tokio::task::spawn_blocking(move || job.run());
+        let cpu = self.cx.cpu.clone();
+        let run = async move {
+            // Waiting for a core counts against the deadline.
+            let permit = cpu.acquire_owned().await;
+            tokio::task::spawn_blocking(move || {
+                let _permit = permit;
+                job.run()
+            })
+            .await
+        };
         let plan = tokio::select! {
-            r = tokio::time::timeout(left, task) => match r {
+            r = tokio::time::timeout(left, run) => match r {
                 Ok(Ok(plan)) => plan,
                 Ok(Err(e)) => return Err(RequestError::Internal(e.to_string())),
                 Err(_) => return Err(RequestError::Deadline(request.deadline_ms)),
@@ -238,7 +252,7 @@ impl Actor {
         }
         match command {
             Command::Observe(put, reply) => {
-                let r = self.observe(&put).await.map_err(|e| self.refused(e));
+                let r = self.observe(put).await.map_err(|e| self.refused(e));
                 answer(reply, r);
             }
             Command::Plan(request, reply) => {

@@ -84,6 +84,9 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
             max_range: world.max_range,
         },
         shutdown: scene_shutdown.clone(),
+        cpu: Arc::new(tokio::sync::Semaphore::new(
+            std::thread::available_parallelism().map_or(2, |n| n.get()),
+        )),
     };
     let scenes = Arc::new(Scenes::new(
         ScenesConfig {

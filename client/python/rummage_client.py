@@ -1,0 +1,167 @@
+"""A small Python client of rummaged: JSON over Zenoh (docs/protocol.md).
+
+Reads a PCD file (ascii, binary or binary_compressed) into the PointCloud2 layout the
+daemon takes, sends it as an observation and asks for a plan, in one query.
+Needs eclipse-zenoh (same 1.10 line as the daemon) and numpy.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import struct
+import time
+
+import numpy as np
+import zenoh
+
+PROTOCOL_VERSION = 1
+JSON = zenoh.Encoding.APPLICATION_JSON
+
+_PCD_TYPES = {("F", 4): (7, "<f4"), ("F", 8): (8, "<f8"), ("U", 1): (2, "u1"), ("U", 2): (4, "<u2"),
+              ("U", 4): (6, "<u4"), ("I", 1): (1, "i1"), ("I", 2): (3, "<i2"), ("I", 4): (5, "<i4")}
+
+
+class RummageError(Exception):
+    """The daemon refused a request: `code` is its error code (docs/protocol.md)."""
+
+    def __init__(self, code: str, message: str):
+        super().__init__(f"{code}: {message}")
+        self.code = code
+        self.message = message
+
+
+def _lzf_decompress(data: bytes, size: int) -> bytes:
+    out = bytearray()
+    i, n = 0, len(data)
+    while i < n:
+        ctrl = data[i]
+        i += 1
+        if ctrl < 32:  # a literal run of ctrl + 1 bytes
+            out += data[i:i + ctrl + 1]
+            i += ctrl + 1
+            continue
+        length = ctrl >> 5
+        if length == 7:
+            length += data[i]
+            i += 1
+        ref = len(out) - ((ctrl & 0x1F) << 8) - data[i] - 1
+        i += 1
+        length += 2
+        if ref < 0:
+            raise ValueError("corrupt LZF data")
+        if ref + length <= len(out):
+            out += out[ref:ref + length]
+        else:  # overlapping copy
+            for k in range(length):
+                out.append(out[ref + k])
+    if len(out) != size:
+        raise ValueError(f"LZF gave {len(out)} bytes, the header says {size}")
+    return bytes(out)
+
+
+def read_pcd(path: str) -> dict:
+    """A PCD file as a PointCloud2 dict (the JSON form of the daemon's cloud)."""
+    with open(path, "rb") as f:
+        raw = f.read()
+    header, pos = {}, 0
+    while True:
+        end = raw.index(b"\n", pos)
+        line = raw[pos:end].decode("ascii").strip()
+        pos = end + 1
+        if not line or line.startswith("#"):
+            continue
+        key, *values = line.split()
+        header[key.upper()] = values
+        if key.upper() == "DATA":
+            break
+    names = header["FIELDS"]
+    sizes = [int(s) for s in header["SIZE"]]
+    types = header["TYPE"]
+    counts = [int(c) for c in header.get("COUNT", ["1"] * len(names))]
+    width, height = int(header["WIDTH"][0]), int(header["HEIGHT"][0])
+    points = width * height
+    dtype = np.dtype([(n, _PCD_TYPES[(t, s)][1]) if c == 1 else (n, _PCD_TYPES[(t, s)][1], (c,))
+                      for n, s, t, c in zip(names, sizes, types, counts)])
+    kind = header["DATA"][0]
+    body = raw[pos:]
+    if kind == "ascii":
+        values = np.loadtxt(body.decode("ascii").splitlines(), dtype=np.float64, ndmin=2)
+        arr = np.zeros(points, dtype=dtype)
+        col = 0
+        for n, c in zip(names, counts):
+            arr[n] = values[:, col:col + c].reshape(arr[n].shape)
+            col += c
+    elif kind == "binary":
+        arr = np.frombuffer(body[:points * dtype.itemsize], dtype=dtype)
+    elif kind == "binary_compressed":
+        compressed, size = struct.unpack("<II", body[:8])
+        flat = _lzf_decompress(body[8:8 + compressed], size)
+        # Field-major: every point's first field, then every point's second, ...
+        arr = np.zeros(points, dtype=dtype)
+        off = 0
+        for n, s, c in zip(names, sizes, counts):
+            chunk = points * s * c
+            arr[n] = np.frombuffer(flat[off:off + chunk], dtype=dtype[n].base).reshape(arr[n].shape)
+            off += chunk
+    else:
+        raise ValueError(f"PCD DATA {kind} is not supported")
+    fields, offset = [], 0
+    for n, s, t, c in zip(names, sizes, types, counts):
+        fields.append({"name": n, "offset": offset, "datatype": _PCD_TYPES[(t, s)][0], "count": c})
+        offset += s * c
+    data = np.ascontiguousarray(arr).tobytes()
+    return {"height": height, "width": width, "fields": fields, "is_bigendian": False,
+            "point_step": offset, "row_step": offset * width,
+            "data": base64.b64encode(data).decode("ascii"), "is_dense": False}
+
+
+def observation(cloud: dict, sequence: int) -> dict:
+    """An ObservationPut: a fixed camera, intrinsics estimated, the automatic workspace."""
+    return {"version": PROTOCOL_VERSION, "sequence": sequence, "stamp_ns": time.time_ns(),
+            "cloud": cloud, "world_from_camera": None, "intrinsics": None, "workspace": None}
+
+
+def plan_request(target_size, horizon=1, max_horizon=3, target_samples=20000,
+                 placement_samples=50, seed=1, deadline_ms=10000, observe=None) -> dict:
+    """A PlanRequest; `observe`: an observation to integrate first (one round trip)."""
+    return {"version": PROTOCOL_VERSION,
+            "target": {"size": [float(v) for v in target_size], "colour": None},
+            "horizon": horizon, "max_horizon": max_horizon, "target_samples": target_samples,
+            "placement_samples": placement_samples, "seed": seed, "deadline_ms": deadline_ms,
+            "after_sequence": observe["sequence"] if observe else None, "observation": observe}
+
+
+class Client:
+    """A Zenoh session talking JSON to rummaged."""
+
+    def __init__(self, connect: list[str] | None = None, timeout: float = 30.0):
+        conf = zenoh.Config()
+        if connect:
+            conf.insert_json5("mode", '"client"')
+            conf.insert_json5("connect/endpoints", json.dumps(connect))
+            conf.insert_json5("scouting/multicast/enabled", "false")
+        self.session = zenoh.open(conf)
+        self.timeout = timeout
+
+    def close(self):
+        self.session.close()
+
+    def _query(self, key: str, message: dict | None, timeout: float) -> dict:
+        payload = json.dumps(message).encode() if message is not None else b""
+        for reply in self.session.get(key, payload=payload, encoding=JSON, timeout=timeout):
+            if reply.ok is not None:
+                return json.loads(reply.ok.payload.to_bytes())
+            err = json.loads(reply.err.payload.to_bytes())
+            raise RummageError(err.get("code", "unknown"), err.get("message", ""))
+        raise TimeoutError(f"no daemon answered on {key} within {timeout} s")
+
+    def observe(self, scene: str, obs: dict):
+        self.session.put(f"rummage/{scene}/observation", json.dumps(obs).encode(), encoding=JSON)
+
+    def plan(self, scene: str, request: dict) -> dict:
+        return self._query(f"rummage/{scene}/plan", request, self.timeout + request["deadline_ms"] / 1e3)
+
+    def world(self, scene: str, snapshot: bool = False) -> dict:
+        return self._query(f"rummage/{scene}/world", {"version": PROTOCOL_VERSION, "snapshot": snapshot},
+                           self.timeout)

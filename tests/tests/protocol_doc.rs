@@ -1,0 +1,79 @@
+//! docs/protocol.md stays true: every JSON example decodes as the message it is labelled
+//! with, and every key expression the schemas build is in its table.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use rummage_schemas::bus::*;
+use rummage_schemas::keys::{SceneId, SceneKey};
+use rummage_schemas::{Encoding, decode};
+use rummage_tests::workspace_root;
+
+fn check(label: &str, json: &str) -> Result<(), String> {
+    let b = json.as_bytes();
+    let e = Encoding::Json;
+    let r = match label {
+        "ObservationPut" => decode::<ObservationPut>(b, e).map(drop),
+        "PlanRequest" => decode::<PlanRequest>(b, e).map(drop),
+        "PlanReply" => decode::<PlanReply>(b, e).map(drop),
+        "WorldRequest" => decode::<WorldRequest>(b, e).map(drop),
+        "WorldReply" => decode::<WorldReply>(b, e).map(drop),
+        "ExecutedPut" => decode::<ExecutedPut>(b, e).map(drop),
+        "ResetRequest" => decode::<ResetRequest>(b, e).map(drop),
+        "ResetReply" => decode::<ResetReply>(b, e).map(drop),
+        "Event" => decode::<Event>(b, e).map(drop),
+        "DaemonStatus" => decode::<DaemonStatus>(b, e).map(drop),
+        "ErrorReply" => decode::<ErrorReply>(b, e).map(drop),
+        other => return Err(format!("unknown label {other}")),
+    };
+    r.map_err(|e| format!("{label}: {e}"))
+}
+
+#[test]
+fn issue_6_protocol_doc_examples_decode() {
+    let text = std::fs::read_to_string(workspace_root().join("docs/protocol.md")).unwrap();
+    let mut checked = Vec::new();
+    let mut rest = text.as_str();
+    while let Some(start) = rest.find("<!-- ") {
+        let after = &rest[start + 5..];
+        let label_end = after.find(" -->").unwrap();
+        let label = &after[..label_end];
+        let body = &after[label_end..];
+        let open = body.find("```json\n").unwrap() + 8;
+        let close = body[open..].find("```").unwrap();
+        check(label, &body[open..open + close]).unwrap();
+        checked.push(label.to_string());
+        rest = &body[open + close..];
+    }
+    for label in [
+        "ObservationPut",
+        "PlanRequest",
+        "PlanReply",
+        "WorldRequest",
+        "WorldReply",
+        "ExecutedPut",
+        "ResetRequest",
+        "ResetReply",
+        "Event",
+        "DaemonStatus",
+        "ErrorReply",
+    ] {
+        assert!(checked.iter().any(|c| c == label), "no example of {label}");
+    }
+    let scene = SceneId::new("s").unwrap();
+    for part in SceneKey::ALL {
+        let key = part.of(&scene).replace("/s/", "/<scene>/");
+        assert!(text.contains(&format!("`{key}`")), "{key} is not documented");
+    }
+}
+
+#[test]
+fn issue_6_deploy_config_is_the_defaults_but_for_port_and_state_dir() {
+    use rummage_schemas::config::DaemonConfig;
+    let text = std::fs::read_to_string(workspace_root().join("deploy/rummaged.toml")).unwrap();
+    let deployed: DaemonConfig = toml::from_str(&text).unwrap();
+    let mut expected = DaemonConfig {
+        state_dir: Some("/var/lib/rummage".into()),
+        ..DaemonConfig::default()
+    };
+    expected.zenoh.listen = vec!["tcp/0.0.0.0:7447".into()];
+    assert_eq!(deployed, expected);
+}
