@@ -132,3 +132,23 @@ mod tests {
         ));
     }
 }
+
+/// One line of `rummage sim-study --json`: one planner at one object count.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimSummaryLine {
+    /// `adaptive`, `greedy` or `random`.
+    pub planner: String,
+    /// Objects besides the target.
+    pub objects: usize,
+    /// Scenes run.
+    pub scenes: usize,
+    /// Share of the scenes whose target the planner brought into view.
+    pub found_fraction: f64,
+    /// Actions executed per scene, mean over the scenes where it was found (all scenes
+    /// when it never was).
+    pub mean_actions: f64,
+    /// Observe-plan iterations per scene, mean over the same scenes.
+    pub mean_iterations: f64,
+    /// Mean planning time per iteration, milliseconds.
+    pub mean_plan_ms: f64,
+}

@@ -11,6 +11,7 @@ pub mod math;
 pub mod perception;
 pub mod picture;
 pub mod planner;
+pub mod sim;
 pub mod store;
 pub mod study;
 #[cfg(test)]

@@ -2,7 +2,7 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::observation::ObservationPut;
+use super::observation::{ObservationPut, Pose3};
 use crate::plan::PlanReport;
 
 /// What is searched for.
@@ -70,6 +70,9 @@ pub struct PlanReply {
     pub iteration: u64,
     /// The latest observation the plan includes.
     pub observation_sequence: u64,
+    /// The support frame (the frame of every pose in the plan) in the frame of the
+    /// observations' `world_from_camera` (the first camera's frame when they carry none).
+    pub world_from_support: Pose3,
     /// The plan: status, actions (poses in the scene's support frame), gain, timings.
     pub plan: PlanReport,
 }

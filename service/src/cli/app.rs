@@ -4,7 +4,7 @@ use std::io::Write;
 
 use super::args::{Cli, Command};
 use super::error::CliError;
-use super::{grid_study, map, online, perceive, plan_offline};
+use super::{demo, grid_study, map, online, perceive, plan_offline, sim_study};
 
 /// Runs one `rummage` command, writing its report to standard output.
 pub fn run(cli: &Cli) -> Result<(), CliError> {
@@ -29,5 +29,7 @@ pub fn run_to(cli: &Cli, out: &mut dyn Write) -> Result<(), CliError> {
         Command::Watch(args) => online::watch(&cli.bus, args, out),
         Command::Status(args) => online::status(&cli.bus, args, out),
         Command::Reset(args) => online::reset(&cli.bus, args, out),
+        Command::Demo(args) => demo::run(&cli.bus, args, out),
+        Command::SimStudy(args) => sim_study::run(args, out),
     }
 }

@@ -4,6 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+pub use super::sim_args::{DemoArgs, SimStudyArgs};
 pub use super::online_args::{
     BusArgs, ObservationArgs, ObserveArgs, PlanArgs, ReportArgs, ResetArgs, StatusArgs, WatchArgs, Wire,
     WorldArgs,
@@ -80,6 +81,19 @@ pub enum Command {
     Status(StatusArgs),
     /// Make the daemon forget a scene.
     Reset(ResetArgs),
+    /// Watch a simulated robot search a cluttered shelf through the real daemon over Zenoh.
+    ///
+    /// Starts an embedded daemon (loopback, multicast off, a temporary state directory)
+    /// unless --connect names one, draws a shelf whose target starts hidden, and loops
+    /// observe -> plan -> execute -> report until the target is in view. Example:
+    ///
+    ///   rummage demo --seed 3 --objects 8 --pictures demo-run
+    Demo(DemoArgs),
+    /// Compare planners on seeded simulated shelves (in process, no Zenoh).
+    ///
+    /// Example: rummage sim-study --scenes 50 --objects 4-8 --planner adaptive,greedy,random --json
+    #[command(name = "sim-study")]
+    SimStudy(SimStudyArgs),
 }
 
 /// `rummage plan-offline`.
@@ -353,7 +367,7 @@ pub(crate) fn parse_pose(text: &str) -> Result<PoseArg, String> {
     Ok(PoseArg(p))
 }
 
-fn parse_objects(text: &str) -> Result<ObjectCounts, String> {
+pub(crate) fn parse_objects(text: &str) -> Result<ObjectCounts, String> {
     let number = |s: &str| {
         s.trim()
             .parse::<usize>()

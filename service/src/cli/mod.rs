@@ -3,6 +3,8 @@
 mod app;
 mod args;
 mod config;
+mod demo;
+mod demo_pictures;
 mod error;
 mod grid_study;
 mod map;
@@ -11,6 +13,8 @@ mod online_args;
 mod perceive;
 mod plan_offline;
 mod progress;
+mod sim_args;
+mod sim_study;
 
 pub use app::{run, run_to};
 pub use args::{

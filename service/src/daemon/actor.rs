@@ -191,13 +191,7 @@ impl Actor {
                 object: report.target_object,
             });
         }
-        Ok(PlanReply {
-            version: PROTOCOL_VERSION,
-            scene: self.scene.id().to_string(),
-            iteration,
-            observation_sequence: self.scene.last_sequence().unwrap_or(0),
-            plan: report,
-        })
+        Ok(self.scene.plan_reply(iteration, report))
     }
 
     async fn executed(&mut self, put: &ExecutedPut) -> Result<u32, RequestError> {

@@ -66,6 +66,11 @@ pub struct PlanJob {
 }
 
 impl PlanJob {
+    /// The same job with another strategy (the studies compare planners).
+    pub fn with_strategy(self, strategy: Strategy) -> Self {
+        Self { strategy, ..self }
+    }
+
     /// Plans (CPU-bound: run it off the async executor).
     pub fn run(&self) -> ShelfPlan {
         let m = &self.mapped;
@@ -141,6 +146,11 @@ impl Scene {
     /// The latest observation integrated.
     pub fn last_sequence(&self) -> Option<u64> {
         self.last_sequence
+    }
+
+    /// The support (model) frame in the observations' world frame, once mapped.
+    pub fn world_from_support(&self) -> Option<Isometry3> {
+        self.mapped.as_ref().map(|m| m.model_from_world.inverse())
     }
 
     /// Plans made.
@@ -276,6 +286,18 @@ impl Scene {
         self.iteration += 1;
         self.last_plan = Some(report.clone());
         (self.iteration, report)
+    }
+
+    /// The reply of a committed plan.
+    pub fn plan_reply(&self, iteration: u64, plan: PlanReport) -> rummage_schemas::bus::PlanReply {
+        rummage_schemas::bus::PlanReply {
+            version: PROTOCOL_VERSION,
+            scene: self.id.clone(),
+            iteration,
+            observation_sequence: self.last_sequence.unwrap_or(0),
+            world_from_support: pose3(&self.world_from_support().unwrap_or_else(Isometry3::identity)),
+            plan,
+        }
     }
 
     /// Applies what the robot (or a person) did; returns the moves applied. A report for

@@ -1,0 +1,196 @@
+//! `rummage demo`: a simulated robot searching a cluttered shelf through the real daemon
+//! over real Zenoh — embedded in this process (loopback, multicast off, a temporary state
+//! directory) unless `--connect` names a running one.
+
+use std::io::Write;
+use std::time::{Duration, Instant};
+
+use rummage_client::{Client, ClientConfig, SceneId};
+use rummage_schemas::bus::PlanRequest;
+use tokio_util::sync::CancellationToken;
+
+use super::args::BusArgs;
+use super::error::CliError;
+use super::online::client_config;
+use super::sim_args::{DemoArgs, LoopArgs};
+use crate::sim::{BusPlanner, Episode, EpisodeConfig, IterationLog, SceneSpec, SimCamera, hidden_scene};
+
+/// The plan request of the loop's settings.
+pub fn loop_request(args: &LoopArgs, spec: &SceneSpec, seed: u64) -> PlanRequest {
+    let mut request = PlanRequest::for_target(spec.target_size.into());
+    request.target.colour = Some(spec.target_colour);
+    request.horizon = args.horizon;
+    request.max_horizon = args.max_horizon.max(args.horizon);
+    request.target_samples = args.target_samples;
+    request.placement_samples = args.placement_samples;
+    request.seed = seed;
+    request.deadline_ms = 60_000;
+    request
+}
+
+/// The camera every simulated run uses: 0.55 m in front of the shelf, 0.35 m up, 25° down.
+pub fn default_camera() -> SimCamera {
+    SimCamera::in_front(0.55, 0.35, 25.0)
+}
+
+/// One line per iteration.
+pub fn iteration_line(log: &IterationLog) -> String {
+    let p = &log.reply.plan;
+    let moves: Vec<String> = log
+        .executed
+        .iter()
+        .map(|(kind, ok, _)| format!("{kind}{}", if *ok { "" } else { " (failed)" }))
+        .collect();
+    format!(
+        "iteration {:>2}: {:<19} horizon {} gain {:.3}  {} action{}{}  plan {:.0} ms",
+        log.iteration,
+        p.status,
+        p.horizon_used,
+        p.info_gain,
+        log.executed.len(),
+        if log.executed.len() == 1 { "" } else { "s" },
+        if moves.is_empty() { String::new() } else { format!(": {}", moves.join(", ")) },
+        p.timings_ms.total
+    )
+}
+
+fn median(v: &[f64]) -> f64 {
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    v.get(v.len() / 2).copied().unwrap_or(0.0)
+}
+
+struct Embedded {
+    shutdown: CancellationToken,
+    task: tokio::task::JoinHandle<Result<(), String>>,
+    _state: tempfile::TempDir,
+}
+
+fn free_port() -> Result<u16, CliError> {
+    Ok(std::net::TcpListener::bind("127.0.0.1:0")?.local_addr()?.port())
+}
+
+/// Runs `rummage demo`.
+pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), CliError> {
+    let wall = Instant::now();
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .worker_threads(2)
+        .enable_all()
+        .build()?;
+    let camera = default_camera();
+    let spec = SceneSpec {
+        objects: args.objects as usize,
+        ..SceneSpec::default()
+    };
+    let shelf = hidden_scene(&spec, &camera, args.seed)
+        .ok_or_else(|| CliError::Usage(format!("{} objects do not fit on the shelf", args.objects)))?;
+
+    // The daemon: embedded unless --connect names one.
+    let (endpoint_config, embedded) = if bus.connect.is_empty() {
+        let state = tempfile::tempdir()?;
+        let port = free_port()?;
+        let endpoint = format!("tcp/127.0.0.1:{port}");
+        let mut config = rummage_schemas::config::DaemonConfig {
+            id: format!("demo-{port}"),
+            state_dir: Some(state.path().to_path_buf()),
+            ..Default::default()
+        };
+        config.zenoh.listen = vec![endpoint.clone()];
+        config.zenoh.multicast = false;
+        config.zenoh.gossip = false;
+        let shutdown = CancellationToken::new();
+        let token = shutdown.clone();
+        let task = runtime.spawn(async move {
+            crate::daemon::run(config, token).await.map_err(|e| e.to_string())
+        });
+        let client = ClientConfig {
+            timeout: Duration::from_millis(bus.timeout_ms),
+            ..ClientConfig::connect_to(&endpoint)
+        };
+        (
+            client,
+            Some(Embedded {
+                shutdown,
+                task,
+                _state: state,
+            }),
+        )
+    } else {
+        (client_config(bus), None)
+    };
+    let client = runtime.block_on(async {
+        let client = Client::connect(endpoint_config).await?;
+        // Wait for the daemon's liveliness token before the first request.
+        let started = Instant::now();
+        while client.daemons().await?.is_empty() {
+            if started.elapsed() > Duration::from_secs(15) {
+                return Err(CliError::Usage("no daemon came up on the bus within 15 s".into()));
+            }
+            tokio::time::sleep(Duration::from_millis(50)).await;
+        }
+        Ok(client)
+    })?;
+    let scene = SceneId::new(format!("demo-{}", args.seed)).map_err(|e| CliError::Usage(e.to_string()))?;
+    runtime.block_on(client.reset(&scene))?;
+    let mut backend = BusPlanner::new(client.clone(), scene, runtime.handle().clone());
+    let mut episode = Episode {
+        shelf,
+        config: EpisodeConfig {
+            camera,
+            request: loop_request(&args.run, &spec, args.seed),
+            max_iterations: args.run.max_iterations,
+            seed: args.seed,
+        },
+    };
+    let pictures = args.pictures.clone();
+    let mut logs = Vec::new();
+    let mut first_error = None;
+    let end = episode.run(&mut backend, |log| {
+        if !args.json {
+            let _ = writeln!(out, "{}", iteration_line(log));
+            let _ = out.flush();
+        }
+        logs.push(log.clone());
+    });
+    if let Some(dir) = &pictures
+        && let Err(e) = super::demo_pictures::write(dir, &logs)
+    {
+        first_error = Some(e);
+    }
+    runtime.block_on(async {
+        let _ = client.close().await;
+        if let Some(e) = embedded {
+            e.shutdown.cancel();
+            let _ = tokio::time::timeout(Duration::from_secs(10), e.task).await;
+        }
+    });
+    let end = end.map_err(CliError::Usage)?;
+    if let Some(e) = first_error {
+        return Err(e);
+    }
+    let wall_ms = wall.elapsed().as_secs_f64() * 1e3;
+    if args.json {
+        let line = serde_json::json!({
+            "found": end.found,
+            "actions": end.actions,
+            "iterations": end.iterations,
+            "explored_fraction": end.explored_fraction,
+            "plan_ms_median": median(&end.plan_ms),
+            "wall_ms": wall_ms,
+        });
+        writeln!(out, "{line}")?;
+    } else {
+        writeln!(
+            out,
+            "{} after {} actions in {} iterations ({}); {:.0}% of the shelf's voxels known; plan median {:.0} ms; {:.1} s in all",
+            if end.found { "target found" } else { "target not found" },
+            end.actions,
+            end.iterations,
+            end.status,
+            100.0 * end.explored_fraction,
+            median(&end.plan_ms),
+            wall_ms / 1e3
+        )?;
+    }
+    Ok(())
+}

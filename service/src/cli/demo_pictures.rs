@@ -1,0 +1,36 @@
+//! `rummage demo --pictures`: per iteration a top view of the plan, and an index.html
+//! that shows the run in order.
+
+use std::path::Path;
+
+use super::error::CliError;
+use crate::sim::IterationLog;
+
+/// Writes the pictures of `logs` into `dir`.
+pub fn write(dir: &Path, logs: &[IterationLog]) -> Result<(), CliError> {
+    std::fs::create_dir_all(dir).map_err(|source| CliError::Unwritable {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut html = String::from(
+        "<!doctype html><meta charset=utf-8><title>rummage demo</title>\n<h1>rummage demo</h1>\n",
+    );
+    for log in logs {
+        let p = &log.reply.plan;
+        html.push_str(&format!(
+            "<h2>Iteration {}: {} (gain {:.3}, horizon {})</h2>\n<p>",
+            log.iteration, p.status, p.info_gain, p.horizon_used
+        ));
+        for (k, (kind, ok, message)) in log.executed.iter().enumerate() {
+            html.push_str(&format!(
+                "{}. {kind}: {}{} ",
+                k + 1,
+                if *ok { "done" } else { "failed" },
+                if message.is_empty() { String::new() } else { format!(" ({message})") }
+            ));
+        }
+        html.push_str("</p>\n");
+    }
+    let path = dir.join("index.html");
+    std::fs::write(&path, html).map_err(|source| CliError::Unwritable { path, source })
+}

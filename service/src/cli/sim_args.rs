@@ -1,0 +1,85 @@
+//! The arguments of the simulator commands.
+
+use std::path::PathBuf;
+
+use clap::{Args, ValueEnum};
+
+use super::args::ObjectCounts;
+
+/// The closed loop's settings shared by `demo` and `sim-study`.
+#[derive(Debug, Clone, Args)]
+pub struct LoopArgs {
+    /// H0: the horizon the search starts from.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=4))]
+    pub horizon: u8,
+    /// The largest horizon the adaptive search grows to.
+    #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=4))]
+    pub max_horizon: u8,
+    /// Target poses sampled (k_t).
+    #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u32).range(1..=200_000))]
+    pub target_samples: u32,
+    /// Destinations per movable object (k_v).
+    #[arg(long, default_value_t = 50, value_parser = clap::value_parser!(u32).range(1..=1_000))]
+    pub placement_samples: u32,
+    /// Observe-plan-act iterations before giving up.
+    #[arg(long, default_value_t = 15)]
+    pub max_iterations: u32,
+}
+
+/// `rummage demo`.
+#[derive(Debug, Clone, Args)]
+pub struct DemoArgs {
+    /// Seed of the scene and of the camera noise.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Objects on the shelf besides the target.
+    #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u64).range(1..=14))]
+    pub objects: u64,
+    /// The loop.
+    #[command(flatten)]
+    pub run: LoopArgs,
+    /// Write per iteration the camera image and a top view, and an index.html, here.
+    #[arg(long, value_name = "DIR")]
+    pub pictures: Option<PathBuf>,
+    /// End with one JSON line: {"found","actions","iterations","explored_fraction",
+    /// "plan_ms_median","wall_ms"}.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// A planner of the studies.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum SimPlanner {
+    /// Algorithm 1: grow the horizon while nothing is revealed.
+    Adaptive,
+    /// The best single move, never looking further.
+    Greedy,
+    /// A random valid move.
+    Random,
+}
+
+/// `rummage sim-study`.
+#[derive(Debug, Clone, Args)]
+pub struct SimStudyArgs {
+    /// Seeded scenes per object count.
+    #[arg(long, default_value_t = 50)]
+    pub scenes: usize,
+    /// Object counts besides the target: `N` or `A-B`.
+    #[arg(long, default_value = "4-8", value_parser = super::args::parse_objects)]
+    pub objects: ObjectCounts,
+    /// Planners to compare (comma-separated).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "adaptive,greedy,random")]
+    pub planner: Vec<SimPlanner>,
+    /// Seed of every scene (scene k of N objects is the same for every planner).
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// The loop.
+    #[command(flatten)]
+    pub run: LoopArgs,
+    /// Draw actions vs objects for the planners side by side (SVG and PNG) here.
+    #[arg(long, value_name = "DIR")]
+    pub plot: Option<PathBuf>,
+    /// One JSON line per planner and object count.
+    #[arg(long)]
+    pub json: bool,
+}

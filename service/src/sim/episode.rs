@@ -1,0 +1,176 @@
+//! The closed loop on a simulated shelf: render, observe and plan, execute, report, until
+//! the target is in view or the search ends. The planner behind it is either the daemon
+//! over Zenoh (`rummage demo`) or the same engine in process (`rummage sim-study`).
+
+use rummage_schemas::PROTOCOL_VERSION;
+use rummage_schemas::bus::{ActionOutcome, ExecutedPut, ObservationPut, PlanReply, PlanRequest, WorkspaceBox};
+
+use super::camera::SimCamera;
+use super::robot::execute;
+use super::shelf::{SceneSpec, SimShelf};
+use crate::wire::{camera_intrinsics, isometry, pose3};
+
+/// Whatever answers plans: the daemon through the client, or the engine in process.
+pub trait PlanBackend {
+    /// Integrates `observation` and plans.
+    fn observe_and_plan(&mut self, observation: ObservationPut, request: &PlanRequest) -> Result<PlanReply, String>;
+    /// Reports what was executed.
+    fn report(&mut self, executed: ExecutedPut) -> Result<(), String>;
+    /// The share of the model's voxels still unknown.
+    fn hidden_fraction(&mut self) -> Result<f64, String>;
+}
+
+/// One closed-loop run's settings.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeConfig {
+    /// The camera.
+    pub camera: SimCamera,
+    /// The plan request of every iteration (sequence numbers are filled in).
+    pub request: PlanRequest,
+    /// Iterations before giving up.
+    pub max_iterations: u32,
+    /// Seed of the depth noise.
+    pub seed: u64,
+}
+
+/// One iteration, as `rummage demo` prints it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IterationLog {
+    /// 1, 2, ...
+    pub iteration: u32,
+    /// The plan.
+    pub reply: PlanReply,
+    /// How each executed action went: (kind, succeeded, message).
+    pub executed: Vec<(String, bool, String)>,
+    /// Whether the target showed in the rendered image (ground truth).
+    pub target_in_image: bool,
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EpisodeEnd {
+    /// The daemon saw the target.
+    pub found: bool,
+    /// The last plan's status.
+    pub status: String,
+    /// Actions executed (attempted).
+    pub actions: u32,
+    /// Observe-plan iterations.
+    pub iterations: u32,
+    /// Share of the model's voxels known at the end.
+    pub explored_fraction: f64,
+    /// Each plan's time inside the planner (daemon's total), milliseconds.
+    pub plan_ms: Vec<f64>,
+}
+
+/// A shelf from `spec` and `seed` whose target `camera` cannot see (the first such draw).
+pub fn hidden_scene(spec: &SceneSpec, camera: &SimCamera, seed: u64) -> Option<SimShelf> {
+    let probe = SimCamera {
+        width: camera.width / 4,
+        height: camera.height / 4,
+        noise: false,
+        ..*camera
+    };
+    (0..50).find_map(|k| {
+        let shelf = spec.scene(seed.wrapping_mul(1_000).wrapping_add(k))?;
+        let target = shelf.target()?;
+        (probe.render(&shelf, 0).pixels_of(target) == 0).then_some(shelf)
+    })
+}
+
+/// The workspace the simulated robot reports: the shelf's inside, world frame.
+fn workspace(shelf: &SimShelf) -> WorkspaceBox {
+    let s = shelf.size;
+    WorkspaceBox {
+        min: [-s.width / 2.0 - 0.01, -0.05, -0.05],
+        max: [s.width / 2.0 + 0.01, s.depth + 0.01, s.height + 0.05],
+    }
+}
+
+/// A closed loop on one shelf.
+#[derive(Debug)]
+pub struct Episode {
+    /// The true scene (moved as the robot acts).
+    pub shelf: SimShelf,
+    /// Its settings.
+    pub config: EpisodeConfig,
+}
+
+impl Episode {
+    /// Runs until the target is seen, the search ends, or the iterations run out; calls
+    /// `each` after every iteration.
+    pub fn run(
+        &mut self,
+        backend: &mut dyn PlanBackend,
+        mut each: impl FnMut(&IterationLog),
+    ) -> Result<EpisodeEnd, String> {
+        let camera = self.config.camera;
+        let target = self.shelf.target().ok_or("the scene has no target")?;
+        let mut end = EpisodeEnd {
+            found: false,
+            status: String::new(),
+            actions: 0,
+            iterations: 0,
+            explored_fraction: 0.0,
+            plan_ms: Vec::new(),
+        };
+        for iteration in 1..=self.config.max_iterations {
+            let rendered = camera.render(&self.shelf, self.config.seed.wrapping_add(u64::from(iteration)));
+            let observation = ObservationPut {
+                version: PROTOCOL_VERSION,
+                sequence: u64::from(iteration),
+                stamp_ns: 0,
+                cloud: rendered.cloud.clone(),
+                world_from_camera: Some(pose3(&camera.world_from_camera)),
+                intrinsics: Some(camera_intrinsics(&camera.intrinsics())),
+                workspace: Some(workspace(&self.shelf)),
+            };
+            let reply = backend.observe_and_plan(observation, &self.config.request)?;
+            end.iterations = iteration;
+            end.plan_ms.push(reply.plan.timings_ms.total);
+            end.status = reply.plan.status.clone();
+            let mut log = IterationLog {
+                iteration,
+                reply: reply.clone(),
+                executed: Vec::new(),
+                target_in_image: rendered.pixels_of(target) > 0,
+            };
+            if reply.plan.status == "target_visible" {
+                end.found = true;
+                each(&log);
+                break;
+            }
+            if reply.plan.status != "planned" {
+                each(&log);
+                break;
+            }
+            let world_from_support =
+                isometry(&reply.world_from_support).ok_or("the reply's support frame is not a pose")?;
+            let mut outcomes = Vec::new();
+            for (index, action) in reply.plan.actions.iter().enumerate() {
+                let done = execute(&mut self.shelf, action, &world_from_support);
+                end.actions += 1;
+                log.executed
+                    .push((action.kind.clone(), done.succeeded, done.message.clone()));
+                outcomes.push(ActionOutcome {
+                    index: index as u32,
+                    succeeded: done.succeeded,
+                    reached: done.reached,
+                    message: done.message,
+                });
+                if !done.succeeded {
+                    break; // the rest was planned for a world that did not happen
+                }
+            }
+            backend.report(ExecutedPut {
+                version: PROTOCOL_VERSION,
+                iteration: reply.iteration,
+                outcomes,
+                manual: Vec::new(),
+            })?;
+            each(&log);
+        }
+        end.explored_fraction = 1.0 - backend.hidden_fraction()?;
+        Ok(end)
+    }
+}

@@ -1,0 +1,182 @@
+//! The renderer against analytic depth, the robot's moves, and drawn scenes.
+
+use super::*;
+use crate::math::{Isometry3, Matrix3, Point2, UnitQuaternion, Vector3};
+
+/// A camera `height` above the origin looking straight down (image x along world x).
+fn looking_down(height: f32, noise: bool) -> SimCamera {
+    let (x, z) = (Vector3::x(), -Vector3::z());
+    let y = z.cross(&x);
+    SimCamera {
+        width: 80,
+        height: 60,
+        hfov_deg: 58.0,
+        world_from_camera: Isometry3::from_parts(
+            Vector3::new(0.0, 0.0, height).into(),
+            UnitQuaternion::from_matrix(&Matrix3::from_columns(&[x, y, z])),
+        ),
+        max_range: 3.5,
+        noise,
+    }
+}
+
+fn open_floor(objects: Vec<SimObject>) -> SimShelf {
+    SimShelf {
+        size: ShelfSize {
+            width: 20.0,
+            depth: 20.0,
+            height: 0.1,
+        },
+        objects,
+    }
+}
+
+fn depths(r: &Rendered) -> Vec<f32> {
+    r.cloud
+        .data
+        .chunks(16)
+        .map(|p| f32::from_le_bytes([p[8], p[9], p[10], p[11]]))
+        .collect()
+}
+
+#[test]
+fn a_plane_renders_at_its_analytic_depth() {
+    let camera = looking_down(1.0, false);
+    let r = camera.render(&open_floor(Vec::new()), 1);
+    let z = depths(&r);
+    assert_eq!(z.len(), 80 * 60);
+    // Looking straight down at z = 0 from 1 m, every pixel's depth (along the axis) is 1.
+    assert!(z.iter().all(|&d| (d - 1.0).abs() < 1e-4), "{:?}", &z[..4]);
+    assert!(r.labels.iter().all(|&l| l == SAW_SHELF));
+}
+
+#[test]
+fn a_box_renders_its_top_and_the_plane_around_it() {
+    let target = SimObject {
+        solid: Solid::Box(Vector3::new(0.2, 0.2, 0.3)),
+        position: Point2::origin(),
+        yaw: 0.0,
+        colour: [1, 2, 3],
+        is_target: true,
+    };
+    let camera = looking_down(1.0, false);
+    let r = camera.render(&open_floor(vec![target]), 1);
+    let z = depths(&r);
+    let k = camera.intrinsics();
+    for v in 0..60 {
+        for u in 0..80 {
+            let (x, y) = ((u as f32 - k.cx) / k.fx, (v as f32 - k.cy) / k.fy);
+            // The top (z = 0.3, 0.7 m away) covers |x|, |y| < 0.1 at that depth.
+            let on_top = (x * 0.7).abs() < 0.099 && (y * 0.7).abs() < 0.099;
+            let off_box = (x * 0.7).abs() > 0.101 || (y * 0.7).abs() > 0.101;
+            let i = v * 80 + u;
+            if on_top {
+                assert!((z[i] - 0.7).abs() < 1e-4, "pixel {u},{v}: {}", z[i]);
+                assert_eq!(r.labels[i], 0);
+                assert_eq!(r.rgb[i], [1, 2, 3]);
+            } else if off_box && ((x * 1.0).abs() > 0.101 || (y * 1.0).abs() > 0.101) {
+                assert!((z[i] - 1.0).abs() < 1e-4, "pixel {u},{v}: {}", z[i]);
+            }
+        }
+    }
+    assert!(r.pixels_of(0) > 100);
+}
+
+#[test]
+fn depth_noise_follows_the_kinect_model() {
+    let camera = looking_down(1.0, true);
+    let r = camera.render(&open_floor(Vec::new()), 7);
+    let z = depths(&r);
+    let n = z.len() as f32;
+    let mean = z.iter().sum::<f32>() / n;
+    let sd = (z.iter().map(|d| (d - mean).powi(2)).sum::<f32>() / n).sqrt();
+    let expected = SimCamera::sigma(1.0); // 0.0012 + 0.0019 * 0.36
+    assert!((mean - 1.0).abs() < 3.0 * expected / n.sqrt() + 1e-5, "mean {mean}");
+    assert!((sd / expected - 1.0).abs() < 0.1, "sd {sd} vs {expected}");
+    // Same seed, same frame.
+    assert_eq!(camera.render(&open_floor(Vec::new()), 7), r);
+}
+
+#[test]
+fn drawn_scenes_hide_their_target_and_keep_their_gaps() {
+    let camera = SimCamera {
+        width: 320,
+        height: 240,
+        ..SimCamera::in_front(0.55, 0.35, 25.0)
+    };
+    for seed in 0..2 {
+        let spec = SceneSpec {
+            objects: 5,
+            ..SceneSpec::default()
+        };
+        let shelf = hidden_scene(&spec, &camera, seed).expect("a hidden layout");
+        assert_eq!(shelf.objects.len(), 6);
+        let target = shelf.target().unwrap();
+        let full = camera.render(&shelf, 0);
+        assert!(full.pixels_of(target) < 5, "seed {seed}: the target shows");
+        for i in 0..shelf.objects.len() {
+            let o = &shelf.objects[i];
+            assert!(shelf.is_free(i, o.position, o.yaw, GAP * 0.99), "seed {seed}: object {i}");
+        }
+    }
+}
+
+#[test]
+fn a_pick_into_a_hidden_object_fails_and_a_push_stops_at_contact() {
+    use rummage_schemas::plan::{BoxPose, PlanarPose, PlannedAction};
+    let mut shelf = SimShelf {
+        size: ShelfSize::default(),
+        objects: vec![
+            SimObject {
+                solid: Solid::Box(Vector3::new(0.06, 0.06, 0.15)),
+                position: Point2::new(0.0, 0.1),
+                yaw: 0.0,
+                colour: [1, 1, 1],
+                is_target: false,
+            },
+            SimObject {
+                solid: Solid::Cylinder {
+                    radius: 0.03,
+                    height: 0.12,
+                },
+                position: Point2::new(0.2, 0.1),
+                yaw: 0.0,
+                colour: [2, 2, 2],
+                is_target: true,
+            },
+        ],
+    };
+    let action = |kind: &str, to: [f32; 2]| PlannedAction {
+        object: 0,
+        kind: kind.into(),
+        shape: BoxPose {
+            center: [0.0, 0.1, 0.075],
+            size: [0.06, 0.06, 0.15],
+            yaw: 0.0,
+        },
+        from: PlanarPose {
+            position: [0.0, 0.1, 0.0],
+            yaw: 0.0,
+        },
+        to: PlanarPose {
+            position: [to[0], to[1], 0.0],
+            yaw: 0.0,
+        },
+        arm: "right".into(),
+        waypoints: Vec::new(),
+        gain: 0.0,
+    };
+    let identity = Isometry3::identity();
+    let failed = execute(&mut shelf, &action("pick_and_place", [0.2, 0.1]), &identity);
+    assert!(!failed.succeeded);
+    assert_eq!(shelf.objects[0].position, Point2::new(0.0, 0.1), "a failed pick leaves it");
+    let pushed = execute(&mut shelf, &action("push", [0.3, 0.1]), &identity);
+    assert!(!pushed.succeeded);
+    let x = shelf.objects[0].position.x;
+    // The box's side (x + 0.03) stops at the cylinder's (0.2 - 0.03), within one step.
+    assert!(x > 0.135 && x <= 0.14, "stopped at {x}");
+    let reached = pushed.reached.unwrap();
+    assert!((reached.position[0] - x).abs() < 1e-5);
+    let free = execute(&mut shelf, &action("pick_and_place", [-0.2, 0.2]), &identity);
+    assert_eq!(free.object, None, "nothing stands at the old place any more");
+}
