@@ -39,7 +39,13 @@ pub fn iteration_line(log: &IterationLog) -> String {
     let moves: Vec<String> = log
         .executed
         .iter()
-        .map(|(kind, ok, _)| format!("{kind}{}", if *ok { "" } else { " (failed)" }))
+        .map(|(kind, ok, why)| {
+            if *ok {
+                kind.clone()
+            } else {
+                format!("{kind} failed ({why})")
+            }
+        })
         .collect();
     format!(
         "iteration {:>2}: {:<19} horizon {} gain {:.3}  {} action{}{}  plan {:.0} ms",
@@ -119,9 +125,16 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
         (client_config(bus), None)
     };
     let client = runtime.block_on(async {
-        let client = Client::connect(endpoint_config).await?;
-        // Wait for the daemon's liveliness token before the first request.
+        // The embedded daemon may not listen yet: retry, then wait for its liveliness
+        // token before the first request.
         let started = Instant::now();
+        let client = loop {
+            match Client::connect(endpoint_config.clone()).await {
+                Ok(c) => break c,
+                Err(e) if started.elapsed() > Duration::from_secs(15) => return Err(CliError::Client(e)),
+                Err(_) => tokio::time::sleep(Duration::from_millis(50)).await,
+            }
+        };
         while client.daemons().await?.is_empty() {
             if started.elapsed() > Duration::from_secs(15) {
                 return Err(CliError::Usage("no daemon came up on the bus within 15 s".into()));

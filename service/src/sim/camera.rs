@@ -30,7 +30,7 @@ pub struct SimCamera {
     pub noise: bool,
 }
 
-/// What the support's floor looks like beyond the shelf (a large box top at z = 0).
+/// The shelf board's colour.
 const FLOOR_COLOUR: [u8; 3] = [200, 190, 170];
 const WALL_COLOUR: [u8; 3] = [235, 235, 230];
 
@@ -80,10 +80,16 @@ impl SimCamera {
     /// each pixel saw (object index, [`SAW_SHELF`] or [`SAW_NOTHING`]). Noise from `seed`.
     pub fn render(&self, shelf: &SimShelf, seed: u64) -> Rendered {
         let mut targets: Vec<(SharedShape, Isometry<f32>, [u8; 3], i16)> = Vec::new();
-        // The support: a large slab whose top is z = 0.
+        // The support: the shelf's board, 2 cm thick, its top at z = 0, its front edge at
+        // y = 0 (beyond it the camera sees nothing: invalid points).
+        let size = shelf.size;
         targets.push((
-            SharedShape::new(Cuboid::new(Vector::new(5.0, 5.0, 0.05))),
-            Isometry::translation(0.0, 0.0, -0.05),
+            SharedShape::new(Cuboid::new(Vector::new(
+                size.width / 2.0 + super::shelf::WALL,
+                size.depth / 2.0 + super::shelf::WALL / 2.0,
+                0.01,
+            ))),
+            Isometry::translation(0.0, size.depth / 2.0 + super::shelf::WALL / 2.0, -0.01),
             FLOOR_COLOUR,
             SAW_SHELF,
         ));

@@ -13,4 +13,4 @@ pub use backend::{BusPlanner, InProcessPlanner};
 pub use camera::{Rendered, SAW_NOTHING, SAW_SHELF, SimCamera};
 pub use episode::{Episode, EpisodeConfig, EpisodeEnd, IterationLog, PlanBackend, hidden_scene};
 pub use robot::{Executed, execute};
-pub use shelf::{GAP, SceneSpec, ShelfSize, SimObject, SimShelf, Solid, WALL};
+pub use shelf::{Blocker, GAP, SceneSpec, ShelfSize, SimObject, SimShelf, Solid, WALL};

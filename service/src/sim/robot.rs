@@ -53,7 +53,8 @@ pub fn execute(shelf: &mut SimShelf, action: &PlannedAction, world_from_support:
     let delta = to - from;
     if action.kind == "pick_and_place" {
         let (goal, goal_yaw) = (start + delta, start_yaw + dyaw);
-        if shelf.is_free(i, goal, goal_yaw, 0.0) {
+        let blocker = shelf.blocker(i, goal, goal_yaw, 0.0);
+        if blocker.is_none() {
             shelf.objects[i].position = goal;
             shelf.objects[i].yaw = goal_yaw;
             return Executed {
@@ -67,7 +68,12 @@ pub fn execute(shelf: &mut SimShelf, action: &PlannedAction, world_from_support:
             object: Some(i),
             succeeded: false,
             reached: Some(action.from.clone()),
-            message: "the destination is occupied".into(),
+            message: format!(
+                "({:.3}, {:.3}) is taken: {}",
+                goal.x,
+                goal.y,
+                blocker.map_or(String::new(), |b| b.to_string())
+            ),
         };
     }
     // A push: slide in small steps; stop before the first contact.

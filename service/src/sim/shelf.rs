@@ -150,48 +150,61 @@ impl SimShelf {
     /// Whether object `i` at `position`, `yaw` would stand inside the shelf, clear of the
     /// walls and (by `gap`) of every other object.
     pub fn is_free(&self, i: usize, position: Point2, yaw: f32, gap: f32) -> bool {
+        self.blocker(i, position, yaw, gap).is_none()
+    }
+
+    /// What keeps object `i` from standing at `position`, `yaw` (`None`: nothing).
+    pub fn blocker(&self, i: usize, position: Point2, yaw: f32, gap: f32) -> Option<Blocker> {
         let o = &self.objects[i];
         let shape = o.solid.shape();
         let pose = o.pose_at(position, yaw);
         let s = self.size;
-        let r = o.solid.radius();
-        // Quick bound, then the exact test against the walls.
-        if position.y - r < -0.5 || position.y > s.depth + 0.5 || position.x.abs() > s.width {
-            return false;
-        }
-        let inside = |p: &parry3d::math::Point<f32>| p.y >= 0.0 && p.x.abs() <= s.width / 2.0;
         let aabb = shape.compute_aabb(&pose);
+        let inside = |p: &parry3d::math::Point<f32>| p.y >= 0.0 && p.x.abs() <= s.width / 2.0 && p.y <= s.depth;
         if !inside(&aabb.mins) || !inside(&aabb.maxs) {
-            return false;
+            return Some(Blocker::Outside);
         }
         for (wall, at) in self.walls() {
             if parry3d::query::intersection_test(&pose, shape.as_ref(), &at, wall.as_ref()).unwrap_or(true) {
-                return false;
+                return Some(Blocker::Wall);
             }
         }
-        self.objects.iter().enumerate().all(|(j, other)| {
-            if j == i {
-                return true;
+        let r = o.solid.radius();
+        self.objects.iter().enumerate().find_map(|(j, other)| {
+            if j == i || (other.position - position).norm() > r + other.solid.radius() + gap {
+                return None;
             }
-            if gap > 0.0 {
-                let d = (other.position - position).norm();
-                if d < r + other.solid.radius() + gap
-                    && parry3d::query::distance(
-                        &pose,
-                        shape.as_ref(),
-                        &other.pose(),
-                        other.solid.shape().as_ref(),
-                    )
+            let other_shape = other.solid.shape();
+            let blocked = if gap > 0.0 {
+                parry3d::query::distance(&pose, shape.as_ref(), &other.pose(), other_shape.as_ref())
                     .map_or(true, |d| d < gap)
-                {
-                    return false;
-                }
-                true
             } else {
-                !parry3d::query::intersection_test(&pose, shape.as_ref(), &other.pose(), other.solid.shape().as_ref())
+                parry3d::query::intersection_test(&pose, shape.as_ref(), &other.pose(), other_shape.as_ref())
                     .unwrap_or(true)
-            }
+            };
+            blocked.then_some(Blocker::Object(j))
         })
+    }
+}
+
+/// What is in an object's way.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Blocker {
+    /// It would stand off the shelf.
+    Outside,
+    /// A wall.
+    Wall,
+    /// Another object (its index).
+    Object(usize),
+}
+
+impl std::fmt::Display for Blocker {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Blocker::Outside => f.write_str("off the shelf"),
+            Blocker::Wall => f.write_str("a wall"),
+            Blocker::Object(j) => write!(f, "object {j}"),
+        }
     }
 }
 

@@ -3,7 +3,8 @@
 use super::*;
 use crate::math::{Isometry3, Matrix3, Point2, UnitQuaternion, Vector3};
 
-/// A camera `height` above the origin looking straight down (image x along world x).
+/// A camera `height` above (0, 10), the middle of a 20 m board, looking straight down
+/// (image x along world x).
 fn looking_down(height: f32, noise: bool) -> SimCamera {
     let (x, z) = (Vector3::x(), -Vector3::z());
     let y = z.cross(&x);
@@ -12,7 +13,7 @@ fn looking_down(height: f32, noise: bool) -> SimCamera {
         height: 60,
         hfov_deg: 58.0,
         world_from_camera: Isometry3::from_parts(
-            Vector3::new(0.0, 0.0, height).into(),
+            Vector3::new(0.0, 10.0, height).into(),
             UnitQuaternion::from_matrix(&Matrix3::from_columns(&[x, y, z])),
         ),
         max_range: 3.5,
@@ -54,7 +55,7 @@ fn a_plane_renders_at_its_analytic_depth() {
 fn a_box_renders_its_top_and_the_plane_around_it() {
     let target = SimObject {
         solid: Solid::Box(Vector3::new(0.2, 0.2, 0.3)),
-        position: Point2::origin(),
+        position: Point2::new(0.0, 10.0),
         yaw: 0.0,
         colour: [1, 2, 3],
         is_target: true,
