@@ -4,11 +4,11 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
-pub use super::sim_args::{DemoArgs, SimStudyArgs};
 pub use super::online_args::{
     BusArgs, ObservationArgs, ObserveArgs, PlanArgs, ReportArgs, ResetArgs, StatusArgs, WatchArgs, Wire,
     WorldArgs,
 };
+pub use super::sim_args::{DemoArgs, SimStudyArgs};
 
 /// Rummage: plan which objects a robot should move so that its camera sees what they hide.
 #[derive(Debug, Parser)]

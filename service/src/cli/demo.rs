@@ -24,7 +24,8 @@ pub fn loop_request(args: &LoopArgs, spec: &SceneSpec, seed: u64) -> PlanRequest
     request.target_samples = args.target_samples;
     request.placement_samples = args.placement_samples;
     request.seed = seed;
-    request.deadline_ms = 60_000;
+    // A robot would not wait longer for a plan than for a move.
+    request.deadline_ms = 3_000;
     request
 }
 
@@ -48,15 +49,24 @@ pub fn iteration_line(log: &IterationLog) -> String {
         })
         .collect();
     format!(
-        "iteration {:>2}: {:<19} horizon {} gain {:.3}  {} action{}{}  plan {:.0} ms",
+        "iteration {:>2}: {:<19} horizon {} gain {:.3}  {} action{}{}  plan {:.0} ms{}",
         log.iteration,
         p.status,
         p.horizon_used,
         p.info_gain,
         log.executed.len(),
         if log.executed.len() == 1 { "" } else { "s" },
-        if moves.is_empty() { String::new() } else { format!(": {}", moves.join(", ")) },
-        p.timings_ms.total
+        if moves.is_empty() {
+            String::new()
+        } else {
+            format!(": {}", moves.join(", "))
+        },
+        p.timings_ms.total,
+        if log.target_pixels > 0 && p.status != "target_visible" {
+            format!("  (target: {} pixels in view)", log.target_pixels)
+        } else {
+            String::new()
+        }
     )
 }
 
@@ -106,9 +116,8 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
         config.zenoh.gossip = false;
         let shutdown = CancellationToken::new();
         let token = shutdown.clone();
-        let task = runtime.spawn(async move {
-            crate::daemon::run(config, token).await.map_err(|e| e.to_string())
-        });
+        let task =
+            runtime.spawn(async move { crate::daemon::run(config, token).await.map_err(|e| e.to_string()) });
         let client = ClientConfig {
             timeout: Duration::from_millis(bus.timeout_ms),
             ..ClientConfig::connect_to(&endpoint)
@@ -177,6 +186,8 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
             let _ = tokio::time::timeout(Duration::from_secs(10), e.task).await;
         }
     });
+    // A search cut by its deadline may still hold a core: do not wait for it.
+    runtime.shutdown_timeout(Duration::from_millis(100));
     let end = end.map_err(CliError::Usage)?;
     if let Some(e) = first_error {
         return Err(e);
@@ -196,7 +207,11 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
         writeln!(
             out,
             "{} after {} actions in {} iterations ({}); {:.0}% of the shelf's voxels known; plan median {:.0} ms; {:.1} s in all",
-            if end.found { "target found" } else { "target not found" },
+            if end.found {
+                "target found"
+            } else {
+                "target not found"
+            },
             end.actions,
             end.iterations,
             end.status,

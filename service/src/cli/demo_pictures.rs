@@ -16,6 +16,11 @@ pub fn write(dir: &Path, logs: &[IterationLog]) -> Result<(), CliError> {
         "<!doctype html><meta charset=utf-8><title>rummage demo</title>\n<h1>rummage demo</h1>\n",
     );
     for log in logs {
+        let cloud = dir.join(format!("iteration-{:02}.pcd", log.iteration));
+        std::fs::write(&cloud, log.rendered.to_pcd()).map_err(|source| CliError::Unwritable {
+            path: cloud.clone(),
+            source,
+        })?;
         let p = &log.reply.plan;
         html.push_str(&format!(
             "<h2>Iteration {}: {} (gain {:.3}, horizon {})</h2>\n<p>",
@@ -26,7 +31,11 @@ pub fn write(dir: &Path, logs: &[IterationLog]) -> Result<(), CliError> {
                 "{}. {kind}: {}{} ",
                 k + 1,
                 if *ok { "done" } else { "failed" },
-                if message.is_empty() { String::new() } else { format!(" ({message})") }
+                if message.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({message})")
+                }
             ));
         }
         html.push_str("</p>\n");

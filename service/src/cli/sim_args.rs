@@ -68,7 +68,12 @@ pub struct SimStudyArgs {
     #[arg(long, default_value = "4-8", value_parser = super::args::parse_objects)]
     pub objects: ObjectCounts,
     /// Planners to compare (comma-separated).
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "adaptive,greedy,random")]
+    #[arg(
+        long,
+        value_enum,
+        value_delimiter = ',',
+        default_value = "adaptive,greedy,random"
+    )]
     pub planner: Vec<SimPlanner>,
     /// Seed of every scene (scene k of N objects is the same for every planner).
     #[arg(long, default_value_t = 1)]

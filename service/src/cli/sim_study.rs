@@ -53,18 +53,26 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let jobs: Vec<(SimPlanner, usize, usize)> = args
         .planner
         .iter()
-        .flat_map(|&p| counts.iter().flat_map(move |&n| (0..args.scenes).map(move |k| (p, n, k))))
+        .flat_map(|&p| {
+            counts
+                .iter()
+                .flat_map(move |&n| (0..args.scenes).map(move |k| (p, n, k)))
+        })
         .collect();
     let results: Mutex<Vec<Option<Result<EpisodeEnd, String>>>> = Mutex::new(vec![None; jobs.len()]);
     let next = AtomicUsize::new(0);
     let progress = Mutex::new(Progress::new(jobs.len(), "sim-study"));
-    let workers = std::thread::available_parallelism().map_or(1, |n| n.get()).min(jobs.len().max(1));
+    let workers = std::thread::available_parallelism()
+        .map_or(1, |n| n.get())
+        .min(jobs.len().max(1));
     std::thread::scope(|scope| {
         for _ in 0..workers {
             scope.spawn(|| {
                 loop {
                     let j = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&(planner, objects, k)) = jobs.get(j) else { break };
+                    let Some(&(planner, objects, k)) = jobs.get(j) else {
+                        break;
+                    };
                     let spec = SceneSpec {
                         objects,
                         ..SceneSpec::default()

@@ -154,8 +154,13 @@ impl Actor {
                 waited_ms: started.elapsed().as_millis() as u64,
             });
         }
-        let job = self.scene.plan_job(&request)?;
         let deadline = Duration::from_millis(u64::from(request.deadline_ms));
+        // The search stops at 80% of the deadline with the best found, leaving the rest
+        // for sampling overruns, storing and replying.
+        let job = self
+            .scene
+            .plan_job(&request)?
+            .with_deadline(started + deadline.mul_f64(0.8));
         let left = deadline.saturating_sub(started.elapsed());
         let cpu = self.cx.cpu.clone();
         let run = async move {

@@ -63,12 +63,19 @@ pub struct PlanJob {
     params: ShelfParams,
     target: TargetSpec,
     strategy: Strategy,
+    limits: SearchLimits,
 }
 
 impl PlanJob {
     /// The same job with another strategy (the studies compare planners).
     pub fn with_strategy(self, strategy: Strategy) -> Self {
         Self { strategy, ..self }
+    }
+
+    /// The same job, its search stopped at `deadline` with the best sequence found.
+    pub fn with_deadline(mut self, deadline: std::time::Instant) -> Self {
+        self.limits.deadline = Some(deadline);
+        self
     }
 
     /// Plans (CPU-bound: run it off the async executor).
@@ -81,13 +88,7 @@ impl PlanJob {
             model_from_camera: m.model_from_camera,
             intrinsics: m.intrinsics,
         };
-        plan_shelf(
-            &scene,
-            &self.params,
-            &self.target,
-            self.strategy,
-            SearchLimits::default(),
-        )
+        plan_shelf(&scene, &self.params, &self.target, self.strategy, self.limits)
     }
 }
 
@@ -270,6 +271,7 @@ impl Scene {
                 initial: usize::from(request.horizon),
                 cap: Some(usize::from(request.max_horizon)),
             },
+            limits: SearchLimits::default(),
         })
     }
 

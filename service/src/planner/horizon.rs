@@ -136,6 +136,13 @@ fn search_horizons<M: ExplorationModel>(
         expansions += outcome.expansions;
         truncated |= outcome.truncated;
         let Some(best) = outcome.best else {
+            if outcome.truncated {
+                // Stopped (deadline or budget) before any sequence was scored.
+                return PlanDecision::NoInformativeSequence {
+                    max_horizon: horizon,
+                    expansions,
+                };
+            }
             return PlanDecision::NoMovesLeft;
         };
         if best.gain > 0 {
@@ -148,7 +155,7 @@ fn search_horizons<M: ExplorationModel>(
             });
         }
         if horizon == initial
-            && let Reach::Closed { .. } = informative_reachable(model, belief, limits.max_expansions)
+            && let Reach::Closed { .. } = informative_reachable(model, belief, limits)
         {
             // Nothing reachable reveals anything: growing the horizon cannot help.
             return PlanDecision::NoUsefulMoves { expansions };

@@ -8,6 +8,7 @@
 use rustc_hash::FxHashSet;
 
 use super::model::ExplorationModel;
+use super::search::SearchLimits;
 
 /// What the closure found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -27,8 +28,13 @@ pub enum Reach {
     Unknown,
 }
 
-/// Explores at most `max_beliefs` beliefs reachable from `root`, nearest first.
-pub fn informative_reachable<M: ExplorationModel>(model: &M, root: &M::Belief, max_beliefs: u64) -> Reach {
+/// Explores the beliefs reachable from `root`, nearest first, within `limits` (at most
+/// `max_expansions` beliefs, until the deadline).
+pub fn informative_reachable<M: ExplorationModel>(
+    model: &M,
+    root: &M::Belief,
+    limits: SearchLimits,
+) -> Reach {
     let mut seen: FxHashSet<M::Belief> = FxHashSet::default();
     seen.insert(root.clone());
     let mut layer = vec![root.clone()];
@@ -38,6 +44,9 @@ pub fn informative_reachable<M: ExplorationModel>(model: &M, root: &M::Belief, m
         depth += 1;
         let mut next = Vec::new();
         for belief in &layer {
+            if limits.deadline.is_some() && limits.exhausted(seen.len() as u64) {
+                return Reach::Unknown;
+            }
             actions.clear();
             model.actions(belief, &mut actions);
             for action in &actions {
@@ -46,7 +55,7 @@ pub fn informative_reachable<M: ExplorationModel>(model: &M, root: &M::Belief, m
                     return Reach::Informative { depth };
                 }
                 if seen.insert(child.clone()) {
-                    if seen.len() as u64 >= max_beliefs {
+                    if limits.exhausted(seen.len() as u64) {
                         return Reach::Unknown;
                     }
                     next.push(child);

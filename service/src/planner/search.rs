@@ -12,6 +12,8 @@
 
 use std::cmp::Ordering;
 
+use std::time::Instant;
+
 use rustc_hash::FxHashMap;
 
 use super::model::{ExplorationModel, Gain, ObjectKey};
@@ -21,13 +23,25 @@ use super::model::{ExplorationModel, Gain, ObjectKey};
 pub struct SearchLimits {
     /// Beliefs the search may expand before it stops and returns the best sequence found.
     pub max_expansions: u64,
+    /// When the search must stop and return the best sequence found (a plan request's
+    /// deadline); `None`: no time limit.
+    pub deadline: Option<Instant>,
 }
 
 impl Default for SearchLimits {
     fn default() -> Self {
         Self {
             max_expansions: 5_000_000,
+            deadline: None,
         }
+    }
+}
+
+impl SearchLimits {
+    /// Whether the search must stop after `expansions` (an expansion costs far more than
+    /// reading the clock).
+    pub fn exhausted(&self, expansions: u64) -> bool {
+        expansions >= self.max_expansions || self.deadline.is_some_and(|d| Instant::now() >= d)
     }
 }
 
@@ -136,7 +150,7 @@ impl<M: ExplorationModel> Search<'_, M> {
     /// Tries the children of `belief`, except moves of `last`; with `only`, just the moves
     /// of that object.
     fn expand(&mut self, belief: &M::Belief, last: Option<ObjectKey>, only: Option<ObjectKey>) {
-        if self.expansions >= self.limits.max_expansions {
+        if self.limits.exhausted(self.expansions) {
             self.truncated = true;
             return;
         }

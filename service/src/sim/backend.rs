@@ -36,22 +36,34 @@ impl InProcessPlanner {
 }
 
 impl PlanBackend for InProcessPlanner {
-    fn observe_and_plan(&mut self, observation: ObservationPut, request: &PlanRequest) -> Result<PlanReply, String> {
+    fn observe_and_plan(
+        &mut self,
+        observation: ObservationPut,
+        request: &PlanRequest,
+    ) -> Result<PlanReply, String> {
         let started = Instant::now();
         check_plan(request).map_err(|e| e.to_string())?;
-        self.scene.observe(&observation, &self.limits).map_err(|e| e.to_string())?;
+        self.scene
+            .observe(&observation, &self.limits)
+            .map_err(|e| e.to_string())?;
         let job = self
             .scene
             .plan_job(request)
             .map_err(|e| e.to_string())?
-            .with_strategy(self.strategy);
+            .with_strategy(self.strategy)
+            .with_deadline(started + std::time::Duration::from_millis(u64::from(request.deadline_ms)));
         let plan = job.run();
-        let (iteration, report) = self.scene.commit_plan(&plan, started.elapsed().as_secs_f64() * 1e3);
+        let (iteration, report) = self
+            .scene
+            .commit_plan(&plan, started.elapsed().as_secs_f64() * 1e3);
         Ok(self.scene.plan_reply(iteration, report))
     }
 
     fn report(&mut self, executed: ExecutedPut) -> Result<(), String> {
-        self.scene.executed(&executed).map(drop).map_err(|e| e.to_string())
+        self.scene
+            .executed(&executed)
+            .map(drop)
+            .map_err(|e| e.to_string())
     }
 
     fn hidden_fraction(&mut self) -> Result<f64, String> {
@@ -79,9 +91,16 @@ impl BusPlanner {
 }
 
 impl PlanBackend for BusPlanner {
-    fn observe_and_plan(&mut self, observation: ObservationPut, request: &PlanRequest) -> Result<PlanReply, String> {
+    fn observe_and_plan(
+        &mut self,
+        observation: ObservationPut,
+        request: &PlanRequest,
+    ) -> Result<PlanReply, String> {
         self.runtime
-            .block_on(self.client.observe_and_plan(&self.scene, observation, request.clone()))
+            .block_on(
+                self.client
+                    .observe_and_plan(&self.scene, observation, request.clone()),
+            )
             .map_err(|e| e.to_string())
     }
 

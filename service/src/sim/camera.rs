@@ -167,13 +167,16 @@ impl SimCamera {
                         .enumerate()
                     {
                         let v = c * rows_per + r;
-                        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ (v as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
+                        let mut rng =
+                            ChaCha8Rng::seed_from_u64(seed ^ (v as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15));
                         for u in 0..width {
                             let (xyz, colour, label) = pixel(u, v, &mut rng);
-                            let packed =
-                                (u32::from(colour[0]) << 16) | (u32::from(colour[1]) << 8) | u32::from(colour[2]);
+                            let packed = (u32::from(colour[0]) << 16)
+                                | (u32::from(colour[1]) << 8)
+                                | u32::from(colour[2]);
                             let out = &mut data[u * 16..u * 16 + 16];
-                            for (j, value) in [xyz.x, xyz.y, xyz.z, f32::from_bits(packed)].iter().enumerate() {
+                            for (j, value) in [xyz.x, xyz.y, xyz.z, f32::from_bits(packed)].iter().enumerate()
+                            {
                                 out[j * 4..j * 4 + 4].copy_from_slice(&value.to_le_bytes());
                             }
                             labels[u] = label;
@@ -218,6 +221,21 @@ pub struct Rendered {
 }
 
 impl Rendered {
+    /// The cloud as a binary PCD file (x, y, z, rgb), for `rummage perceive` and friends.
+    pub fn to_pcd(&self) -> Vec<u8> {
+        let c = &self.cloud;
+        let mut out = format!(
+            "# .PCD v0.7 - rendered by rummage's simulator\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\n\
+             TYPE F F F F\nCOUNT 1 1 1 1\nWIDTH {}\nHEIGHT {}\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS {}\nDATA binary\n",
+            c.width,
+            c.height,
+            c.len()
+        )
+        .into_bytes();
+        out.extend_from_slice(&c.data);
+        out
+    }
+
     /// Pixels showing object `i`.
     pub fn pixels_of(&self, i: usize) -> usize {
         self.labels.iter().filter(|&&l| l == i as i16).count()

@@ -3,7 +3,9 @@
 //! over Zenoh (`rummage demo`) or the same engine in process (`rummage sim-study`).
 
 use rummage_schemas::PROTOCOL_VERSION;
-use rummage_schemas::bus::{ActionOutcome, ExecutedPut, ObservationPut, PlanReply, PlanRequest, WorkspaceBox};
+use rummage_schemas::bus::{
+    ActionOutcome, ExecutedPut, ObservationPut, PlanReply, PlanRequest, WorkspaceBox,
+};
 
 use super::camera::SimCamera;
 use super::robot::execute;
@@ -13,7 +15,11 @@ use crate::wire::{camera_intrinsics, isometry, pose3};
 /// Whatever answers plans: the daemon through the client, or the engine in process.
 pub trait PlanBackend {
     /// Integrates `observation` and plans.
-    fn observe_and_plan(&mut self, observation: ObservationPut, request: &PlanRequest) -> Result<PlanReply, String>;
+    fn observe_and_plan(
+        &mut self,
+        observation: ObservationPut,
+        request: &PlanRequest,
+    ) -> Result<PlanReply, String>;
     /// Reports what was executed.
     fn report(&mut self, executed: ExecutedPut) -> Result<(), String>;
     /// The share of the model's voxels still unknown.
@@ -42,8 +48,10 @@ pub struct IterationLog {
     pub reply: PlanReply,
     /// How each executed action went: (kind, succeeded, message).
     pub executed: Vec<(String, bool, String)>,
-    /// Whether the target showed in the rendered image (ground truth).
-    pub target_in_image: bool,
+    /// Pixels of the rendered image showing the target (ground truth).
+    pub target_pixels: usize,
+    /// The frame the camera rendered.
+    pub rendered: super::camera::Rendered,
 }
 
 /// How a run ended.
@@ -133,7 +141,8 @@ impl Episode {
                 iteration,
                 reply: reply.clone(),
                 executed: Vec::new(),
-                target_in_image: rendered.pixels_of(target) > 0,
+                target_pixels: rendered.pixels_of(target),
+                rendered,
             };
             if reply.plan.status == "target_visible" {
                 end.found = true;

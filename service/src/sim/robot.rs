@@ -107,6 +107,10 @@ pub fn execute(shelf: &mut SimShelf, action: &PlannedAction, world_from_support:
             position: [r.x, r.y, 0.0],
             yaw: action.from.yaw + dyaw * done,
         }),
-        message: format!("the push stopped at contact after {:.0} of {:.0} mm", done * length * 1e3, length * 1e3),
+        message: format!(
+            "the push stopped at contact after {:.0} of {:.0} mm",
+            done * length * 1e3,
+            length * 1e3
+        ),
     }
 }

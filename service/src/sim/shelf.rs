@@ -124,7 +124,8 @@ impl SimShelf {
     /// The walls (back, left, right) as boxes and their poses.
     pub fn walls(&self) -> Vec<(SharedShape, Isometry<f32>)> {
         let s = self.size;
-        let half = |x: f32, y: f32, z: f32| SharedShape::new(Cuboid::new(Vector::new(x / 2.0, y / 2.0, z / 2.0)));
+        let half =
+            |x: f32, y: f32, z: f32| SharedShape::new(Cuboid::new(Vector::new(x / 2.0, y / 2.0, z / 2.0)));
         let at = |x: f32, y: f32, z: f32| Isometry::translation(x, y, z);
         vec![
             (
@@ -160,7 +161,8 @@ impl SimShelf {
         let pose = o.pose_at(position, yaw);
         let s = self.size;
         let aabb = shape.compute_aabb(&pose);
-        let inside = |p: &parry3d::math::Point<f32>| p.y >= 0.0 && p.x.abs() <= s.width / 2.0 && p.y <= s.depth;
+        let inside =
+            |p: &parry3d::math::Point<f32>| p.y >= 0.0 && p.x.abs() <= s.width / 2.0 && p.y <= s.depth;
         if !inside(&aabb.mins) || !inside(&aabb.maxs) {
             return Some(Blocker::Outside);
         }

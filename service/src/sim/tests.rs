@@ -92,7 +92,10 @@ fn depth_noise_follows_the_kinect_model() {
     let mean = z.iter().sum::<f32>() / n;
     let sd = (z.iter().map(|d| (d - mean).powi(2)).sum::<f32>() / n).sqrt();
     let expected = SimCamera::sigma(1.0); // 0.0012 + 0.0019 * 0.36
-    assert!((mean - 1.0).abs() < 3.0 * expected / n.sqrt() + 1e-5, "mean {mean}");
+    assert!(
+        (mean - 1.0).abs() < 3.0 * expected / n.sqrt() + 1e-5,
+        "mean {mean}"
+    );
     assert!((sd / expected - 1.0).abs() < 0.1, "sd {sd} vs {expected}");
     // Same seed, same frame.
     assert_eq!(camera.render(&open_floor(Vec::new()), 7), r);
@@ -117,7 +120,10 @@ fn drawn_scenes_hide_their_target_and_keep_their_gaps() {
         assert!(full.pixels_of(target) < 5, "seed {seed}: the target shows");
         for i in 0..shelf.objects.len() {
             let o = &shelf.objects[i];
-            assert!(shelf.is_free(i, o.position, o.yaw, GAP * 0.99), "seed {seed}: object {i}");
+            assert!(
+                shelf.is_free(i, o.position, o.yaw, GAP * 0.99),
+                "seed {seed}: object {i}"
+            );
         }
     }
 }
@@ -170,7 +176,11 @@ fn a_pick_into_a_hidden_object_fails_and_a_push_stops_at_contact() {
     let identity = Isometry3::identity();
     let failed = execute(&mut shelf, &action("pick_and_place", [0.2, 0.1]), &identity);
     assert!(!failed.succeeded);
-    assert_eq!(shelf.objects[0].position, Point2::new(0.0, 0.1), "a failed pick leaves it");
+    assert_eq!(
+        shelf.objects[0].position,
+        Point2::new(0.0, 0.1),
+        "a failed pick leaves it"
+    );
     let pushed = execute(&mut shelf, &action("push", [0.3, 0.1]), &identity);
     assert!(!pushed.succeeded);
     let x = shelf.objects[0].position.x;

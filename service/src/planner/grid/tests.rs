@@ -178,7 +178,14 @@ fn adaptive_grows_the_horizon_only_when_needed_and_fixed_does_not() {
         PlanDecision::NoInformativeSequence { max_horizon: 1, .. }
     ));
     assert_eq!(
-        informative_reachable(&model, &belief, 1000),
+        informative_reachable(
+            &model,
+            &belief,
+            SearchLimits {
+                max_expansions: 1000,
+                deadline: None
+            }
+        ),
         Reach::Informative { depth: 2 }
     );
 }
@@ -342,7 +349,14 @@ fn when_nothing_reachable_reveals_anything_the_end_is_no_moves_left() {
     assert_eq!(report.end, ExplorationEnd::NoMovesLeft);
     assert_eq!(report.unknown, 4);
     assert!(matches!(
-        informative_reachable(&model, world.belief(), 100_000),
+        informative_reachable(
+            &model,
+            world.belief(),
+            SearchLimits {
+                max_expansions: 100_000,
+                deadline: None
+            }
+        ),
         Reach::Closed { .. }
     ));
 }
