@@ -42,6 +42,7 @@ pub struct ShelfModel {
     revealable: Vec<u64>,
     extent: (Point2, Point2),
     clearance: f32,
+    placement_gap: f32,
     model_from_camera: crate::math::Isometry3,
     root: ShelfBelief,
 }
@@ -79,6 +80,7 @@ impl ShelfModel {
             revealable,
             extent: scene.extent,
             clearance: params.clearance,
+            placement_gap: params.placement_gap,
             model_from_camera: scene.model_from_camera,
             root: ShelfBelief {
                 at: vec![0; scene.objects.len()],
@@ -192,10 +194,14 @@ impl ShelfModel {
     }
 
     fn valid(&self, b: &ShelfBelief, j: usize, p: &Placement) -> bool {
+        let gap = match p.kind {
+            MoveKind::PickAndPlace => self.placement_gap,
+            MoveKind::Push => self.clearance,
+        };
         let others_clear = |r: &Rectangle| {
             (0..self.objects.len())
                 .filter(|&k| k != j)
-                .all(|k| !footprints_overlap(r, &self.footprint(b, k), self.clearance))
+                .all(|k| !footprints_overlap(r, &self.footprint(b, k), gap))
         };
         if !inside(&p.footprint, &self.extent.0, &self.extent.1) || !others_clear(&p.footprint) {
             return false;

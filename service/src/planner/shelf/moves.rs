@@ -69,13 +69,13 @@ pub fn placements(
 ) -> Vec<Placement> {
     let object = &scene.objects[index];
     let (lo, hi) = scene.extent;
-    let clear = |f: &Rectangle| {
+    let clear = |f: &Rectangle, gap: f32| {
         inside(f, &lo, &hi)
             && !scene
                 .objects
                 .iter()
                 .enumerate()
-                .any(|(j, o)| j != index && footprints_overlap(f, &o.footprint, params.clearance))
+                .any(|(j, o)| j != index && footprints_overlap(f, &o.footprint, gap))
     };
     let mut out = Vec::new();
     let mut push = |footprint: Rectangle, kind: MoveKind, sweep: Option<Rectangle>| {
@@ -104,7 +104,7 @@ pub fn placements(
                 ),
                 ..object.footprint
             };
-            if !clear(&footprint) || !columns.all_free_under(&footprint, None) {
+            if !clear(&footprint, params.placement_gap) || !columns.all_free_under(&footprint, None) {
                 continue;
             }
             found += 1;
@@ -156,7 +156,7 @@ pub fn placements(
                     ..object.footprint
                 };
                 let (cells, free, occupied) = columns.survey(&footprint, &object.footprint);
-                if !clear(&footprint) || occupied || free * 2 < cells {
+                if !clear(&footprint, params.clearance) || occupied || free * 2 < cells {
                     break;
                 }
                 let sweep = swept(&object.footprint, &footprint.center);

@@ -83,10 +83,12 @@ pub struct ShelfParams {
     pub seed: u64,
     /// Reach of the left and right arms; `None`: each reaches the whole support.
     pub arms: Option<[ArmReach; 2]>,
-    /// Clearance kept between objects and around the gripper's path, metres (default 0.025:
-    /// above perception's 2 cm cluster tolerance, so a placed object is seen apart from its
-    /// neighbours).
+    /// Clearance kept between objects and around the gripper's path, metres (default 0.01).
     pub clearance: f32,
+    /// Gap kept between a picked-and-placed object and its new neighbours, metres (default
+    /// 0.025: above perception's 2 cm cluster tolerance, so the placed object is seen apart
+    /// from them in the next cloud).
+    pub placement_gap: f32,
     /// Push distances tried, metres.
     pub push_steps: Vec<f32>,
 }
@@ -99,7 +101,8 @@ impl Default for ShelfParams {
             placement_samples: 50,
             seed: 1,
             arms: None,
-            clearance: 0.025,
+            clearance: 0.01,
+            placement_gap: 0.025,
             push_steps: vec![0.05, 0.1, 0.15, 0.2, 0.3],
         }
     }
