@@ -91,10 +91,9 @@ fn issue_7_demo_runs_as_ci_runs_it() {
             "--objects",
             "4",
             "--json",
-            "--target-samples",
-            "4000",
-            "--placement-samples",
-            "20",
+            // A debug build perceives and plans slowly: a long deadline.
+            "--deadline-ms",
+            "120000",
         ])
         .output()
         .expect("rummage runs");

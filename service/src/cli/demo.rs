@@ -24,8 +24,7 @@ pub fn loop_request(args: &LoopArgs, spec: &SceneSpec, seed: u64) -> PlanRequest
     request.target_samples = args.target_samples;
     request.placement_samples = args.placement_samples;
     request.seed = seed;
-    // A robot would not wait longer for a plan than for a move.
-    request.deadline_ms = 3_000;
+    request.deadline_ms = args.deadline_ms;
     request
 }
 

@@ -24,6 +24,10 @@ pub struct LoopArgs {
     /// Observe-plan-act iterations before giving up.
     #[arg(long, default_value_t = 15)]
     pub max_iterations: u32,
+    /// Each plan is due within this, milliseconds (the search stops at 80% of it with the
+    /// best found): a robot should not wait longer for a plan than for a move.
+    #[arg(long, default_value_t = 3_000, value_parser = clap::value_parser!(u32).range(1..=600_000))]
+    pub deadline_ms: u32,
 }
 
 /// `rummage demo`.
