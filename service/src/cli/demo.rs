@@ -174,7 +174,7 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
         logs.push(log.clone());
     });
     if let Some(dir) = &pictures
-        && let Err(e) = super::demo_pictures::write(dir, &logs)
+        && let Err(e) = super::demo_pictures::write(dir, &logs, &camera, &episode.shelf)
     {
         first_error = Some(e);
     }

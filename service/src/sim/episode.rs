@@ -87,7 +87,7 @@ pub fn hidden_scene(spec: &SceneSpec, camera: &SimCamera, seed: u64) -> Option<S
 }
 
 /// The workspace the simulated robot reports: the shelf's inside, world frame.
-fn workspace(shelf: &SimShelf) -> WorkspaceBox {
+pub fn workspace(shelf: &SimShelf) -> WorkspaceBox {
     let s = shelf.size;
     WorkspaceBox {
         min: [-s.width / 2.0 - 0.01, -0.05, -0.05],
