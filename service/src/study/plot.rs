@@ -125,6 +125,8 @@ fn draw_panel<DB: DrawingBackend>(
     chart
         .configure_mesh()
         .x_desc(panel.x_label.as_str())
+        // One label per whole number (x values are counts), so none repeats when rounded.
+        .x_labels(((x1 - x0).floor() as usize + 1).clamp(2, 12))
         .x_label_formatter(&|x| format!("{x:.0}"))
         .y_desc(panel.y_label.as_str())
         .light_line_style(WHITE.mix(0.0))
