@@ -15,7 +15,7 @@ use zenoh::sample::Sample;
 
 use super::payload::{decode_request, encode_reply, encoding_of, error_payload, zenoh_encoding};
 use super::session::BusError;
-use crate::daemon::{RequestError, Scenes, now_ms};
+use crate::daemon::{Pending, RequestError, Scenes, now_ms};
 
 /// What the daemon declared; dropping it (or [`Server::stop`]) undeclares everything.
 pub struct Server {
@@ -184,27 +184,21 @@ async fn on_put(
     let bytes = sample.payload().to_bytes();
     // Queued here, in arrival order; the outcome is awaited aside (the scene publishes
     // its own refusals as events, this only counts them).
+    fn count_refusal<T: Send + 'static>(scenes: &Arc<Scenes>, tasks: &TaskTracker, pending: Pending<T>) {
+        let scenes = scenes.clone();
+        tasks.spawn(async move {
+            if Scenes::outcome(pending).await.is_err() {
+                scenes.refused();
+            }
+        });
+    }
     let queued = encoding_of(Some(sample.encoding())).and_then(|enc| match part {
         SceneKey::Observation => decode_request::<ObservationPut>(&bytes, enc)
             .and_then(|put| scenes.observe(&scene, put))
-            .map(|pending| {
-                let scenes = scenes.clone();
-                tasks.spawn(async move {
-                    if Scenes::outcome(pending).await.is_err() {
-                        scenes.refused();
-                    }
-                });
-            }),
+            .map(|pending| count_refusal(scenes, tasks, pending)),
         _ => decode_request::<ExecutedPut>(&bytes, enc)
             .and_then(|put| scenes.executed(&scene, put))
-            .map(|pending| {
-                let scenes = scenes.clone();
-                tasks.spawn(async move {
-                    if Scenes::outcome(pending).await.is_err() {
-                        scenes.refused();
-                    }
-                });
-            }),
+            .map(|pending| count_refusal(scenes, tasks, pending)),
     });
     // A refused put has no reply: it becomes an error event on the scene.
     if let Err(e) = queued {

@@ -12,6 +12,7 @@ use tokio_util::sync::CancellationToken;
 use super::args::BusArgs;
 use super::error::CliError;
 use super::online::client_config;
+use super::report::median;
 use super::sim_args::{DemoArgs, LoopArgs};
 use crate::sim::{BusPlanner, Episode, EpisodeConfig, IterationLog, SceneSpec, SimCamera, hidden_scene};
 
@@ -67,12 +68,6 @@ pub fn iteration_line(log: &IterationLog) -> String {
             String::new()
         }
     )
-}
-
-fn median(v: &[f64]) -> f64 {
-    let mut v = v.to_vec();
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(0.0)
 }
 
 struct Embedded {

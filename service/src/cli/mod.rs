@@ -13,6 +13,7 @@ mod online_args;
 mod perceive;
 mod plan_offline;
 mod progress;
+mod report;
 mod sim_args;
 mod sim_study;
 

@@ -17,6 +17,7 @@ use super::args::{
 };
 use super::error::CliError;
 use super::perceive::read_cloud;
+use super::report::action_line;
 use crate::wire::pose3;
 
 fn runtime() -> Result<tokio::runtime::Runtime, CliError> {
@@ -209,18 +210,8 @@ pub fn plan(bus: &BusArgs, args: &PlanArgs, out: &mut dyn Write) -> Result<(), C
         p.timings_ms.total
     )?;
     for (i, a) in p.actions.iter().enumerate() {
-        writeln!(
-            out,
-            "{i}. {} object {} with the {} arm: ({:.3}, {:.3}) -> ({:.3}, {:.3}), reveals {:.3}",
-            a.kind,
-            a.object,
-            a.arm,
-            a.from.position[0],
-            a.from.position[1],
-            a.to.position[0],
-            a.to.position[1],
-            a.gain
-        )?;
+        // Numbered from 0: `rummage report --succeeded` takes these indices.
+        writeln!(out, "{}", action_line(i, a))?;
     }
     Ok(())
 }

@@ -9,6 +9,7 @@ use rummage_schemas::plan::PlanTimings;
 use super::args::PlanOfflineArgs;
 use super::error::CliError;
 use super::perceive::read_cloud;
+use super::report::{action_line, median};
 use crate::math::Isometry3;
 use crate::math::Vector3;
 use crate::perception::{Intrinsics, PerceptionConfig, decode, estimate_intrinsics, perceive_decoded};
@@ -17,11 +18,6 @@ use crate::planner::shelf::{ShelfParams, ShelfPlan, ShelfScene, TargetSpec, plan
 use crate::planner::{SearchLimits, Strategy};
 use crate::wire::{millis, plan_report};
 use crate::world::{SensorModel, frame_of, map_clouds};
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v.get(v.len() / 2).copied().unwrap_or(0.0)
-}
 
 /// Runs `rummage plan-offline`.
 pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -93,7 +89,7 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
     let Some(plan) = last else {
         return Ok(());
     };
-    let [perceive, map, sample, search, total] = times.map(median);
+    let [perceive, map, sample, search, total] = times.map(|t| median(&t));
     let report = plan_report(
         &plan,
         PlanTimings {
@@ -119,19 +115,7 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
         report.info_gain
     )?;
     for (i, a) in report.actions.iter().enumerate() {
-        writeln!(
-            out,
-            "{}. {} object {} with the {} arm: ({:.3}, {:.3}) -> ({:.3}, {:.3}), reveals {:.3}",
-            i + 1,
-            a.kind,
-            a.object,
-            a.arm,
-            a.from.position[0],
-            a.from.position[1],
-            a.to.position[0],
-            a.to.position[1],
-            a.gain
-        )?;
+        writeln!(out, "{}", action_line(i + 1, a))?;
     }
     let t = &report.timings_ms;
     writeln!(
