@@ -7,6 +7,7 @@ mod moves;
 mod plan;
 mod samples;
 mod scene;
+mod shadow;
 mod synthetic;
 
 pub use geometry::{footprints_overlap, halton, segment_hits};

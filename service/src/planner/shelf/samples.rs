@@ -6,7 +6,8 @@
 //! bottom corners raised by one and a half voxels (so the support it stands on does not
 //! hide it), each pulled half a voxel inwards.
 
-use super::geometry::{Obb2, Slab};
+use super::geometry::Obb2;
+use super::shadow::Shadow;
 use super::scene::{ShelfParams, ShelfScene};
 use crate::math::{Point2, Point3, Vector2};
 use crate::perception::Rectangle;
@@ -339,7 +340,6 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     let (lo, hi) = scene.extent;
     let t = params.target_size;
     let boxes: Vec<UprightBox> = scene.objects.iter().map(|o| o.upright(&o.footprint)).collect();
-    let slabs: Vec<Slab> = boxes.iter().map(Slab::from).collect();
     let object_obbs: Vec<Obb2> = scene.objects.iter().map(|o| Obb2::from(&o.footprint)).collect();
     let shift = [
         (params.seed.wrapping_mul(0x9E37_79B9) % 1000) as f32 / 1000.0,
@@ -421,18 +421,13 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     let view = VisibilityMap::with_filter(world, &scene.model_from_camera, &scene.intrinsics, |c| {
         c.z > res && !grown.iter().any(|b| b.contains(c))
     });
-    let eye = scene.model_from_camera * Point3::origin();
     let camera_from_model = scene.model_from_camera.inverse();
     let mut points = Vec::with_capacity(footprints.len());
     let mut occluders = Vec::with_capacity(footprints.len());
     let mut static_hidden = Vec::with_capacity(footprints.len());
     let mut bounds = Vec::with_capacity(footprints.len());
     let mut projected = Vec::with_capacity(footprints.len());
-    let object_views: Vec<Option<[f32; 5]>> = boxes
-        .iter()
-        .map(|b| image_bounds(b, &camera_from_model))
-        .collect();
-    let eye_local: Vec<_> = slabs.iter().map(|s| s.in_box_frame(&eye)).collect();
+    let shadows: Vec<Shadow> = boxes.iter().map(|b| Shadow::new(b, &scene.model_from_camera)).collect();
     let rotation = camera_from_model.rotation.to_rotation_matrix().into_inner();
     let translation = camera_from_model.translation.vector;
     for f in &obbs {
@@ -461,22 +456,12 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         static_hidden.push(hidden_for_good);
         let mut mask = 0u32;
         // What something static hides, no object's move reveals: no mask needed.
-        for (j, slab) in slabs
+        for (j, shadow) in shadows
             .iter()
             .enumerate()
             .take(if hidden_for_good { 0 } else { 32 })
         {
-            let view = object_views[j].as_ref();
-            if !may_hide(view, &b) {
-                continue;
-            }
-            // Only points inside the object's image bounds and beyond its nearest depth.
-            let hidden = pts.iter().zip(&image).any(|(p, q)| {
-                view.is_none_or(|v| {
-                    q[0] >= v[0] && q[0] <= v[1] && q[1] >= v[2] && q[1] <= v[3] && q[2] > v[4]
-                }) && slab.hit_local(&eye_local[j], p)
-            });
-            if hidden {
+            if may_hide(shadow.bounds(), &b) && pts.iter().zip(&image).any(|(p, q)| shadow.hides(p, q)) {
                 mask |= 1 << j;
             }
         }
@@ -496,36 +481,6 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     }
 }
 
-/// A box's image bounds (normalised: min u, max u, min v, max v) and nearest depth;
-/// `None` when it reaches behind the camera (then it may hide anything).
-fn image_bounds(shape: &UprightBox, camera_from_model: &crate::math::Isometry3) -> Option<[f32; 5]> {
-    let (lo, hi) = shape.bounds();
-    let mut b = [
-        f32::INFINITY,
-        f32::NEG_INFINITY,
-        f32::INFINITY,
-        f32::NEG_INFINITY,
-        f32::INFINITY,
-    ];
-    for k in 0..8u32 {
-        let corner = Point3::new(
-            if k & 1 == 0 { lo.x } else { hi.x },
-            if k & 2 == 0 { lo.y } else { hi.y },
-            if k & 4 == 0 { lo.z } else { hi.z },
-        );
-        let c = camera_from_model * corner;
-        if c.z <= 1e-3 {
-            return None;
-        }
-        b[0] = b[0].min(c.x / c.z);
-        b[1] = b[1].max(c.x / c.z);
-        b[2] = b[2].min(c.y / c.z);
-        b[3] = b[3].max(c.y / c.z);
-        b[4] = b[4].min(c.z);
-    }
-    Some(b)
-}
-
 /// Whether a box with image bounds `view` can hide a sample with bounds `sample`.
 fn may_hide(view: Option<&[f32; 5]>, sample: &[f32; 5]) -> bool {
     view.is_none_or(|v| {
@@ -540,38 +495,19 @@ pub fn hidden_by(
     model_from_camera: &crate::math::Isometry3,
 ) -> Vec<u64> {
     let mut bits = vec![0u64; samples.len().div_ceil(64)];
-    let eye = model_from_camera * Point3::origin();
-    let camera_from_model = model_from_camera.inverse();
-    // Only samples whose image bounds meet the box's, and that reach farther than its
-    // nearest point, can be behind it; samples something static hides do not matter.
-    let view = image_bounds(shape, &camera_from_model);
-    // A point outside the box's image bounds, or nearer than the box, cannot be behind it.
-    let slab = Slab::from(shape);
-    let eye_local = slab.in_box_frame(&eye);
+    let shadow = Shadow::new(shape, model_from_camera);
+    // Only samples whose image bounds meet the box's silhouette, and that reach farther
+    // than its nearest point, can be behind it; samples something static hides do not
+    // matter.
     let mut test = |s: usize| {
-        let b = &samples.bounds[s];
-        let Some(v) = view.as_ref() else {
-            if !samples.static_hidden[s] && samples.points[s].iter().any(|p| slab.hit_local(&eye_local, p)) {
-                bits[s / 64] |= 1 << (s % 64);
-            }
-            return;
-        };
-        if !(b[1] >= v[0] && b[0] <= v[1] && b[3] >= v[2] && b[2] <= v[3] && b[4] > v[4]) {
+        if samples.static_hidden[s] || !may_hide(shadow.bounds(), &samples.bounds[s]) {
             return;
         }
-        let hit = samples.points[s].iter().zip(&samples.projected[s]).any(|(p, q)| {
-            q[0] >= v[0]
-                && q[0] <= v[1]
-                && q[1] >= v[2]
-                && q[1] <= v[3]
-                && q[2] > v[4]
-                && slab.hit_local(&eye_local, p)
-        });
-        if hit {
+        if samples.points[s].iter().zip(&samples.projected[s]).any(|(p, q)| shadow.hides(p, q)) {
             bits[s / 64] |= 1 << (s % 64);
         }
     };
-    match &view {
+    match shadow.bounds() {
         Some(v) => samples.index.for_each_near(v[0], v[1], v[2], v[3], &mut test),
         None => (0..samples.len()).for_each(&mut test),
     }
