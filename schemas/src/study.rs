@@ -151,4 +151,36 @@ pub struct SimSummaryLine {
     pub mean_iterations: f64,
     /// Mean planning time per iteration, milliseconds.
     pub mean_plan_ms: f64,
+    /// Scenes per outcome ([`SimEpisodeLine::outcome`]).
+    #[serde(default)]
+    pub outcomes: BTreeMap<String, usize>,
+}
+
+/// One closed-loop run of `rummage sim-study --per-scene` (before the summaries).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SimEpisodeLine {
+    /// `adaptive`, `greedy` or `random`.
+    pub planner: String,
+    /// Objects besides the target.
+    pub objects: usize,
+    /// Scene index within the object count.
+    pub scene: usize,
+    /// The seed that draws the scene and the noise: `rummage demo --seed S --objects N`
+    /// replays it through the daemon.
+    pub seed: u64,
+    /// Whether the daemon saw the target.
+    pub found: bool,
+    /// How it ended: `found`; `not_recognised` (the target was in view, at least 200 of
+    /// its pixels, but no cluster matched it); `iterations` (the iteration budget ran
+    /// out); otherwise the last plan's status (`no_informative_plan`, `no_moves_left`,
+    /// `explored`).
+    pub outcome: String,
+    /// Actions executed (attempted).
+    pub actions: u32,
+    /// Of those, the ones that failed.
+    pub failed_actions: u32,
+    /// Observe-plan iterations.
+    pub iterations: u32,
+    /// Target pixels in the last frame (ground truth).
+    pub target_pixels: usize,
 }

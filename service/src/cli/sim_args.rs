@@ -91,4 +91,8 @@ pub struct SimStudyArgs {
     /// One JSON line per planner and object count.
     #[arg(long)]
     pub json: bool,
+    /// Before the summaries, one line per scene run: its seed (replay it with `rummage
+    /// demo --seed S --objects N`), whether the target was found, how the run ended.
+    #[arg(long)]
+    pub per_scene: bool,
 }

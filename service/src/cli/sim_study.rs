@@ -5,7 +5,7 @@ use std::io::Write;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rummage_schemas::study::SimSummaryLine;
+use rummage_schemas::study::{SimEpisodeLine, SimSummaryLine};
 
 use super::demo::{default_camera, loop_request};
 use super::error::CliError;
@@ -102,6 +102,41 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
     });
     progress.lock().unwrap_or_else(|p| p.into_inner()).finish();
     let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
+    let outcome = |end: &EpisodeEnd| end.outcome(args.run.max_iterations).to_string();
+    if args.per_scene {
+        for (&(planner, objects, k), result) in jobs.iter().zip(&results) {
+            let Some(Ok(end)) = result else { continue };
+            let line = SimEpisodeLine {
+                planner: name(planner).into(),
+                objects,
+                scene: k,
+                seed: scene_seed(args.seed, objects, k),
+                found: end.found,
+                outcome: outcome(end),
+                actions: end.actions,
+                failed_actions: end.failed_actions,
+                iterations: end.iterations,
+                target_pixels: end.target_pixels,
+            };
+            if args.json {
+                writeln!(out, "{}", serde_json::to_string(&line).unwrap_or_default())?;
+            } else {
+                writeln!(
+                    out,
+                    "{:<8} {:>2} objects, scene {:>2} (seed {}): {:<19} {} actions ({} failed), {} iterations, target {} px",
+                    line.planner,
+                    objects,
+                    k,
+                    line.seed,
+                    line.outcome,
+                    line.actions,
+                    line.failed_actions,
+                    line.iterations,
+                    line.target_pixels
+                )?;
+            }
+        }
+    }
     let mut lines = Vec::new();
     for &planner in &args.planner {
         for &objects in counts {
@@ -124,6 +159,10 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
             } else {
                 found.iter().map(|e| **e).collect()
             };
+            let mut outcomes = std::collections::BTreeMap::new();
+            for end in &ends {
+                *outcomes.entry(outcome(end)).or_insert(0) += 1;
+            }
             lines.push(SimSummaryLine {
                 planner: name(planner).into(),
                 objects,
@@ -132,6 +171,7 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 mean_actions: mean(basis.iter().map(|e| f64::from(e.actions))),
                 mean_iterations: mean(basis.iter().map(|e| f64::from(e.iterations))),
                 mean_plan_ms: mean(ends.iter().flat_map(|e| e.plan_ms.iter().copied())),
+                outcomes,
             });
         }
     }
@@ -141,14 +181,19 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
         } else {
             writeln!(
                 out,
-                "{:<8} {:>2} objects: found {:>5.1}% of {} scenes, {:.2} actions, {:.2} iterations, plan {:.0} ms",
+                "{:<8} {:>2} objects: found {:>5.1}% of {} scenes, {:.2} actions, {:.2} iterations, plan {:.0} ms; {}",
                 line.planner,
                 line.objects,
                 100.0 * line.found_fraction,
                 line.scenes,
                 line.mean_actions,
                 line.mean_iterations,
-                line.mean_plan_ms
+                line.mean_plan_ms,
+                line.outcomes
+                    .iter()
+                    .map(|(k, n)| format!("{k} {n}"))
+                    .collect::<Vec<_>>()
+                    .join(", ")
             )?;
         }
     }

@@ -69,6 +69,28 @@ pub struct EpisodeEnd {
     pub explored_fraction: f64,
     /// Each plan's time inside the planner (daemon's total), milliseconds.
     pub plan_ms: Vec<f64>,
+    /// Of the actions, those that failed.
+    pub failed_actions: u32,
+    /// Target pixels in the last frame (ground truth).
+    pub target_pixels: usize,
+}
+
+/// Target pixels in view from which a miss counts as perception's (`not_recognised`).
+pub const RECOGNISABLE_PIXELS: usize = 200;
+
+impl EpisodeEnd {
+    /// How the run ended (see `rummage_schemas::study::SimEpisodeLine::outcome`).
+    pub fn outcome(&self, max_iterations: u32) -> &str {
+        if self.found {
+            "found"
+        } else if self.target_pixels >= RECOGNISABLE_PIXELS {
+            "not_recognised"
+        } else if self.status == "planned" && self.iterations >= max_iterations {
+            "iterations"
+        } else {
+            &self.status
+        }
+    }
 }
 
 /// A shelf from `spec` and `seed` whose target `camera` cannot see (the first such draw).
@@ -121,6 +143,8 @@ impl Episode {
             iterations: 0,
             explored_fraction: 0.0,
             plan_ms: Vec::new(),
+            failed_actions: 0,
+            target_pixels: 0,
         };
         for iteration in 1..=self.config.max_iterations {
             let rendered = camera.render(&self.shelf, self.config.seed.wrapping_add(u64::from(iteration)));
@@ -137,6 +161,7 @@ impl Episode {
             end.iterations = iteration;
             end.plan_ms.push(reply.plan.timings_ms.total);
             end.status = reply.plan.status.clone();
+            end.target_pixels = rendered.pixels_of(target);
             let mut log = IterationLog {
                 iteration,
                 reply: reply.clone(),
@@ -168,6 +193,7 @@ impl Episode {
                     message: done.message,
                 });
                 if !done.succeeded {
+                    end.failed_actions += 1;
                     break; // the rest was planned for a world that did not happen
                 }
             }

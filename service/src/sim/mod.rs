@@ -11,6 +11,9 @@ mod tests;
 
 pub use backend::{BusPlanner, InProcessPlanner};
 pub use camera::{Rendered, SAW_NOTHING, SAW_SHELF, SimCamera};
-pub use episode::{Episode, EpisodeConfig, EpisodeEnd, IterationLog, PlanBackend, hidden_scene, workspace};
+pub use episode::{
+    Episode, EpisodeConfig, EpisodeEnd, IterationLog, PlanBackend, RECOGNISABLE_PIXELS, hidden_scene,
+    workspace,
+};
 pub use robot::{Executed, execute};
 pub use shelf::{Blocker, GAP, SceneSpec, ShelfSize, SimObject, SimShelf, Solid, WALL};

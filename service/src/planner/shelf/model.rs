@@ -194,6 +194,10 @@ impl ShelfModel {
     }
 
     fn valid(&self, b: &ShelfBelief, j: usize, p: &Placement) -> bool {
+        // A move through where another object stood needs that object gone first.
+        if (0..self.objects.len().min(32)).any(|k| p.requires & (1 << k) != 0 && b.at[k] == 0) {
+            return false;
+        }
         let gap = match p.kind {
             MoveKind::PickAndPlace => self.placement_gap,
             MoveKind::Push => self.clearance,

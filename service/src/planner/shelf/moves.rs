@@ -38,6 +38,9 @@ pub struct Placement {
     pub arm: Arm,
     /// For pushes: the area swept on the way.
     pub sweep: Option<Rectangle>,
+    /// Bit k set: the move slides through or into where object k stands in the
+    /// observation, so it is valid only once k has moved away earlier in the plan.
+    pub requires: u32,
     /// Samples the object would hide standing there (bitset), worked out the first time a
     /// plan moves the object there: objects that never become movable cost nothing.
     pub hides: std::sync::OnceLock<Vec<u64>>,
@@ -78,13 +81,14 @@ pub fn placements(
                 .any(|(j, o)| j != index && footprints_overlap(f, &o.footprint, gap))
     };
     let mut out = Vec::new();
-    let mut push = |footprint: Rectangle, kind: MoveKind, sweep: Option<Rectangle>| {
+    let mut push = |footprint: Rectangle, kind: MoveKind, sweep: Option<Rectangle>, requires: u32| {
         if let Some(arm) = arm_for(scene, params, &footprint.center) {
             out.push(Placement {
                 footprint,
                 kind,
                 arm,
                 sweep,
+                requires,
                 hides: std::sync::OnceLock::new(),
             });
         }
@@ -108,13 +112,14 @@ pub fn placements(
                 continue;
             }
             found += 1;
-            push(footprint, MoveKind::PickAndPlace, None);
+            push(footprint, MoveKind::PickAndPlace, None, 0);
         }
     } else {
         // Pushes along the footprint's axes: sideways (both ways) and away from the camera.
-        // The slide (footprints every 2 cm) must meet no object and no known occupied voxel;
-        // the destination must be clear of every object and mostly seen free (no pushing
-        // blind into hidden space).
+        // The slide (footprints every 2 cm) must meet no known occupied voxel; the
+        // destination must be clear of every object and mostly seen free (no pushing blind
+        // into hidden space). A slide may run into where one other object stands if that
+        // object is moved away first: its footprint then counts as free (`requires`).
         let (u, v) = object.footprint.axes();
         let away = if v.y.abs() > u.y.abs() {
             v * v.y.signum()
@@ -128,17 +133,34 @@ pub fn placements(
                     && footprints_overlap(&object.footprint, &scene.objects[j].footprint, params.clearance)
             })
             .collect();
-        let slide_clear = |f: &Rectangle| {
-            inside(f, &lo, &hi)
-                && !scene.objects.iter().enumerate().any(|(j, o)| {
+        // The objects `f` meets (beyond those it touches where it starts), as a mask.
+        let met = |f: &Rectangle, gap: f32, skip_touching: bool| {
+            scene
+                .objects
+                .iter()
+                .enumerate()
+                .take(32)
+                .filter(|&(j, o)| {
                     j != index
-                        && !touching.contains(&j)
-                        && footprints_overlap(f, &o.footprint, params.clearance)
+                        && !(skip_touching && touching.contains(&j))
+                        && footprints_overlap(f, &o.footprint, gap)
                 })
-                && !columns.survey(f, &object.footprint).2
+                .fold(0u32, |m, (j, _)| m | 1 << j)
+        };
+        // Columns under `f` apart from the object's own footprint and those of `vacated`:
+        // how many, how many seen free, and whether any holds a known occupied voxel.
+        let survey = |f: &Rectangle, vacated: u32| {
+            let mut except = vec![object.footprint];
+            except.extend(
+                (0..scene.objects.len().min(32))
+                    .filter(|&j| vacated & (1 << j) != 0)
+                    .map(|j| scene.objects[j].footprint),
+            );
+            columns.survey_except(f, &except)
         };
         for dir in [side, -side, away] {
             let mut travelled = 0.0f32;
+            let mut requires = 0u32;
             'steps: for &step in &params.push_steps {
                 while travelled + 0.02 < step {
                     travelled += 0.02;
@@ -146,7 +168,8 @@ pub fn placements(
                         center: object.footprint.center + dir * travelled,
                         ..object.footprint
                     };
-                    if !slide_clear(&f) {
+                    requires |= met(&f, params.clearance, true);
+                    if !inside(&f, &lo, &hi) || requires.count_ones() > 1 || survey(&f, requires).2 {
                         break 'steps;
                     }
                 }
@@ -155,12 +178,14 @@ pub fn placements(
                     center: object.footprint.center + dir * step,
                     ..object.footprint
                 };
-                let (cells, free, occupied) = columns.survey(&footprint, &object.footprint);
-                if !clear(&footprint, params.clearance) || occupied || free * 2 < cells {
+                let requires = requires | met(&footprint, params.clearance, false);
+                let (cells, free, occupied) = survey(&footprint, requires);
+                if requires.count_ones() > 1 || !inside(&footprint, &lo, &hi) || occupied || free * 2 < cells
+                {
                     break;
                 }
                 let sweep = swept(&object.footprint, &footprint.center);
-                push(footprint, MoveKind::Push, Some(sweep));
+                push(footprint, MoveKind::Push, Some(sweep), requires);
             }
         }
     }

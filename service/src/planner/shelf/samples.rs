@@ -7,8 +7,8 @@
 //! hide it), each pulled half a voxel inwards.
 
 use super::geometry::Obb2;
-use super::shadow::Shadow;
 use super::scene::{ShelfParams, ShelfScene};
+use super::shadow::Shadow;
 use crate::math::{Point2, Point3, Vector2};
 use crate::perception::Rectangle;
 use crate::world::{UprightBox, VisibilityMap, VoxelState, WorldModel};
@@ -307,12 +307,12 @@ impl FreeColumns {
         })
     }
 
-    /// Columns under `footprint`, except those under `except`: how many were seen free, and
-    /// whether any holds a known occupied voxel.
-    pub(super) fn survey(&self, footprint: &Rectangle, except: &Rectangle) -> (usize, usize, bool) {
+    /// Columns under `footprint`, except those under any of `except`: how many were seen
+    /// free, and whether any holds a known occupied voxel.
+    pub(super) fn survey_except(&self, footprint: &Rectangle, except: &[Rectangle]) -> (usize, usize, bool) {
         let (mut cells, mut free, mut occupied) = (0, 0, false);
         self.all_under(footprint, |centre, f, o| {
-            if !under(except, &centre) {
+            if !except.iter().any(|e| under(e, &centre)) {
                 cells += 1;
                 free += usize::from(f);
                 occupied |= o;
@@ -427,7 +427,10 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     let mut static_hidden = Vec::with_capacity(footprints.len());
     let mut bounds = Vec::with_capacity(footprints.len());
     let mut projected = Vec::with_capacity(footprints.len());
-    let shadows: Vec<Shadow> = boxes.iter().map(|b| Shadow::new(b, &scene.model_from_camera)).collect();
+    let shadows: Vec<Shadow> = boxes
+        .iter()
+        .map(|b| Shadow::new(b, &scene.model_from_camera))
+        .collect();
     let rotation = camera_from_model.rotation.to_rotation_matrix().into_inner();
     let translation = camera_from_model.translation.vector;
     for f in &obbs {
@@ -503,7 +506,11 @@ pub fn hidden_by(
         if samples.static_hidden[s] || !may_hide(shadow.bounds(), &samples.bounds[s]) {
             return;
         }
-        if samples.points[s].iter().zip(&samples.projected[s]).any(|(p, q)| shadow.hides(p, q)) {
+        if samples.points[s]
+            .iter()
+            .zip(&samples.projected[s])
+            .any(|(p, q)| shadow.hides(p, q))
+        {
             bits[s / 64] |= 1 << (s % 64);
         }
     };

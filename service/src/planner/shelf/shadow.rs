@@ -112,9 +112,7 @@ impl Outline {
             let (a, b) = (-dy / length, dx / length);
             *edge = [a, b, -(a * p[0] + b * p[1])];
         }
-        let fold = |k: usize, f: fn(f32, f32) -> f32, start: f32| {
-            corners.iter().map(|c| c[k]).fold(start, f)
-        };
+        let fold = |k: usize, f: fn(f32, f32) -> f32, start: f32| corners.iter().map(|c| c[k]).fold(start, f);
         Some(Self {
             bounds: [
                 fold(0, f32::min, f32::INFINITY),

@@ -216,3 +216,38 @@ fn predictions_reveal_only_what_every_occluder_uncovers() {
     }
     let _ = Vector3::zeros();
 }
+
+#[test]
+fn issue_7_a_boxed_in_push_only_object_is_pushed_where_a_neighbour_was_moved_from() {
+    // A wide push-only box hides the back; a graspable box stands beside each side of it,
+    // so no push is possible until one of them is gone; the best two-step sequence moves a
+    // neighbour away, then pushes the wide box into the space it left.
+    let wide = object(0, 0.0, 0.5, 0.16, 0.06, 0.25, false);
+    let left = object(1, -0.13, 0.5, 0.05, 0.05, 0.12, true);
+    let right = object(2, 0.13, 0.5, 0.05, 0.05, 0.12, true);
+    let p = params(3000);
+    with_scene(vec![wide, left, right], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let pushes = model.placements_of(0);
+        assert!(!pushes.is_empty());
+        assert!(
+            pushes.iter().all(|m| m.kind == MoveKind::Push && m.requires != 0),
+            "every push of the wide box needs a neighbour gone"
+        );
+        let mut first = Vec::new();
+        model.actions(model.root(), &mut first);
+        assert!(
+            first.iter().all(|a| a.object != 0),
+            "no push before a neighbour has moved"
+        );
+        let two = best_sequence(&model, model.root(), 2, SearchLimits::default())
+            .best
+            .unwrap();
+        let moved: Vec<u16> = two.actions.iter().map(|a| a.object).collect();
+        assert_eq!(moved.len(), 2, "{moved:?}");
+        assert_eq!(moved[1], 0, "the wide box is pushed second: {moved:?}");
+        let needed = model.placements_of(0)[two.actions[1].placement as usize].requires;
+        assert_ne!(needed & (1 << moved[0]), 0, "into the space the first move left");
+        assert!(two.gain > two.prefix_gains[0], "the push reveals more");
+    });
+}
