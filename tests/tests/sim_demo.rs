@@ -113,3 +113,48 @@ fn issue_7_demo_runs_as_ci_runs_it() {
     }
     assert_eq!(line["found"], true, "{stdout}");
 }
+
+#[test]
+fn issue_7_demo_connects_to_a_running_daemon_and_draws_each_iteration() {
+    use rummage_tests::daemon::{Process, endpoint, free_port};
+    let state = tempfile::tempdir().unwrap();
+    let pictures = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let _daemon = Process::start(port, state.path(), "demo-connect");
+    let binary = rummage_tests::daemon::daemon_binary().with_file_name("rummage");
+    let output = Command::new(binary)
+        .args(["--connect", &endpoint(port), "--timeout-ms", "150000", "demo"])
+        .args([
+            "--objects",
+            "4",
+            "--json",
+            "--deadline-ms",
+            "120000",
+            "--pictures",
+        ])
+        .arg(pictures.path())
+        .output()
+        .expect("rummage runs");
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "demo failed: {stderr}");
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    let line: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    assert_eq!(line["found"], true, "{stdout}");
+    let iterations = line["iterations"].as_u64().unwrap();
+    assert!(iterations >= 2, "the target starts hidden: {line}");
+    let index = std::fs::read_to_string(pictures.path().join("index.html")).unwrap();
+    for k in 1..=iterations {
+        for name in [
+            format!("iteration-{k:02}.png"),
+            format!("iteration-{k:02}-plan.png"),
+            format!("iteration-{k:02}.pcd"),
+        ] {
+            let bytes = std::fs::read(pictures.path().join(&name)).unwrap_or_default();
+            assert!(bytes.len() > 1000, "{name}: {} bytes", bytes.len());
+        }
+        assert!(index.contains(&format!("iteration-{k:02}-plan.png")), "{index}");
+    }
+    // The replay behind the top views held what the daemon held.
+    assert!(!index.contains("the replay failed"), "{index}");
+    assert!(!index.contains("refused the report"), "{index}");
+}

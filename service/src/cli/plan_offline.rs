@@ -70,7 +70,7 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
         let plan = plan_shelf(&scene, &params, &target, strategy, SearchLimits::default());
         let t_total = t0.elapsed();
         if let Some(path) = args.picture.as_ref().filter(|_| last.is_none()) {
-            plan_picture(path, &world, perception.extent, &scene.objects, &plan)?;
+            plan_picture(path, &world, perception.extent, &scene.objects, &plan, None)?;
         }
         for (k, ms) in [
             millis(t_perceive),

@@ -80,15 +80,25 @@ impl PlanJob {
 
     /// Plans (CPU-bound: run it off the async executor).
     pub fn run(&self) -> ShelfPlan {
+        plan_shelf(
+            &self.scene(),
+            &self.params,
+            &self.target,
+            self.strategy,
+            self.limits,
+        )
+    }
+
+    /// What the plan looks at: the objects, the support's extent, the world model.
+    pub fn scene(&self) -> ShelfScene<'_> {
         let m = &self.mapped;
-        let scene = ShelfScene {
+        ShelfScene {
             objects: m.objects.iter().map(ShelfObject::from_box).collect(),
             extent: m.extent,
             world: &m.world,
             model_from_camera: m.model_from_camera,
             intrinsics: m.intrinsics,
-        };
-        plan_shelf(&scene, &self.params, &self.target, self.strategy, self.limits)
+        }
     }
 }
 

@@ -11,13 +11,15 @@ use crate::math::Point2;
 use crate::planner::shelf::{ShelfObject, ShelfPlan};
 use crate::world::{VoxelState, WorldModel};
 
-/// Writes the top view of `plan` over `world` to `path` as PNG.
+/// Writes the top view of `plan` over `world` to `path` as PNG; `truth`, when known (the
+/// simulator), is the target's real footprint, drawn dashed.
 pub fn plan_picture(
     path: &Path,
     world: &WorldModel,
     extent: (Point2, Point2),
     objects: &[ShelfObject],
     plan: &ShelfPlan,
+    truth: Option<&crate::perception::Rectangle>,
 ) -> Result<(), PictureError> {
     register_fonts();
     let fail = |e: String| PictureError::Draw {
@@ -96,6 +98,29 @@ pub fn plan_picture(
                 format!("{}", obj.id),
                 (obj.footprint.center.x, obj.footprint.center.y),
                 ("sans-serif", 18).into_font().color(&BLACK),
+            )))
+            .map_err(|e| fail(e.to_string()))?;
+    }
+    if let Some(t) = truth {
+        let red = RGBColor(220, 30, 30);
+        let c = t.corners();
+        // Dashed: every side in four pieces, every other one drawn.
+        let dashes = (0..4).flat_map(|k| {
+            let (a, b) = (c[k], c[(k + 1) % 4]);
+            (0..4).step_by(2).map(move |i| {
+                let (s, e) = (
+                    a + (b - a) * (i as f32 / 4.0),
+                    a + (b - a) * ((i + 1) as f32 / 4.0),
+                );
+                PathElement::new(vec![(s.x, s.y), (e.x, e.y)], red.stroke_width(3))
+            })
+        });
+        chart.draw_series(dashes).map_err(|e| fail(e.to_string()))?;
+        chart
+            .draw_series(std::iter::once(Text::new(
+                "target (truth)",
+                (t.center.x + 0.03, t.center.y),
+                ("sans-serif", 15).into_font().color(&red),
             )))
             .map_err(|e| fail(e.to_string()))?;
     }

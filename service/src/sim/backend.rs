@@ -8,20 +8,29 @@ use rummage_client::{Client, SceneId};
 use rummage_schemas::bus::{ExecutedPut, ObservationPut, PlanReply, PlanRequest};
 
 use super::episode::PlanBackend;
-use crate::daemon::{ObservationLimits, Scene, check_plan};
+use crate::daemon::{ObservationLimits, PlanJob, Scene, check_plan};
 use crate::planner::Strategy;
+use crate::planner::shelf::ShelfPlan;
 
 /// The engine in process, with a chosen strategy.
 #[derive(Debug)]
 pub struct InProcessPlanner {
     scene: Scene,
     limits: ObservationLimits,
-    strategy: Strategy,
+    strategy: Option<Strategy>,
 }
 
 impl InProcessPlanner {
     /// A fresh scene planned with `strategy`, the daemon's default limits.
     pub fn new(strategy: Strategy) -> Self {
+        Self {
+            strategy: Some(strategy),
+            ..Self::like_the_daemon()
+        }
+    }
+
+    /// A fresh scene planned as the daemon plans (the strategy of each request).
+    pub fn like_the_daemon() -> Self {
         Self {
             scene: Scene::new("sim"),
             limits: ObservationLimits {
@@ -30,8 +39,38 @@ impl InProcessPlanner {
                 margin: 0.01,
                 max_range: 1.5,
             },
-            strategy,
+            strategy: None,
         }
+    }
+
+    /// Integrates `observation` and plans `request`: the job (what it looked at) and the
+    /// whole plan (with its target samples), before the plan is committed.
+    pub fn plan_in_detail(
+        &mut self,
+        observation: &ObservationPut,
+        request: &PlanRequest,
+    ) -> Result<(PlanJob, ShelfPlan), String> {
+        let started = Instant::now();
+        check_plan(request).map_err(|e| e.to_string())?;
+        self.scene
+            .observe(observation, &self.limits)
+            .map_err(|e| e.to_string())?;
+        let mut job = self
+            .scene
+            .plan_job(request)
+            .map_err(|e| e.to_string())?
+            .with_deadline(started + std::time::Duration::from_millis(u64::from(request.deadline_ms)));
+        if let Some(strategy) = self.strategy {
+            job = job.with_strategy(strategy);
+        }
+        let plan = job.run();
+        Ok((job, plan))
+    }
+
+    /// Commits `plan` as the next iteration, as the daemon does before it replies.
+    pub fn commit(&mut self, plan: &ShelfPlan, total_ms: f64) -> PlanReply {
+        let (iteration, report) = self.scene.commit_plan(plan, total_ms);
+        self.scene.plan_reply(iteration, report)
     }
 }
 
@@ -42,21 +81,8 @@ impl PlanBackend for InProcessPlanner {
         request: &PlanRequest,
     ) -> Result<PlanReply, String> {
         let started = Instant::now();
-        check_plan(request).map_err(|e| e.to_string())?;
-        self.scene
-            .observe(&observation, &self.limits)
-            .map_err(|e| e.to_string())?;
-        let job = self
-            .scene
-            .plan_job(request)
-            .map_err(|e| e.to_string())?
-            .with_strategy(self.strategy)
-            .with_deadline(started + std::time::Duration::from_millis(u64::from(request.deadline_ms)));
-        let plan = job.run();
-        let (iteration, report) = self
-            .scene
-            .commit_plan(&plan, started.elapsed().as_secs_f64() * 1e3);
-        Ok(self.scene.plan_reply(iteration, report))
+        let (_, plan) = self.plan_in_detail(&observation, request)?;
+        Ok(self.commit(&plan, started.elapsed().as_secs_f64() * 1e3))
     }
 
     fn report(&mut self, executed: ExecutedPut) -> Result<(), String> {

@@ -52,6 +52,14 @@ pub struct IterationLog {
     pub target_pixels: usize,
     /// The frame the camera rendered.
     pub rendered: super::camera::Rendered,
+    /// The observation sent (its cloud is the rendered one).
+    pub observation: ObservationPut,
+    /// The plan request sent.
+    pub request: PlanRequest,
+    /// What was reported executed, if anything was.
+    pub report: Option<ExecutedPut>,
+    /// The target where it stood when the frame was rendered (ground truth).
+    pub target: super::shelf::SimObject,
 }
 
 /// How a run ended.
@@ -157,7 +165,7 @@ impl Episode {
                 intrinsics: Some(camera_intrinsics(&camera.intrinsics())),
                 workspace: Some(workspace(&self.shelf)),
             };
-            let reply = backend.observe_and_plan(observation, &self.config.request)?;
+            let reply = backend.observe_and_plan(observation.clone(), &self.config.request)?;
             end.iterations = iteration;
             end.plan_ms.push(reply.plan.timings_ms.total);
             end.status = reply.plan.status.clone();
@@ -168,6 +176,10 @@ impl Episode {
                 executed: Vec::new(),
                 target_pixels: rendered.pixels_of(target),
                 rendered,
+                observation,
+                request: self.config.request.clone(),
+                report: None,
+                target: self.shelf.objects[target].clone(),
             };
             if reply.plan.status == "target_visible" {
                 end.found = true;
@@ -197,12 +209,14 @@ impl Episode {
                     break; // the rest was planned for a world that did not happen
                 }
             }
-            backend.report(ExecutedPut {
+            let report = ExecutedPut {
                 version: PROTOCOL_VERSION,
                 iteration: reply.iteration,
                 outcomes,
                 manual: Vec::new(),
-            })?;
+            };
+            backend.report(report.clone())?;
+            log.report = Some(report);
             each(&log);
         }
         end.explored_fraction = 1.0 - backend.hidden_fraction()?;
