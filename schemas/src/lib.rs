@@ -13,6 +13,7 @@ pub mod config;
 pub mod keys;
 pub mod perception;
 pub mod plan;
+pub mod ros2;
 pub mod store;
 pub mod study;
 pub mod world;

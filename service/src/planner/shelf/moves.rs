@@ -149,12 +149,19 @@ pub fn placements(
         };
         // Columns under `f` apart from the object's own footprint and those of `vacated`:
         // how many, how many seen free, and whether any holds a known occupied voxel.
+        // Footprints are grown by a voxel and a half: the voxels of an object's own surface
+        // stick out of its fitted box by noise and discretisation, and must not block it.
+        let margin = 1.5 * scene.world.resolution();
+        let grown = |r: &Rectangle| Rectangle {
+            size: r.size + Vector2::repeat(2.0 * margin),
+            ..*r
+        };
         let survey = |f: &Rectangle, vacated: u32| {
-            let mut except = vec![object.footprint];
+            let mut except = vec![grown(&object.footprint)];
             except.extend(
                 (0..scene.objects.len().min(32))
                     .filter(|&j| vacated & (1 << j) != 0)
-                    .map(|j| scene.objects[j].footprint),
+                    .map(|j| grown(&scene.objects[j].footprint)),
             );
             columns.survey_except(f, &except)
         };

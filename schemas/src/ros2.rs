@@ -1,0 +1,254 @@
+//! ROS 2 clouds as rmw_zenoh publishes them: `sensor_msgs/msg/PointCloud2` in CDR
+//! (little- or big-endian encapsulation), and the key expressions rmw_zenoh and
+//! zenoh-bridge-ros2dds put them on. The daemon subscribes to them for the scenes its
+//! config feeds from ROS 2 (issue 8).
+
+use serde::{Deserialize, Serialize};
+
+use crate::cloud::{PointCloud2, PointField};
+
+/// The DDS type name rmw_zenoh puts in its key expressions.
+pub const POINT_CLOUD2_TYPE: &str = "sensor_msgs::msg::dds_::PointCloud2_";
+
+/// How a ROS 2 topic reaches Zenoh.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Ros2KeyStyle {
+    /// rmw_zenoh: `<domain>/<topic>/<type>/<type hash>`.
+    #[default]
+    RmwZenoh,
+    /// zenoh-bridge-ros2dds: the topic name alone (without its leading slash).
+    Bridge,
+}
+
+/// The key expression a `PointCloud2` topic arrives on; the type-hash chunk of
+/// rmw_zenoh is matched with `*`.
+///
+/// ```
+/// use rummage_schemas::ros2::{Ros2KeyStyle, point_cloud_key};
+/// assert_eq!(
+///     point_cloud_key(Ros2KeyStyle::RmwZenoh, 0, "/camera/depth/points"),
+///     "0/camera/depth/points/sensor_msgs::msg::dds_::PointCloud2_/*"
+/// );
+/// assert_eq!(point_cloud_key(Ros2KeyStyle::Bridge, 0, "/camera/points"), "camera/points");
+/// ```
+pub fn point_cloud_key(style: Ros2KeyStyle, domain: u32, topic: &str) -> String {
+    let topic = topic.trim_start_matches('/').trim_end_matches('/');
+    match style {
+        Ros2KeyStyle::RmwZenoh => format!("{domain}/{topic}/{POINT_CLOUD2_TYPE}/*"),
+        Ros2KeyStyle::Bridge => topic.to_string(),
+    }
+}
+
+/// `builtin_interfaces/msg/Time`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct RosTime {
+    /// Seconds.
+    pub sec: i32,
+    /// Nanoseconds within the second.
+    pub nanosec: u32,
+}
+
+/// `std_msgs/msg/Header`.
+#[derive(Debug, Clone, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub struct RosHeader {
+    /// When the cloud was taken.
+    pub stamp: RosTime,
+    /// The frame it is expressed in.
+    pub frame_id: String,
+}
+
+/// `sensor_msgs/msg/PointField`.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RosPointField {
+    /// Name.
+    pub name: String,
+    /// Byte offset within a point.
+    pub offset: u32,
+    /// Datatype code (the same codes as [`crate::cloud::datatype`]).
+    pub datatype: u8,
+    /// Values.
+    pub count: u32,
+}
+
+/// `sensor_msgs/msg/PointCloud2`, field for field as CDR lays it out.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RosPointCloud2 {
+    /// Stamp and frame.
+    pub header: RosHeader,
+    /// Rows.
+    pub height: u32,
+    /// Points per row.
+    pub width: u32,
+    /// The fields of each point.
+    pub fields: Vec<RosPointField>,
+    /// Byte order of `data`.
+    pub is_bigendian: bool,
+    /// Bytes per point.
+    pub point_step: u32,
+    /// Bytes per row.
+    pub row_step: u32,
+    /// The points.
+    #[serde(with = "serde_bytes")]
+    pub data: Vec<u8>,
+    /// No invalid points.
+    pub is_dense: bool,
+}
+
+/// Why a ROS 2 payload was refused.
+#[derive(Debug, thiserror::Error)]
+pub enum Ros2Error {
+    /// Not a CDR-encoded `PointCloud2` (or one larger than the limit).
+    #[error("not a CDR sensor_msgs/msg/PointCloud2: {0}")]
+    Cdr(String),
+}
+
+impl RosPointCloud2 {
+    /// Decodes a CDR payload (with its 4-byte encapsulation header), reading at most
+    /// `max_bytes`.
+    pub fn from_cdr(payload: &[u8], max_bytes: u64) -> Result<Self, Ros2Error> {
+        cdr::deserialize_from(payload, cdr::Bounded(max_bytes)).map_err(|e| Ros2Error::Cdr(e.to_string()))
+    }
+
+    /// Encodes as little-endian CDR, as rmw_zenoh publishes.
+    pub fn to_cdr(&self) -> Result<Vec<u8>, Ros2Error> {
+        cdr::serialize::<_, _, cdr::CdrLe>(self, cdr::Infinite).map_err(|e| Ros2Error::Cdr(e.to_string()))
+    }
+
+    /// The stamp, nanoseconds since the Unix epoch (0 before it).
+    pub fn stamp_ns(&self) -> u64 {
+        u64::try_from(self.header.stamp.sec)
+            .map_or(0, |s| s * 1_000_000_000 + u64::from(self.header.stamp.nanosec))
+    }
+
+    /// The cloud without its header.
+    pub fn into_cloud(self) -> PointCloud2 {
+        PointCloud2 {
+            height: self.height,
+            width: self.width,
+            fields: self
+                .fields
+                .into_iter()
+                .map(|f| PointField {
+                    name: f.name,
+                    offset: f.offset,
+                    datatype: f.datatype,
+                    count: f.count,
+                })
+                .collect(),
+            is_bigendian: self.is_bigendian,
+            point_step: self.point_step,
+            row_step: self.row_step,
+            data: self.data,
+            is_dense: self.is_dense,
+        }
+    }
+
+    /// `cloud` with a header.
+    pub fn from_cloud(cloud: &PointCloud2, header: RosHeader) -> Self {
+        Self {
+            header,
+            height: cloud.height,
+            width: cloud.width,
+            fields: cloud
+                .fields
+                .iter()
+                .map(|f| RosPointField {
+                    name: f.name.clone(),
+                    offset: f.offset,
+                    datatype: f.datatype,
+                    count: f.count,
+                })
+                .collect(),
+            is_bigendian: cloud.is_bigendian,
+            point_step: cloud.point_step,
+            row_step: cloud.row_step,
+            data: cloud.data.clone(),
+            is_dense: cloud.is_dense,
+        }
+    }
+}
+
+/// The attachment rmw_zenoh sends with every sample: sequence number (i64), source
+/// timestamp (i64, ns), then the publisher's GID (a length byte, 16 bytes), 33 bytes in
+/// all, little-endian.
+pub fn rmw_attachment(sequence: i64, source_timestamp_ns: i64, gid: [u8; 16]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(33);
+    out.extend_from_slice(&sequence.to_le_bytes());
+    out.extend_from_slice(&source_timestamp_ns.to_le_bytes());
+    out.push(16);
+    out.extend_from_slice(&gid);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    fn small() -> RosPointCloud2 {
+        RosPointCloud2 {
+            header: RosHeader {
+                stamp: RosTime { sec: 2, nanosec: 5 },
+                frame_id: "cam".into(),
+            },
+            height: 1,
+            width: 1,
+            fields: vec![RosPointField {
+                name: "x".into(),
+                offset: 0,
+                datatype: 7,
+                count: 1,
+            }],
+            is_bigendian: false,
+            point_step: 4,
+            row_step: 4,
+            data: 1.5f32.to_le_bytes().to_vec(),
+            is_dense: true,
+        }
+    }
+
+    /// The CDR layout by hand: encapsulation, then each member aligned to its size
+    /// (relative to the end of the header), strings with their NUL and a u32 length.
+    #[test]
+    fn golden_cdr_of_a_one_point_cloud() {
+        let bytes = small().to_cdr().unwrap();
+        let mut want = vec![0, 1, 0, 0];
+        want.extend_from_slice(&2i32.to_le_bytes());
+        want.extend_from_slice(&5u32.to_le_bytes());
+        want.extend_from_slice(&4u32.to_le_bytes());
+        want.extend_from_slice(b"cam\0");
+        want.extend_from_slice(&1u32.to_le_bytes()); // height
+        want.extend_from_slice(&1u32.to_le_bytes()); // width
+        want.extend_from_slice(&1u32.to_le_bytes()); // one field
+        want.extend_from_slice(&2u32.to_le_bytes());
+        want.extend_from_slice(b"x\0");
+        want.extend_from_slice(&[0, 0]); // align offset to 4
+        want.extend_from_slice(&0u32.to_le_bytes());
+        want.push(7);
+        want.extend_from_slice(&[0, 0, 0]); // align count to 4
+        want.extend_from_slice(&1u32.to_le_bytes());
+        want.push(0); // is_bigendian
+        want.extend_from_slice(&[0, 0, 0]);
+        want.extend_from_slice(&4u32.to_le_bytes()); // point_step
+        want.extend_from_slice(&4u32.to_le_bytes()); // row_step
+        want.extend_from_slice(&4u32.to_le_bytes()); // data length
+        want.extend_from_slice(&1.5f32.to_le_bytes());
+        want.push(1); // is_dense
+        assert_eq!(bytes, want);
+        assert_eq!(RosPointCloud2::from_cdr(&bytes, 1 << 20).unwrap(), small());
+    }
+
+    #[test]
+    fn truncated_or_oversized_payloads_are_refused() {
+        let bytes = small().to_cdr().unwrap();
+        assert!(RosPointCloud2::from_cdr(&bytes[..bytes.len() - 3], 1 << 20).is_err());
+        assert!(RosPointCloud2::from_cdr(&bytes, 16).is_err());
+        assert!(RosPointCloud2::from_cdr(b"nonsense", 1 << 20).is_err());
+    }
+
+    #[test]
+    fn attachment_is_33_bytes() {
+        assert_eq!(rmw_attachment(1, 2, [7; 16]).len(), 33);
+    }
+}
