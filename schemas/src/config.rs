@@ -21,6 +21,35 @@ pub struct DaemonConfig {
     pub limits: LimitsConfig,
     /// The world model.
     pub world: WorldConfig,
+    /// Scenes fed by ROS 2 `PointCloud2` topics (`[[ros2]]` tables), besides the bus's
+    /// own observation puts.
+    pub ros2: Vec<Ros2Feed>,
+}
+
+/// One scene fed from a ROS 2 topic published through rmw_zenoh (or the
+/// zenoh-bridge-ros2dds): each cloud is integrated with the camera pose fixed here.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Ros2Feed {
+    /// The scene the clouds go to.
+    pub scene: String,
+    /// The ROS domain id (default 0).
+    #[serde(default)]
+    pub domain: u32,
+    /// The topic, e.g. `/camera/depth/points`.
+    pub topic: String,
+    /// `rmw_zenoh` (default) or `bridge`.
+    #[serde(default)]
+    pub key_style: crate::ros2::Ros2KeyStyle,
+    /// The camera in a world frame whose +z is up; `None`: a fixed camera, up is its -y.
+    #[serde(default)]
+    pub world_from_camera: Option<crate::bus::Pose3>,
+    /// The camera's intrinsics; `None`: estimated from an organized cloud.
+    #[serde(default)]
+    pub intrinsics: Option<crate::bus::CameraIntrinsics>,
+    /// The workspace; `None`: everything within 1.5 m of the camera.
+    #[serde(default)]
+    pub workspace: Option<crate::bus::WorkspaceBox>,
 }
 
 /// The Zenoh session.
@@ -80,6 +109,7 @@ impl Default for DaemonConfig {
             zenoh: ZenohConfig::default(),
             limits: LimitsConfig::default(),
             world: WorldConfig::default(),
+            ros2: Vec::new(),
         }
     }
 }

@@ -3,9 +3,10 @@
 //! the replies.
 
 mod payload;
+mod ros2;
 mod server;
 mod session;
 
 pub use payload::{decode_request, encoding_of};
-pub use server::{Server, serve};
+pub use server::{Ros2Feeds, Server, serve};
 pub use session::{BusError, open_session, zenoh_config};

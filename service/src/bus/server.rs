@@ -17,6 +17,15 @@ use super::payload::{decode_request, encode_reply, encoding_of, error_payload, z
 use super::session::BusError;
 use crate::daemon::{Pending, RequestError, Scenes, now_ms};
 
+/// The scenes fed from ROS 2 topics, and the largest CDR payload accepted.
+#[derive(Debug, Clone, Copy)]
+pub struct Ros2Feeds<'a> {
+    /// The feeds of the config.
+    pub feeds: &'a [rummage_schemas::config::Ros2Feed],
+    /// Bytes.
+    pub max_bytes: u64,
+}
+
 /// What the daemon declared; dropping it (or [`Server::stop`]) undeclares everything.
 pub struct Server {
     stop: CancellationToken,
@@ -61,9 +70,20 @@ pub async fn serve(
     mut events: mpsc::Receiver<Event>,
     daemon_id: &SceneId,
     queries: TaskTracker,
+    ros2: &Ros2Feeds<'_>,
 ) -> Result<Server, BusError> {
     let stop = CancellationToken::new();
     let loops = TaskTracker::new();
+    super::ros2::serve_feeds(
+        &session,
+        &scenes,
+        ros2.feeds,
+        ros2.max_bytes,
+        &stop,
+        &loops,
+        &queries,
+    )
+    .await?;
 
     let status_key = keys::daemon_status(daemon_id);
     let token_key = keys::daemon_token(daemon_id);
@@ -184,14 +204,6 @@ async fn on_put(
     let bytes = sample.payload().to_bytes();
     // Queued here, in arrival order; the outcome is awaited aside (the scene publishes
     // its own refusals as events, this only counts them).
-    fn count_refusal<T: Send + 'static>(scenes: &Arc<Scenes>, tasks: &TaskTracker, pending: Pending<T>) {
-        let scenes = scenes.clone();
-        tasks.spawn(async move {
-            if Scenes::outcome(pending).await.is_err() {
-                scenes.refused();
-            }
-        });
-    }
     let queued = encoding_of(Some(sample.encoding())).and_then(|enc| match part {
         SceneKey::Observation => decode_request::<ObservationPut>(&bytes, enc)
             .and_then(|put| scenes.observe(&scene, put))
@@ -202,19 +214,38 @@ async fn on_put(
     });
     // A refused put has no reply: it becomes an error event on the scene.
     if let Err(e) = queued {
-        scenes.refused();
         tracing::debug!("put on {key} refused: {e}");
-        let event = Event {
-            version: PROTOCOL_VERSION,
-            scene: scene.to_string(),
-            stamp_ms: now_ms(),
-            event: EventKind::Error {
-                code: e.code(),
-                message: e.to_string(),
-            },
-        };
-        publish(session, &event).await;
+        publish_refusal(session, scenes, &scene, &e).await;
     }
+}
+
+/// Awaits a queued put's outcome aside, counting it if the scene refused it.
+pub(super) fn count_refusal<T: Send + 'static>(
+    scenes: &Arc<Scenes>,
+    tasks: &TaskTracker,
+    pending: Pending<T>,
+) {
+    let scenes = scenes.clone();
+    tasks.spawn(async move {
+        if Scenes::outcome(pending).await.is_err() {
+            scenes.refused();
+        }
+    });
+}
+
+/// Counts a put refused before it reached its scene and says so as an error event.
+pub(super) async fn publish_refusal(session: &Session, scenes: &Scenes, scene: &SceneId, e: &RequestError) {
+    scenes.refused();
+    let event = Event {
+        version: PROTOCOL_VERSION,
+        scene: scene.to_string(),
+        stamp_ms: now_ms(),
+        event: EventKind::Error {
+            code: e.code(),
+            message: e.to_string(),
+        },
+    };
+    publish(session, &event).await;
 }
 
 async fn on_query(scenes: &Scenes, query: Query) {

@@ -101,7 +101,22 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
     ));
     let session = open_session(&config.zenoh).await?;
     let queries = TaskTracker::new();
-    let server = serve(session.clone(), scenes.clone(), events_rx, &id, queries.clone()).await?;
+    let ros2 = crate::bus::Ros2Feeds {
+        feeds: &config.ros2,
+        // A cloud of max_points points of x, y, z, rgb and padding, and its header.
+        max_bytes: (config.limits.max_points as u64)
+            .saturating_mul(64)
+            .saturating_add(1 << 16),
+    };
+    let server = serve(
+        session.clone(),
+        scenes.clone(),
+        events_rx,
+        &id,
+        queries.clone(),
+        &ros2,
+    )
+    .await?;
     tracing::info!("rummaged {id} serving as zenoh {}", session.zid());
 
     shutdown.cancelled().await;
