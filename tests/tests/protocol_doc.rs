@@ -77,3 +77,22 @@ fn issue_6_deploy_config_is_the_defaults_but_for_port_and_state_dir() {
     expected.zenoh.listen = vec!["tcp/0.0.0.0:7447".into()];
     assert_eq!(deployed, expected);
 }
+
+#[test]
+fn issue_8_the_deploy_configs_ros2_example_parses_when_uncommented() {
+    use rummage_schemas::config::DaemonConfig;
+    use rummage_schemas::ros2::Ros2KeyStyle;
+    let text = std::fs::read_to_string(workspace_root().join("deploy/rummaged.toml")).unwrap();
+    let start = text.find("# [[ros2]]").expect("the example is there");
+    let uncommented: String = text[start..]
+        .lines()
+        .map(|l| l.strip_prefix("# ").unwrap_or(l))
+        .collect::<Vec<_>>()
+        .join("\n");
+    let config: DaemonConfig = toml::from_str(&uncommented).unwrap();
+    assert_eq!(config.ros2.len(), 1);
+    let feed = &config.ros2[0];
+    assert_eq!(feed.topic, "/camera/depth/points");
+    assert_eq!(feed.key_style, Ros2KeyStyle::RmwZenoh);
+    assert!(feed.world_from_camera.is_some() && feed.workspace.is_some());
+}
