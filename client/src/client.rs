@@ -104,7 +104,19 @@ impl Client {
             key: key.to_string(),
             timeout_ms: timeout.as_millis() as u64,
         };
-        let reply = replies.recv_async().await.map_err(|_| no_reply())?;
+        let asked = std::time::Instant::now();
+        let reply = replies.recv_async().await.map_err(|_| {
+            // The query ended with no reply before its timeout: no queryable matched.
+            match rummage_schemas::keys::parse(key) {
+                Some((scene, _)) if asked.elapsed() + Duration::from_millis(50) < timeout => {
+                    ClientError::NoDaemon {
+                        scene: scene.to_string(),
+                        key: key.to_string(),
+                    }
+                }
+                _ => no_reply(),
+            }
+        })?;
         match reply.result() {
             Ok(sample) => {
                 let encoding =

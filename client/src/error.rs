@@ -16,6 +16,15 @@ pub enum ClientError {
         /// The wait, milliseconds.
         timeout_ms: u64,
     },
+    /// No daemon declares the key: nobody serves the scene (its daemon is down, or no
+    /// daemon's `scenes` match it). Zenoh says so at once, not after the timeout.
+    #[error("no daemon serves scene {scene} (nothing answers {key})")]
+    NoDaemon {
+        /// The scene.
+        scene: String,
+        /// The key expression asked.
+        key: String,
+    },
     /// The daemon refused the request.
     #[error("daemon refused ({code:?}): {message}")]
     Daemon {

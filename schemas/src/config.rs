@@ -12,6 +12,10 @@ pub struct DaemonConfig {
     /// The daemon's id, in its liveliness token `rummage/@daemons/<id>` (default
     /// `rummaged`).
     pub id: String,
+    /// The scenes this daemon owns, a glob over scene ids (`*`, `kitchen-*`; default `*`):
+    /// it declares its key expressions only for those, so several daemons behind one
+    /// Zenoh router split the scenes between them by key.
+    pub scenes: String,
     /// Where scene state is kept; `None`: `$XDG_STATE_HOME/rummage` (or
     /// `~/.local/state/rummage`).
     pub state_dir: Option<PathBuf>,
@@ -105,6 +109,7 @@ impl Default for DaemonConfig {
     fn default() -> Self {
         Self {
             id: "rummaged".into(),
+            scenes: "*".into(),
             state_dir: None,
             zenoh: ZenohConfig::default(),
             limits: LimitsConfig::default(),

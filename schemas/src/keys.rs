@@ -74,6 +74,81 @@ impl SceneKey {
     pub fn every_scene(self) -> String {
         format!("{ROOT}/*/{}", self.chunk())
     }
+
+    /// The key expression matching this part of the scenes `owned` names.
+    pub fn of_scenes(self, owned: &ScenePattern) -> String {
+        format!("{ROOT}/{}/{}", owned.chunk, self.chunk())
+    }
+}
+
+/// The scenes one daemon owns, as a glob over scene ids: `*` (every scene), `kitchen-*`,
+/// `*-fridge`, `lab-3` (one scene). It becomes one key-expression chunk (`kitchen-$*`), so
+/// a daemon declares its queryables and subscribers only for the scenes it owns, and Zenoh
+/// routes each scene's queries to its owner.
+///
+/// ```
+/// use rummage_schemas::keys::{ScenePattern, SceneKey};
+/// let owned = ScenePattern::new("kitchen-*").unwrap();
+/// assert_eq!(SceneKey::Plan.of_scenes(&owned), "rummage/kitchen-$*/plan");
+/// assert!(owned.matches("kitchen-fridge") && !owned.matches("pantry"));
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ScenePattern {
+    glob: String,
+    chunk: String,
+}
+
+impl ScenePattern {
+    /// Checks `glob`: id characters and `*`, no `**`.
+    pub fn new(glob: &str) -> Result<Self, IdError> {
+        if glob.is_empty() || glob.len() > MAX_ID_LEN {
+            return Err(IdError::Length(glob.chars().count()));
+        }
+        if let Some(c) = glob
+            .chars()
+            .find(|c| !(c.is_ascii_alphanumeric() || matches!(c, '_' | '.' | '-' | '*')))
+        {
+            return Err(IdError::Character(c));
+        }
+        if glob.contains("**") {
+            return Err(IdError::Character('*'));
+        }
+        let chunk = if glob == "*" {
+            "*".to_string()
+        } else {
+            glob.replace('*', "$*")
+        };
+        Ok(Self {
+            glob: glob.to_string(),
+            chunk,
+        })
+    }
+
+    /// The glob as given.
+    pub fn as_str(&self) -> &str {
+        &self.glob
+    }
+
+    /// Whether scene `id` is one of these.
+    pub fn matches(&self, id: &str) -> bool {
+        let parts: Vec<&str> = self.glob.split('*').collect();
+        let (first, last) = (parts[0], parts[parts.len() - 1]);
+        if parts.len() == 1 {
+            return id == first;
+        }
+        if !id.starts_with(first) || !id[first.len()..].ends_with(last) || id.len() < first.len() + last.len()
+        {
+            return false;
+        }
+        let mut rest = &id[first.len()..id.len() - last.len()];
+        for middle in &parts[1..parts.len() - 1] {
+            match rest.find(middle) {
+                Some(i) => rest = &rest[i + middle.len()..],
+                None => return false,
+            }
+        }
+        true
+    }
 }
 
 /// A scene id (or daemon id) that is known to be one valid key chunk.
@@ -184,5 +259,28 @@ mod tests {
         assert!(SceneId::new("x".repeat(65)).is_err());
         assert_eq!(parse("rummage/a/b/plan"), None);
         assert_eq!(parse("rummage/a/unknown"), None);
+    }
+}
+
+#[cfg(test)]
+mod pattern_tests {
+    use super::*;
+
+    #[test]
+    fn issue_8_scene_globs_match_as_zenoh_routes_them() {
+        let p = |g: &str| ScenePattern::new(g).unwrap();
+        assert_eq!(SceneKey::World.of_scenes(&p("*")), "rummage/*/world");
+        assert_eq!(SceneKey::World.of_scenes(&p("lab-3")), "rummage/lab-3/world");
+        assert_eq!(
+            SceneKey::World.of_scenes(&p("*-fridge")),
+            "rummage/$*-fridge/world"
+        );
+        assert!(p("*").matches("anything"));
+        assert!(p("lab-3").matches("lab-3") && !p("lab-3").matches("lab-30"));
+        assert!(p("*-fridge").matches("kitchen-fridge") && !p("*-fridge").matches("fridge"));
+        assert!(p("a*b*c").matches("abc") && p("a*b*c").matches("axxbyyc") && !p("a*b*c").matches("acb"));
+        assert!(ScenePattern::new("kitchen/*").is_err());
+        assert!(ScenePattern::new("**").is_err());
+        assert!(ScenePattern::new("").is_err());
     }
 }

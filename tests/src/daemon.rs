@@ -173,6 +173,17 @@ impl Process {
         Self { child }
     }
 
+    /// Starts `rummaged` with `args` alone (a `--config` file, say).
+    pub fn start_with(args: &[&std::ffi::OsStr]) -> Self {
+        let child = Command::new(daemon_binary())
+            .args(args)
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("rummaged starts");
+        Self { child }
+    }
+
     /// kill -9.
     pub fn kill(mut self) {
         let _ = self.child.kill();

@@ -96,3 +96,25 @@ fn issue_8_the_deploy_configs_ros2_example_parses_when_uncommented() {
     assert_eq!(feed.key_style, Ros2KeyStyle::RmwZenoh);
     assert!(feed.world_from_camera.is_some() && feed.workspace.is_some());
 }
+
+#[test]
+fn issue_8_the_fleet_configs_split_the_scenes_between_two_client_daemons() {
+    use rummage_schemas::config::DaemonConfig;
+    use rummage_schemas::keys::ScenePattern;
+    let load = |name: &str| -> DaemonConfig {
+        let text = std::fs::read_to_string(workspace_root().join("deploy/fleet").join(name)).unwrap();
+        toml::from_str(&text).unwrap()
+    };
+    let (kitchen, pantry) = (load("kitchen.toml"), load("pantry.toml"));
+    assert_ne!(kitchen.id, pantry.id);
+    for c in [&kitchen, &pantry] {
+        assert_eq!(c.zenoh.mode, "client");
+        assert!(!c.zenoh.connect.is_empty() && c.zenoh.listen.is_empty());
+    }
+    let (k, p) = (
+        ScenePattern::new(&kitchen.scenes).unwrap(),
+        ScenePattern::new(&pantry.scenes).unwrap(),
+    );
+    assert!(k.matches("kitchen-fridge") && !p.matches("kitchen-fridge"));
+    assert!(p.matches("pantry-shelf") && !k.matches("pantry-shelf"));
+}

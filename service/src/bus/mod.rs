@@ -8,5 +8,5 @@ mod server;
 mod session;
 
 pub use payload::{decode_request, encoding_of};
-pub use server::{Ros2Feeds, Server, serve};
+pub use server::{ServeOptions, Server, serve};
 pub use session::{BusError, open_session, zenoh_config};

@@ -17,13 +17,16 @@ use super::payload::{decode_request, encode_reply, encoding_of, error_payload, z
 use super::session::BusError;
 use crate::daemon::{Pending, RequestError, Scenes, now_ms};
 
-/// The scenes fed from ROS 2 topics, and the largest CDR payload accepted.
+/// What the daemon serves besides its own protocol's defaults: the scenes it owns, the
+/// scenes fed from ROS 2 topics, and the largest CDR payload accepted.
 #[derive(Debug, Clone, Copy)]
-pub struct Ros2Feeds<'a> {
+pub struct ServeOptions<'a> {
     /// The feeds of the config.
     pub feeds: &'a [rummage_schemas::config::Ros2Feed],
     /// Bytes.
     pub max_bytes: u64,
+    /// The scenes whose keys the daemon declares.
+    pub owned: &'a rummage_schemas::keys::ScenePattern,
 }
 
 /// What the daemon declared; dropping it (or [`Server::stop`]) undeclares everything.
@@ -70,15 +73,15 @@ pub async fn serve(
     mut events: mpsc::Receiver<Event>,
     daemon_id: &SceneId,
     queries: TaskTracker,
-    ros2: &Ros2Feeds<'_>,
+    options: &ServeOptions<'_>,
 ) -> Result<Server, BusError> {
     let stop = CancellationToken::new();
     let loops = TaskTracker::new();
     super::ros2::serve_feeds(
         &session,
         &scenes,
-        ros2.feeds,
-        ros2.max_bytes,
+        options.feeds,
+        options.max_bytes,
         &stop,
         &loops,
         &queries,
@@ -89,7 +92,7 @@ pub async fn serve(
     let token_key = keys::daemon_token(daemon_id);
     let mut subscribers = Vec::new();
     for part in [SceneKey::Observation, SceneKey::Executed] {
-        let key = part.every_scene();
+        let key = part.of_scenes(options.owned);
         let sub = session
             .declare_subscriber(&key)
             .await
@@ -98,7 +101,7 @@ pub async fn serve(
     }
     let mut queryables = Vec::new();
     for part in [SceneKey::Plan, SceneKey::World, SceneKey::Reset] {
-        let key = part.every_scene();
+        let key = part.of_scenes(options.owned);
         let q = session
             .declare_queryable(&key)
             .await

@@ -41,6 +41,10 @@ pub struct DaemonArgs {
     /// The daemon id in its liveliness token rummage/@daemons/<ID>.
     #[arg(long)]
     pub id: Option<String>,
+    /// The scenes this daemon owns, a glob over scene ids, e.g. 'kitchen-*' (default: every
+    /// scene). Behind one router, each daemon owns its scenes by key.
+    #[arg(long, value_name = "GLOB")]
+    pub scenes: Option<String>,
     /// Print the configuration these arguments give, as TOML, and exit.
     #[arg(long)]
     pub print_config: bool,
@@ -74,6 +78,9 @@ impl DaemonArgs {
         }
         if let Some(id) = &self.id {
             config.id = id.clone();
+        }
+        if let Some(scenes) = &self.scenes {
+            config.scenes = scenes.clone();
         }
         Ok(config)
     }

@@ -45,6 +45,8 @@ pub fn default_state_dir() -> PathBuf {
 /// and closes the session. Every acknowledged state was stored before its reply.
 pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<(), DaemonError> {
     let id = SceneId::new(config.id.as_str()).map_err(|e| DaemonError::Config(format!("id: {e}")))?;
+    let owned = rummage_schemas::keys::ScenePattern::new(&config.scenes)
+        .map_err(|e| DaemonError::Config(format!("scenes {:?}: {e}", config.scenes)))?;
     let world = &config.world;
     if !(world.resolution.is_finite() && (0.002..=0.2).contains(&world.resolution)) {
         return Err(DaemonError::Config(format!(
@@ -101,7 +103,8 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
     ));
     let session = open_session(&config.zenoh).await?;
     let queries = TaskTracker::new();
-    let ros2 = crate::bus::Ros2Feeds {
+    let options = crate::bus::ServeOptions {
+        owned: &owned,
         feeds: &config.ros2,
         // A cloud of max_points points of x, y, z, rgb and padding, and its header.
         max_bytes: (config.limits.max_points as u64)
@@ -114,7 +117,7 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
         events_rx,
         &id,
         queries.clone(),
-        &ros2,
+        &options,
     )
     .await?;
     tracing::info!("rummaged {id} serving as zenoh {}", session.zid());
