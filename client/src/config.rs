@@ -19,6 +19,26 @@ pub struct ClientConfig {
     pub timeout: Duration,
     /// The encoding requests are sent in (replies come back in it).
     pub encoding: Encoding,
+    /// User and password for Zenoh's user-password authentication, when the daemon (or
+    /// router) asks for it.
+    pub credentials: Option<Credentials>,
+}
+
+/// A user and password (Zenoh's `transport/auth/usrpwd`).
+#[derive(Clone, PartialEq, Eq)]
+pub struct Credentials {
+    /// User name.
+    pub user: String,
+    /// Password.
+    pub password: String,
+}
+
+impl std::fmt::Debug for Credentials {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Credentials")
+            .field("user", &self.user)
+            .finish_non_exhaustive()
+    }
 }
 
 impl Default for ClientConfig {
@@ -31,6 +51,7 @@ impl Default for ClientConfig {
             scouting: true,
             timeout: Duration::from_secs(10),
             encoding: Encoding::Bincode,
+            credentials: None,
         }
     }
 }
@@ -59,6 +80,11 @@ impl ClientConfig {
         if !self.scouting {
             z.insert_json5("scouting/multicast/enabled", "false")?;
             z.insert_json5("scouting/gossip/enabled", "false")?;
+        }
+        if let Some(c) = &self.credentials {
+            let quoted = |v: &str| serde_json::to_string(v).unwrap_or_else(|_| "\"\"".into());
+            z.insert_json5("transport/auth/usrpwd/user", &quoted(&c.user))?;
+            z.insert_json5("transport/auth/usrpwd/password", &quoted(&c.password))?;
         }
         Ok(z)
     }

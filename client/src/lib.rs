@@ -31,7 +31,7 @@ mod error;
 mod events;
 
 pub use client::{Client, observation};
-pub use config::ClientConfig;
+pub use config::{ClientConfig, Credentials};
 pub use error::ClientError;
 pub use events::EventStream;
 pub use rummage_schemas as schemas;

@@ -53,8 +53,15 @@ pub struct InProcess {
 impl InProcess {
     /// Starts `config` and waits until it answers on the bus.
     pub async fn start(config: DaemonConfig) -> Self {
-        let endpoint = config.zenoh.listen[0].clone();
         let id = config.id.clone();
+        let daemon = Self::spawn(config);
+        wait_for_daemon(&daemon.endpoint, &id, Duration::from_secs(20)).await;
+        daemon
+    }
+
+    /// Starts `config` without waiting (a daemon only some clients may see).
+    pub fn spawn(config: DaemonConfig) -> Self {
+        let endpoint = config.zenoh.listen[0].clone();
         let shutdown = CancellationToken::new();
         let token = shutdown.clone();
         let task = tokio::spawn(async move {
@@ -62,13 +69,11 @@ impl InProcess {
                 .await
                 .map_err(|e| e.to_string())
         });
-        let daemon = Self {
+        Self {
             shutdown,
             task,
             endpoint,
-        };
-        wait_for_daemon(&daemon.endpoint, &id, Duration::from_secs(20)).await;
-        daemon
+        }
     }
 
     /// Stops it and waits for a clean end.

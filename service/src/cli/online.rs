@@ -44,6 +44,10 @@ pub fn client_config(bus: &BusArgs) -> ClientConfig {
             Wire::Bincode => Encoding::Bincode,
             Wire::Json => Encoding::Json,
         },
+        credentials: bus.user.as_ref().map(|user| rummage_client::Credentials {
+            user: user.clone(),
+            password: std::env::var("RUMMAGE_PASSWORD").unwrap_or_default(),
+        }),
         ..base
     }
 }

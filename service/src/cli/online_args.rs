@@ -19,6 +19,10 @@ pub struct BusArgs {
     /// The encoding requests are sent in.
     #[arg(long, global = true, value_enum, default_value_t = Wire::Bincode)]
     pub wire: Wire,
+    /// The user for Zenoh's user-password authentication (the password comes from the
+    /// RUMMAGE_PASSWORD environment variable, never the command line).
+    #[arg(long, global = true, value_name = "USER")]
+    pub user: Option<String>,
 }
 
 /// A wire encoding.
