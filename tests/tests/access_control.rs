@@ -69,7 +69,10 @@ async fn issue_8_only_clients_with_credentials_and_rights_observe_and_plan() {
     }
     // The robot sees the daemon's liveliness token and status too.
     let seen = Client::connect(robot.clone()).await.unwrap();
-    assert!(!seen.daemons().await.unwrap().is_empty(), "the robot sees no daemon");
+    assert!(
+        !seen.daemons().await.unwrap().is_empty(),
+        "the robot sees no daemon"
+    );
     seen.close().await.unwrap();
     for (who, credentials) in [
         ("no credentials", None),

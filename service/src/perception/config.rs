@@ -25,8 +25,12 @@ pub enum Workspace {
 pub struct PlaneConfig {
     /// Inlier distance, metres.
     pub threshold: f32,
-    /// Largest angle between the plane normal and "up", degrees.
+    /// Largest angle between the plane normal and "up", degrees, when up is only the
+    /// camera's -y (no camera pose given).
     pub max_tilt_deg: f32,
+    /// The same when the camera pose gives up (world +z): a support is level, and a
+    /// tilted plane through the board's front strip and the objects' feet must not win.
+    pub max_tilt_known_up_deg: f32,
     /// RANSAC hypotheses per plane.
     pub iterations: usize,
     /// Points RANSAC scores hypotheses on (a seeded subsample).
@@ -91,6 +95,7 @@ impl Default for PlaneConfig {
         Self {
             threshold: 0.012,
             max_tilt_deg: 60.0,
+            max_tilt_known_up_deg: 15.0,
             iterations: 200,
             sample_points: 2000,
             min_inliers: 500,

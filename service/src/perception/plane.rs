@@ -147,6 +147,7 @@ fn ransac(
     accept: &dyn Fn(&Vector3) -> bool,
     config: &super::config::PlaneConfig,
     rng: &mut ChaCha8Rng,
+    level: Option<&Vector3>,
 ) -> Option<FoundPlane> {
     if candidates.len() < 3 {
         return None;
@@ -155,6 +156,9 @@ fn ransac(
         .into_iter()
         .map(|i| points[candidates[i] as usize])
         .collect();
+    if let Some(up) = level {
+        return level_plane(points, candidates, &scored, up, config, rng);
+    }
     let mut best: Option<(Plane, usize)> = None;
     for _ in 0..config.iterations {
         let pick = |rng: &mut ChaCha8Rng| scored[rng.random_range(0..scored.len())];
@@ -222,6 +226,52 @@ fn ransac(
         band = (2.5 * rms).clamp(0.002, config.threshold);
         plane = refined;
     }
+    Some(FoundPlane { plane, inliers })
+}
+
+/// [`ransac`] for a plane whose normal is known (`up`, from the camera pose): one point per
+/// hypothesis, and only the height refined (the mean of the inliers', twice).
+fn level_plane(
+    points: &[Point3],
+    candidates: &[u32],
+    scored: &[Point3],
+    up: &Vector3,
+    config: &super::config::PlaneConfig,
+    rng: &mut ChaCha8Rng,
+) -> Option<FoundPlane> {
+    let mut best: Option<(Plane, usize)> = None;
+    for _ in 0..config.iterations {
+        let a = scored[rng.random_range(0..scored.len())];
+        let plane = Plane::oriented(*up, &a);
+        let count = scored
+            .iter()
+            .filter(|p| plane.distance(p).abs() < config.threshold)
+            .count();
+        if best.is_none_or(|(_, n)| count > n) {
+            best = Some((plane, count));
+        }
+    }
+    let (mut plane, _) = best?;
+    let mut band = config.threshold;
+    for _ in 0..2 {
+        let near: Vec<f32> = scored
+            .iter()
+            .map(|p| plane.distance(p))
+            .filter(|d| d.abs() < band)
+            .collect();
+        if near.is_empty() {
+            break;
+        }
+        let mean = near.iter().sum::<f32>() / near.len() as f32;
+        plane.offset -= mean;
+        let rms = (near.iter().map(|d| (d - mean).powi(2)).sum::<f32>() / near.len() as f32).sqrt();
+        band = (2.5 * rms).clamp(0.002, config.threshold);
+    }
+    let inliers = candidates
+        .iter()
+        .copied()
+        .filter(|&i| plane.distance(&points[i as usize]).abs() < config.threshold)
+        .collect();
     Some(FoundPlane { plane, inliers })
 }
 
@@ -294,14 +344,21 @@ pub fn find_support(
     config: &PerceptionConfig,
 ) -> Result<Support, PerceptionError> {
     let plane_config = &config.plane;
-    let cos_tilt = plane_config.max_tilt_deg.to_radians().cos();
+    let max_tilt_deg = if config.world_from_camera.is_some() {
+        plane_config.max_tilt_known_up_deg.min(plane_config.max_tilt_deg)
+    } else {
+        plane_config.max_tilt_deg
+    };
+    let cos_tilt = max_tilt_deg.to_radians().cos();
+    // With the camera pose, up is known: the support is level, only its height is sought.
+    let level = config.world_from_camera.is_some().then_some(up);
     let accept = |n: &Vector3| n.dot(up) >= cos_tilt;
     let mut rng = ChaCha8Rng::seed_from_u64(plane_config.seed);
     let mut remaining = candidates.to_vec();
     let mut largest: Option<Support> = None;
     // Planes come largest first, so the first one with objects on it is the support.
     for _ in 0..plane_config.candidates.max(1) {
-        let Some(plane) = ransac(points, &remaining, &accept, plane_config, &mut rng) else {
+        let Some(plane) = ransac(points, &remaining, &accept, plane_config, &mut rng, level) else {
             break;
         };
         if plane.inliers.len() < plane_config.min_inliers {
@@ -323,7 +380,7 @@ pub fn find_support(
         }
     }
     largest.ok_or(PerceptionError::NoSupportPlane {
-        max_tilt_deg: plane_config.max_tilt_deg,
+        max_tilt_deg,
         min_inliers: plane_config.min_inliers,
     })
 }
@@ -358,7 +415,7 @@ pub fn find_walls(
         if remaining.len() < config.wall_min_points || walls.len() == 3 {
             break;
         }
-        let Some(wall) = ransac(points, &remaining, &accept, &config.plane, &mut rng) else {
+        let Some(wall) = ransac(points, &remaining, &accept, &config.plane, &mut rng, None) else {
             break;
         };
         let behind = support

@@ -191,3 +191,55 @@ fn a_pick_into_a_hidden_object_fails_and_a_push_stops_at_contact() {
     let free = execute(&mut shelf, &action("pick_and_place", [-0.2, 0.2]), &identity);
     assert_eq!(free.object, None, "nothing stands at the old place any more");
 }
+
+/// With the camera pose known, a shelf whose board is mostly hidden by eight objects is
+/// still found level (before, a plane tilted 36° through the board's strips and the
+/// objects' feet won, and every box came out sheared: too deep and too low), and each
+/// object's box matches the true one.
+#[test]
+fn issue_7_a_cluttered_shelf_is_perceived_level_and_true_to_size() {
+    use crate::perception::{PerceptionConfig, Workspace, decode, perceive_decoded};
+    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
+    let spec = SceneSpec {
+        objects: 8,
+        ..SceneSpec::default()
+    };
+    let shelf = hidden_scene(&spec, &camera, 1080067).expect("the scene draws");
+    let rendered = camera.render(&shelf, 1080068);
+    let ws = workspace(&shelf);
+    let config = PerceptionConfig {
+        workspace: Workspace::Box {
+            min: crate::math::Point3::from(ws.min),
+            max: crate::math::Point3::from(ws.max),
+        },
+        world_from_camera: Some(camera.world_from_camera),
+        ..PerceptionConfig::default()
+    };
+    let cloud = decode(&rendered.cloud, 5_000_000).expect("the cloud decodes");
+    let perception = perceive_decoded(&cloud, &config).expect("perception");
+    let up = camera.world_from_camera.rotation * perception.support.normal;
+    assert!(
+        up.z > 0.9998,
+        "support normal in the world {up:?} (more than 1° off)"
+    );
+    let world_from_support = camera.world_from_camera * perception.frame.support_from_camera.inverse();
+    let mut matched = 0;
+    for o in shelf.objects.iter().filter(|o| !o.is_target) {
+        let Some(seen) = perception.objects.iter().find(|p| p.colour == Some(o.colour)) else {
+            continue; // hidden behind others
+        };
+        let centre = world_from_support * seen.center;
+        let off = (centre.xy() - o.position).norm();
+        assert!(off < 0.03, "{:?}: centre {off:.3} m off", o.colour);
+        let dh = (seen.size.z - o.solid.height()).abs();
+        assert!(
+            dh < 0.02,
+            "{:?}: height {:.3} vs {:.3}",
+            o.colour,
+            seen.size.z,
+            o.solid.height()
+        );
+        matched += 1;
+    }
+    assert!(matched >= 6, "only {matched} objects matched by colour");
+}

@@ -340,7 +340,13 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     let (lo, hi) = scene.extent;
     let t = params.target_size;
     let boxes: Vec<UprightBox> = scene.objects.iter().map(|o| o.upright(&o.footprint)).collect();
-    let object_obbs: Vec<Obb2> = scene.objects.iter().map(|o| Obb2::from(&o.footprint)).collect();
+    // Samples keep clear of what was seen of each object: the back of a box whose depth
+    // perception only guessed may hold the target (it is hidden by that object).
+    let object_obbs: Vec<Obb2> = scene
+        .objects
+        .iter()
+        .map(|o| Obb2::from(&o.seen_footprint()))
+        .collect();
     let shift = [
         (params.seed.wrapping_mul(0x9E37_79B9) % 1000) as f32 / 1000.0,
         (params.seed.wrapping_mul(0x85EB_CA6B) % 1000) as f32 / 1000.0,

@@ -5,6 +5,10 @@ use crate::math::{Isometry3, Point2, Point3, Vector3};
 use crate::perception::{Intrinsics, ObjectBox, Rectangle};
 use crate::world::{UprightBox, WorldModel};
 
+/// How deep the front of a box with a guessed depth counts as seen, metres (perception
+/// calls a cluster shallower than 4 cm a front face).
+pub const SEEN_FRONT: f32 = 0.04;
+
 /// One object the planner may move.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ShelfObject {
@@ -49,6 +53,25 @@ impl ShelfObject {
         } else {
             self.footprint.size.y
         }
+    }
+
+    /// The part of the footprint that was seen: all of it, or, when the depth was guessed,
+    /// its front [`SEEN_FRONT`] along the view (support y).
+    pub fn seen_footprint(&self) -> Rectangle {
+        if !self.depth_guessed {
+            return self.footprint;
+        }
+        let (u, v) = self.footprint.axes();
+        let (axis, dir) = if u.y.abs() > v.y.abs() { (0, u) } else { (1, v) };
+        let depth = self.footprint.size[axis];
+        if depth <= SEEN_FRONT {
+            return self.footprint;
+        }
+        let away = if dir.y < 0.0 { -dir } else { dir };
+        let mut seen = self.footprint;
+        seen.size[axis] = SEEN_FRONT;
+        seen.center -= away * (depth - SEEN_FRONT) / 2.0;
+        seen
     }
 
     /// Its box standing with footprint `at`.
