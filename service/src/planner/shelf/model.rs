@@ -160,7 +160,10 @@ impl ShelfModel {
     }
 
     /// Whether nothing stands in the straight corridor from the front edge of the support
-    /// to `target`, `j` aside.
+    /// to `target`, `j` aside, keeping `clearance` in all between the corridor and another
+    /// box (perceived boxes are already padded by half a voxel on every side; two boxes
+    /// 3.5 cm apart on the shelf come out about 2.5 cm apart, and 2 cm kept here deadlocked
+    /// an object whose corridor grazed a neighbour it hid).
     fn corridor_clear(&self, b: &ShelfBelief, j: usize, target: &Rectangle) -> bool {
         let c = target.corners();
         let (lo, hi) = c.iter().fold((c[0], c[0]), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
@@ -175,7 +178,7 @@ impl ShelfModel {
         };
         (0..self.objects.len())
             .filter(|&k| k != j)
-            .all(|k| !footprints_overlap(&corridor, &self.footprint(b, k), self.clearance))
+            .all(|k| !footprints_overlap(&corridor, &self.footprint(b, k), self.clearance / 2.0))
     }
 
     /// Whether object `j` can be moved in `b`: moved already, or seen movable, or every

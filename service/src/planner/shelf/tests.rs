@@ -251,3 +251,28 @@ fn issue_7_a_boxed_in_push_only_object_is_pushed_where_a_neighbour_was_moved_fro
         assert!(two.gain > two.prefix_gains[0], "the push reveals more");
     });
 }
+
+#[test]
+fn issue_7_a_neighbour_1_5_cm_beside_the_gripper_path_does_not_block_it() {
+    // Object 0's path from the front runs along x in [-0.03, 0.03]; object 1 stands in
+    // front and to the right of it, 1.5 cm from that path: with the perceived boxes'
+    // half-voxel padding that is a 2.5 cm gap on the shelf, room for the gripper.
+    let target = object(0, 0.0, 0.6, 0.06, 0.06, 0.2, true);
+    let neighbour = object(1, 0.07, 0.52, 0.05, 0.05, 0.12, true);
+    let blocking = object(2, 0.0, 0.45, 0.05, 0.05, 0.12, true);
+    let p = params(500);
+    with_scene(vec![target.clone(), neighbour.clone()], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        assert!(
+            model.movable(model.root(), 0),
+            "the neighbour beside the path blocks it"
+        );
+    });
+    with_scene(vec![target, neighbour, blocking], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        assert!(
+            !model.movable(model.root(), 0),
+            "a box right in the path must block it"
+        );
+    });
+}
