@@ -106,7 +106,9 @@ pub struct ShelfParams {
     pub seed: u64,
     /// Reach of the left and right arms; `None`: each reaches the whole support.
     pub arms: Option<[ArmReach; 2]>,
-    /// Clearance kept between objects and around the gripper's path, metres (default 0.01).
+    /// Clearance, metres (default 0.01): kept on each side between a pushed object's slide
+    /// or destination and other objects, and in total between the gripper's corridor and
+    /// other boxes.
     pub clearance: f32,
     /// Gap kept between a picked-and-placed object and its new neighbours, metres (default
     /// 0.025: above perception's 2 cm cluster tolerance, so the placed object is seen apart
