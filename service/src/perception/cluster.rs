@@ -82,8 +82,18 @@ pub fn cluster_organized(
     slot: &[u32],
     radius: usize,
     tolerance: f32,
+    colours: Option<(&[[u8; 3]], u16)>,
 ) -> (Vec<u32>, usize) {
     let height = points.len() / width.max(1);
+    // Two pixels of very different colour are not joined (the sum of their channels'
+    // differences above the limit): a target touching what stands behind it in the image.
+    let alike = |i: usize, j: usize| {
+        colours.is_none_or(|(c, limit)| {
+            let (a, b) = (c[i], c[j]);
+            let d: u16 = (0..3).map(|k| u16::from(a[k].abs_diff(b[k]))).sum();
+            d <= limit
+        })
+    };
     // The forward half of the 8-neighbourhood: each pair is tested once.
     const DIRECTIONS: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
     let reach = radius.max(1) as isize;
@@ -101,7 +111,7 @@ pub fn cluster_organized(
                 let q = nv as usize * width + nu as usize;
                 let other = slot[q];
                 if other != u32::MAX {
-                    if (points[q] - a).norm_squared() < t2 {
+                    if (points[q] - a).norm_squared() < t2 && alike(p as usize, q) {
                         sets.union(k as u32, other);
                     }
                     break;

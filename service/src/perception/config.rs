@@ -75,6 +75,9 @@ pub struct PerceptionConfig {
     pub max_cluster_points: usize,
     /// Pixel radius searched for neighbours in an organized cloud.
     pub pixel_radius: usize,
+    /// Neighbouring pixels whose colours differ by more than this (sum over the channels,
+    /// 0-765) are not joined; `None`: colour is not looked at.
+    pub colour_break: Option<u16>,
     /// A cluster seen shallower than this (along the view) is only a front face, metres.
     pub min_seen_depth: f32,
     /// ... and its box is extended backwards to this depth, metres.
@@ -121,6 +124,7 @@ impl Default for PerceptionConfig {
             min_cluster_points: 500,
             max_cluster_points: 1_000_000,
             pixel_radius: 2,
+            colour_break: Some(300),
             min_seen_depth: 0.04,
             default_depth: 0.08,
             touch_tolerance: 0.025,

@@ -132,6 +132,7 @@ pub fn perceive_decoded(
             &slot,
             config.pixel_radius,
             config.cluster_tolerance,
+            cloud.colours.as_deref().zip(config.colour_break),
         )
     } else {
         // stride is 1 here: every object point has its voxel.

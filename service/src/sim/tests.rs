@@ -243,3 +243,56 @@ fn issue_7_a_cluttered_shelf_is_perceived_level_and_true_to_size() {
     }
     assert!(matched >= 6, "only {matched} objects matched by colour");
 }
+
+/// Demo seed 4: a box placed 1 cm behind the target; in the image the target's top edge
+/// and that box are a few millimetres apart, within the clustering tolerance, and came out
+/// as one mixed-colour box. Their colours now keep them apart.
+#[test]
+fn issue_7_a_target_1_cm_in_front_of_another_box_is_its_own_cluster() {
+    use crate::perception::{PerceptionConfig, Workspace, decode, perceive_decoded};
+    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
+    let block = |y: f32, size: [f32; 3], colour: [u8; 3], is_target: bool| SimObject {
+        solid: Solid::Box(Vector3::from(size)),
+        position: Point2::new(0.0, y),
+        yaw: 0.0,
+        colour,
+        is_target,
+    };
+    let shelf = SimShelf {
+        size: ShelfSize::default(),
+        objects: vec![
+            block(0.2, [0.04, 0.04, 0.1], [220, 30, 30], true),
+            // 1 cm behind the target's back face, taller, wider.
+            block(0.2 + 0.02 + 0.01 + 0.03, [0.08, 0.06, 0.2], [90, 200, 200], false),
+        ],
+    };
+    let rendered = camera.render(&shelf, 7);
+    assert!(rendered.pixels_of(0) > 500, "the target is in view");
+    let ws = workspace(&shelf);
+    let config = PerceptionConfig {
+        workspace: Workspace::Box {
+            min: crate::math::Point3::from(ws.min),
+            max: crate::math::Point3::from(ws.max),
+        },
+        world_from_camera: Some(camera.world_from_camera),
+        ..PerceptionConfig::default()
+    };
+    let cloud = decode(&rendered.cloud, 5_000_000).expect("the cloud decodes");
+    let objects = perceive_decoded(&cloud, &config).expect("perception").objects;
+    let red = objects
+        .iter()
+        .filter(|o| o.colour.is_some_and(|c| c[0] > 180 && c[1] < 90))
+        .count();
+    assert_eq!(objects.len(), 2, "{objects:?}");
+    assert_eq!(red, 1, "the target is one box of its own colour: {objects:?}");
+    let merged = PerceptionConfig {
+        colour_break: None,
+        ..config
+    };
+    let without = perceive_decoded(&cloud, &merged).expect("perception").objects;
+    assert_eq!(
+        without.len(),
+        1,
+        "without the colour test they merge (this scene checks it)"
+    );
+}
