@@ -72,14 +72,6 @@ pub fn placements(
 ) -> Vec<Placement> {
     let object = &scene.objects[index];
     let (lo, hi) = scene.extent;
-    let clear = |f: &Rectangle, gap: f32| {
-        inside(f, &lo, &hi)
-            && !scene
-                .objects
-                .iter()
-                .enumerate()
-                .any(|(j, o)| j != index && footprints_overlap(f, &o.footprint, gap))
-    };
     let mut out = Vec::new();
     let mut push = |footprint: Rectangle, kind: MoveKind, sweep: Option<Rectangle>, requires: u32| {
         if let Some(arm) = arm_for(scene, params, &footprint.center) {
@@ -94,10 +86,15 @@ pub fn placements(
         }
     };
     if object.graspable {
+        // k_v destinations on known-free floor; and up to k_v / 5 more where one other
+        // object stands now, valid once it has moved away earlier in the plan (its
+        // footprint, grown by a voxel and a half, then counts as free: `requires`).
         let attempts = params.placement_samples as u64 * 40;
-        let mut found = 0;
+        let extra = (params.placement_samples / 5).max(1);
+        let margin = 1.5 * scene.world.resolution();
+        let (mut found, mut conditional) = (0, Vec::new());
         for i in 1..=attempts {
-            if found == params.placement_samples {
+            if found == params.placement_samples && conditional.len() >= extra {
                 break;
             }
             let k = i + params.seed.wrapping_mul(7919) % 1000 + 1000 * index as u64;
@@ -108,11 +105,31 @@ pub fn placements(
                 ),
                 ..object.footprint
             };
-            if !clear(&footprint, params.placement_gap) || !columns.all_free_under(&footprint, None) {
+            if !inside(&footprint, &lo, &hi) {
                 continue;
             }
-            found += 1;
-            push(footprint, MoveKind::PickAndPlace, None, 0);
+            let mut overlapping = scene.objects.iter().enumerate().filter(|&(j, o)| {
+                j != index && footprints_overlap(&footprint, &o.footprint, params.placement_gap)
+            });
+            match (overlapping.next(), overlapping.next()) {
+                (None, _) if found < params.placement_samples && columns.all_free_under(&footprint, None) => {
+                    found += 1;
+                    push(footprint, MoveKind::PickAndPlace, None, 0);
+                }
+                (Some((j, other)), None) if j < 32 && conditional.len() < extra => {
+                    let vacated = Rectangle {
+                        size: other.footprint.size + Vector2::repeat(2.0 * margin),
+                        ..other.footprint
+                    };
+                    if columns.all_free_under(&footprint, Some(&vacated)) {
+                        conditional.push((footprint, 1u32 << j));
+                    }
+                }
+                _ => {}
+            }
+        }
+        for (footprint, requires) in conditional {
+            push(footprint, MoveKind::PickAndPlace, None, requires);
         }
     } else {
         // Pushes along the footprint's axes: sideways (both ways) and away from the camera.

@@ -153,18 +153,32 @@ fn destinations_are_never_inside_another_object_or_out_of_reach() {
                 c.x >= r.min.x && c.x <= r.max.x && c.y >= r.min.y && c.y <= r.max.y,
                 "{c:?}"
             );
+            // Where another object stands now only if that one must move first.
             for (k, other) in objects.iter().enumerate() {
-                if k != j {
+                if k != j && placement.requires & (1 << k) == 0 {
                     assert!(!footprints_overlap(&placement.footprint, &other.footprint, 0.0));
                 }
             }
         }
     }
     // And along a plan, a destination never lands on an object moved before it.
+    // and never on where an object still stands.
     let mut placed: Vec<Rectangle> = Vec::new();
+    let mut moved: Vec<u32> = Vec::new();
     for m in &plan.moves {
         assert!(placed.iter().all(|r| !footprints_overlap(r, &m.to, 0.0)));
+        for other in objects
+            .iter()
+            .filter(|o| o.id != m.object && !moved.contains(&o.id))
+        {
+            assert!(
+                !footprints_overlap(&other.footprint, &m.to, 0.0),
+                "onto {}",
+                other.id
+            );
+        }
         placed.push(m.to);
+        moved.push(m.object);
     }
 }
 
@@ -274,5 +288,61 @@ fn issue_7_a_neighbour_1_5_cm_beside_the_gripper_path_does_not_block_it() {
             !model.movable(model.root(), 0),
             "a box right in the path must block it"
         );
+    });
+}
+
+#[test]
+fn issue_7_an_object_may_be_placed_where_another_stood_once_that_one_has_moved() {
+    let a = object(0, -0.1, 0.5, 0.06, 0.06, 0.2, true);
+    let b = object(1, 0.15, 0.5, 0.06, 0.06, 0.2, true);
+    let p = params(500);
+    with_scene(vec![a, b], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let into_b: Vec<usize> = model
+            .placements_of(0)
+            .iter()
+            .enumerate()
+            .filter(|(_, m)| m.requires == 1 << 1)
+            .map(|(i, _)| i)
+            .collect();
+        assert!(!into_b.is_empty(), "some destinations of 0 lie where 1 stands");
+        for &i in &into_b {
+            let m = &model.placements_of(0)[i];
+            assert!(footprints_overlap(
+                &m.footprint,
+                &model.objects()[1].footprint,
+                0.025
+            ));
+        }
+        let valid = |b: &ShelfBelief| {
+            let mut moves = Vec::new();
+            model.actions(b, &mut moves);
+            moves
+                .iter()
+                .filter(|m| m.object == 0 && into_b.contains(&(m.placement as usize)))
+                .count()
+        };
+        assert_eq!(valid(model.root()), 0, "not while 1 stands there");
+        // Move 1 to one of its own destinations away from 0's candidates.
+        let away = (0..model.placements_of(1).len())
+            .find(|&q| {
+                model.placements_of(1)[q].requires == 0
+                    && into_b.iter().all(|&i| {
+                        !footprints_overlap(
+                            &model.placements_of(1)[q].footprint,
+                            &model.placements_of(0)[i].footprint,
+                            0.03,
+                        )
+                    })
+            })
+            .expect("a destination of 1 clear of them");
+        let moved = model.predict(
+            model.root(),
+            &ShelfMove {
+                object: 1,
+                placement: away as u16,
+            },
+        );
+        assert!(valid(&moved) > 0, "valid once 1 has moved");
     });
 }
