@@ -57,6 +57,16 @@ pub trait ExplorationModel {
         self.unknown(belief)
     }
 
+    /// A rank per action of `actions` (valid in `belief`): the search tries children of
+    /// equal gain by decreasing rank, so that a sequence that reveals something is found
+    /// early and bounds the rest. Ranks only order; they never cut a branch, so the best
+    /// sequence is the same whatever they say (but for the last tie-break, the order
+    /// found). The default ranks every action alike.
+    fn rank_actions(&self, belief: &Self::Belief, actions: &[Self::Action]) -> Vec<u8> {
+        let _ = belief;
+        vec![0; actions.len()]
+    }
+
     /// How open a belief leaves the scene: the number of objects that stay visible and so
     /// movable. Higher wins ties between sequences of equal gain and length.
     fn openness(&self, belief: &Self::Belief) -> u32;

@@ -1,5 +1,6 @@
 //! Whether any sequence of valid actions, of any length, can reveal anything: a
-//! breadth-first closure over the beliefs reachable from the root.
+//! breadth-first closure over the beliefs reachable from the root, each belief's actions
+//! tried in the model's rank order.
 //!
 //! The closure ignores the no-consecutive-moves rule, so it reaches a superset of what the
 //! search reaches: when even the superset reveals nothing, no horizon can help, and the
@@ -49,7 +50,12 @@ pub fn informative_reachable<M: ExplorationModel>(
             }
             actions.clear();
             model.actions(belief, &mut actions);
-            for action in &actions {
+            // The model's ranking first: the nearest informative belief tends to be found
+            // within the first parents of its layer rather than after the whole layer.
+            let ranks = model.rank_actions(belief, &actions);
+            let mut order: Vec<usize> = (0..actions.len()).collect();
+            order.sort_by_key(|&i| std::cmp::Reverse(ranks.get(i).copied().unwrap_or(0)));
+            for action in order.iter().map(|&i| &actions[i]) {
                 let child = model.predict(belief, action);
                 if model.gain(root, &child) > 0 {
                     return Reach::Informative { depth };

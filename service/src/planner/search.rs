@@ -8,7 +8,8 @@
 //! 3. higher [`ExplorationModel::openness`] of the final belief (placements that keep other
 //!    objects visible, as the paper prefers);
 //! 4. the sequence found first in the search's fixed order: at each step the children are
-//!    tried by decreasing gain, then in the order of [`ExplorationModel::actions`].
+//!    tried by decreasing gain, then by decreasing [`ExplorationModel::rank_actions`], then
+//!    in the order of [`ExplorationModel::actions`].
 
 use std::cmp::Ordering;
 
@@ -160,23 +161,25 @@ impl<M: ExplorationModel> Search<'_, M> {
 
         let mut actions = Vec::new();
         self.model.actions(belief, &mut actions);
+        actions.retain(|a| {
+            let object = Some(self.model.object(a));
+            object != last && (only.is_none() || object == only)
+        });
+        let ranks = self.model.rank_actions(belief, &actions);
         // Children, with their gains, explored best-first so the bound bites early.
-        let mut children: Vec<(M::Action, M::Belief, Gain)> = actions
+        let mut children: Vec<(M::Action, M::Belief, Gain, u8)> = actions
             .into_iter()
-            .filter(|a| {
-                let object = Some(self.model.object(a));
-                object != last && (only.is_none() || object == only)
-            })
-            .map(|a| {
+            .zip(ranks.into_iter().chain(std::iter::repeat(0)))
+            .map(|(a, rank)| {
                 let child = self.model.predict(belief, &a);
                 let gain = self.model.gain(self.root, &child);
-                (a, child, gain)
+                (a, child, gain, rank)
             })
             .collect();
-        // A stable sort keeps the order of `actions()` among equal gains.
-        children.sort_by_key(|c| std::cmp::Reverse(c.2));
+        // A stable sort keeps the order of `actions()` among equal gains and ranks.
+        children.sort_by_key(|c| (std::cmp::Reverse(c.2), std::cmp::Reverse(c.3)));
 
-        for (action, child, gain) in children {
+        for (action, child, gain, _) in children {
             if self.truncated {
                 return;
             }

@@ -147,6 +147,19 @@ pub fn inside(r: &Rectangle, lo: &Point2, hi: &Point2) -> bool {
         .all(|c| c.x >= lo.x && c.x <= hi.x && c.y >= lo.y && c.y <= hi.y)
 }
 
+/// The straight corridor a front grasp of footprint `r` takes from the support's front
+/// edge at `front` (the camera side) to `r`: as wide as `r`'s axis-aligned bounds; `None`
+/// when `r` reaches the front edge.
+pub fn approach_corridor(r: &Rectangle, front: f32) -> Option<Rectangle> {
+    let c = r.corners();
+    let (lo, hi) = c.iter().fold((c[0], c[0]), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
+    (lo.y > front).then(|| Rectangle {
+        center: Point2::new((lo.x + hi.x) / 2.0, (front + lo.y) / 2.0),
+        size: Vector2::new(hi.x - lo.x, lo.y - front),
+        yaw: 0.0,
+    })
+}
+
 /// The rectangle swept by `r` sliding to `to` (its centre), as one rectangle along the
 /// slide (exact for slides along one of its axes, which are the only pushes).
 pub fn swept(r: &Rectangle, to: &Point2) -> Rectangle {

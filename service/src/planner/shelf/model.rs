@@ -3,11 +3,11 @@
 //! so far. Predicting a move is a few bitset operations: a sample is revealed when nothing
 //! that never moves hides it and no object, where it now stands, does.
 
-use super::geometry::{footprints_overlap, inside};
+use super::geometry::{approach_corridor, footprints_overlap, inside};
 use super::moves::{MoveKind, Placement, placements};
 use super::samples::{FreeColumns, TargetSamples, hidden_by, sample_targets};
 use super::scene::{ShelfObject, ShelfParams, ShelfScene};
-use crate::math::{Point2, Vector2};
+use crate::math::Point2;
 use crate::perception::Rectangle;
 use crate::planner::model::{ExplorationModel, Gain, ObjectKey};
 
@@ -40,6 +40,9 @@ pub struct ShelfModel {
     start_hides: Vec<Vec<u64>>,
     /// Samples nothing static hides.
     revealable: Vec<u64>,
+    /// The revealable samples grouped by the objects that hide them (occluder mask, sample
+    /// indices): a scene has a few dozen such groups.
+    groups: Vec<(u32, Vec<u32>)>,
     extent: (Point2, Point2),
     clearance: f32,
     placement_gap: f32,
@@ -72,7 +75,16 @@ impl ShelfModel {
                 revealable[s / 64] |= 1 << (s % 64);
             }
         }
+        let mut groups: rustc_hash::FxHashMap<u32, Vec<u32>> = rustc_hash::FxHashMap::default();
+        for s in 0..samples.len() {
+            if !samples.static_hidden[s] && samples.occluders[s] != 0 {
+                groups.entry(samples.occluders[s]).or_default().push(s as u32);
+            }
+        }
+        let mut groups: Vec<(u32, Vec<u32>)> = groups.into_iter().collect();
+        groups.sort_unstable_by_key(|g| g.0);
         let mut model = Self {
+            groups,
             objects: scene.objects.clone(),
             samples,
             placements,
@@ -165,16 +177,8 @@ impl ShelfModel {
     /// 3.5 cm apart on the shelf come out about 2.5 cm apart, and 2 cm kept here deadlocked
     /// an object whose corridor grazed a neighbour it hid).
     fn corridor_clear(&self, b: &ShelfBelief, j: usize, target: &Rectangle) -> bool {
-        let c = target.corners();
-        let (lo, hi) = c.iter().fold((c[0], c[0]), |(lo, hi), p| (lo.inf(p), hi.sup(p)));
-        let front = self.extent.0.y;
-        if lo.y <= front {
+        let Some(corridor) = approach_corridor(target, self.extent.0.y) else {
             return true;
-        }
-        let corridor = Rectangle {
-            center: Point2::new((lo.x + hi.x) / 2.0, (front + lo.y) / 2.0),
-            size: Vector2::new(hi.x - lo.x, lo.y - front),
-            yaw: 0.0,
         };
         (0..self.objects.len())
             .filter(|&k| k != j)
@@ -194,6 +198,50 @@ impl ShelfModel {
                     .is_none_or(|k| b.at[k] != 0)
             });
         unhidden && self.corridor_clear(b, j, &self.footprint(b, j))
+    }
+
+    /// The objects (bit per scene index) a sequence that reveals more must move: those
+    /// standing where they were seen that hide a sample not yet revealed, and, for each of
+    /// those that cannot move yet, what stops it (an object that hid part of it, an object
+    /// in its approach), and so on. Only orders the search ([`ExplorationModel::rank_actions`]).
+    fn wanted(&self, b: &ShelfBelief) -> u32 {
+        let unmoved =
+            b.at.iter()
+                .take(32)
+                .enumerate()
+                .filter(|(_, p)| **p == 0)
+                .fold(0u32, |m, (j, _)| m | 1 << j);
+        let mut wanted = 0u32;
+        for (mask, members) in &self.groups {
+            if mask & unmoved & !wanted != 0
+                && members
+                    .iter()
+                    .any(|&s| b.revealed[s as usize / 64] & (1 << (s % 64)) == 0)
+            {
+                wanted |= mask & unmoved;
+            }
+        }
+        let mut done = 0u32;
+        while wanted & !done != 0 {
+            let j = (wanted & !done).trailing_zeros() as usize;
+            done |= 1 << j;
+            if self.movable(b, j) {
+                continue;
+            }
+            let here = self.footprint(b, j);
+            let corridor = approach_corridor(&here, self.extent.0.y);
+            for (k, o) in self.objects.iter().enumerate().take(32) {
+                let hid_j = b.at[k] == 0 && self.objects[j].occluded_by.contains(&o.id);
+                let in_the_way = k != j
+                    && corridor
+                        .as_ref()
+                        .is_some_and(|c| footprints_overlap(c, &self.footprint(b, k), self.clearance / 2.0));
+                if hid_j || in_the_way {
+                    wanted |= 1 << k;
+                }
+            }
+        }
+        wanted
     }
 
     fn valid(&self, b: &ShelfBelief, j: usize, p: &Placement) -> bool {
@@ -283,6 +331,14 @@ impl ExplorationModel for ShelfModel {
             }
         }
         bound
+    }
+
+    fn rank_actions(&self, b: &ShelfBelief, actions: &[ShelfMove]) -> Vec<u8> {
+        let wanted = self.wanted(b);
+        actions
+            .iter()
+            .map(|a| u8::from(a.object < 32 && wanted & (1 << a.object) != 0))
+            .collect()
     }
 
     fn openness(&self, b: &ShelfBelief) -> u32 {

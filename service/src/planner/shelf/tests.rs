@@ -346,3 +346,47 @@ fn issue_7_an_object_may_be_placed_where_another_stood_once_that_one_has_moved()
         assert!(valid(&moved) > 0, "valid once 1 has moved");
     });
 }
+
+#[test]
+fn issue_7_the_search_moves_what_is_in_the_way_first() {
+    // The target space is behind a wide tall box (1), itself behind a short one (0) and
+    // reachable from the front only once a small box (2) left of its path has moved too:
+    // three moves. Four low boxes at the back hide nothing and come first in the scene's
+    // order; a search allowed 30 expansions still finds the three moves, because it tries
+    // the objects in the way first.
+    let mut objects: Vec<ShelfObject> = [(-0.34, 0.81), (-0.24, 0.81), (0.24, 0.81), (0.34, 0.81)]
+        .iter()
+        .enumerate()
+        .map(|(i, &(x, y))| object(i as u32, x, y, 0.04, 0.04, 0.02, true))
+        .collect();
+    let front = object(4, 0.0, 0.5, 0.12, 0.05, 0.12, true);
+    let mut back = object(5, 0.0, 0.56, 0.2, 0.05, 0.25, true);
+    back.movable = false;
+    back.occluded_by = vec![4];
+    let beside = object(6, 0.09, 0.45, 0.04, 0.04, 0.05, true);
+    objects.extend([front, back, beside]);
+    let p = params(2000);
+    with_scene(objects, |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let root = model.root();
+        assert!(!model.movable(root, 5), "the back box starts hidden and blocked");
+        let two = best_sequence(&model, root, 2, SearchLimits::default())
+            .best
+            .unwrap();
+        assert_eq!(two.gain, 0, "two moves reveal nothing");
+        let limits = SearchLimits {
+            max_expansions: 30,
+            deadline: None,
+        };
+        let outcome = best_sequence(&model, root, 3, limits);
+        let best = outcome.best.unwrap();
+        assert!(
+            best.gain > 0,
+            "found nothing in {} expansions",
+            outcome.expansions
+        );
+        let moved: Vec<u16> = best.actions.iter().map(|a| a.object).collect();
+        assert_eq!(moved.last(), Some(&5), "{moved:?}: the back box last");
+        assert!(moved.contains(&4) && moved.contains(&6), "{moved:?}");
+    });
+}
