@@ -80,9 +80,11 @@ pub fn execute(shelf: &mut SimShelf, action: &PlannedAction, world_from_support:
     let length = delta.norm();
     let steps = (length / STEP).ceil().max(1.0) as usize;
     let mut done = 0.0f32;
+    let mut contact = None;
     for s in 1..=steps {
         let f = s as f32 / steps as f32;
-        if !shelf.is_free(i, start + delta * f, start_yaw + dyaw * f, 0.0) {
+        contact = shelf.blocker(i, start + delta * f, start_yaw + dyaw * f, 0.0);
+        if contact.is_some() {
             break;
         }
         done = f;
@@ -108,9 +110,10 @@ pub fn execute(shelf: &mut SimShelf, action: &PlannedAction, world_from_support:
             yaw: action.from.yaw + dyaw * done,
         }),
         message: format!(
-            "the push stopped at contact after {:.0} of {:.0} mm",
+            "the push stopped at contact after {:.0} of {:.0} mm: {}",
             done * length * 1e3,
-            length * 1e3
+            length * 1e3,
+            contact.map_or(String::new(), |b| b.to_string())
         ),
     }
 }
