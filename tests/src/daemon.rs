@@ -111,6 +111,17 @@ pub fn client_config(endpoint: &str) -> ClientConfig {
     }
 }
 
+/// A bare Zenoh session in client mode connected to `endpoint`, scouting off: for what the
+/// client library does not send (raw payloads, ROS 2 publishers).
+pub async fn raw_session(endpoint: &str) -> zenoh::Session {
+    let mut c = zenoh::Config::default();
+    c.insert_json5("mode", "\"client\"").unwrap();
+    c.insert_json5("connect/endpoints", &format!("[\"{endpoint}\"]"))
+        .unwrap();
+    c.insert_json5("scouting/multicast/enabled", "false").unwrap();
+    zenoh::open(c).await.unwrap()
+}
+
 /// The real cloud the tests observe (`../shared/fixtures/real/floor_laptop_box.pcd`).
 pub fn fixture_observation(sequence: u64) -> ObservationPut {
     let path = crate::shared_fixtures().join("real/floor_laptop_box.pcd");
@@ -161,21 +172,16 @@ pub struct Process {
 impl Process {
     /// Starts `rummaged` listening on `port` with state in `state_dir`, id `id`.
     pub fn start(port: u16, state_dir: &Path, id: &str) -> Self {
-        let child = Command::new(daemon_binary())
-            .args([
-                "--listen",
-                &endpoint(port),
-                "--no-multicast",
-                "--id",
-                id,
-                "--state-dir",
-            ])
-            .arg(state_dir)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("rummaged starts");
-        Self { child }
+        let listen = endpoint(port);
+        Self::start_with(&[
+            "--listen".as_ref(),
+            listen.as_ref(),
+            "--no-multicast".as_ref(),
+            "--id".as_ref(),
+            id.as_ref(),
+            "--state-dir".as_ref(),
+            state_dir.as_os_str(),
+        ])
     }
 
     /// Starts `rummaged` with `args` alone (a `--config` file, say).

@@ -10,17 +10,10 @@ use rummage_client::schemas::cloud::{PointCloud2, PointField, datatype};
 use rummage_client::schemas::keys::{SceneKey, daemon_status};
 use rummage_client::schemas::{Encoding, decode, encode};
 use rummage_client::{Client, SceneId, observation};
-use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port, small_plan};
+use rummage_tests::daemon::{
+    InProcess, client_config, config, fixture_observation, free_port, raw_session, small_plan,
+};
 use zenoh::bytes::Encoding as ZEncoding;
-
-async fn raw_session(endpoint: &str) -> zenoh::Session {
-    let mut c = zenoh::Config::default();
-    c.insert_json5("mode", "\"client\"").unwrap();
-    c.insert_json5("connect/endpoints", &format!("[\"{endpoint}\"]"))
-        .unwrap();
-    c.insert_json5("scouting/multicast/enabled", "false").unwrap();
-    zenoh::open(c).await.unwrap()
-}
 
 /// Sends one query and returns the daemon's error reply.
 async fn refused(session: &zenoh::Session, key: &str, payload: Vec<u8>, encoding: ZEncoding) -> ErrorReply {

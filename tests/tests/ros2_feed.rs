@@ -10,16 +10,7 @@ use rummage_client::schemas::bus::{ErrorCode, EventKind};
 use rummage_client::schemas::config::Ros2Feed;
 use rummage_client::schemas::ros2::{RosHeader, RosPointCloud2, RosTime, rmw_attachment};
 use rummage_client::{Client, SceneId};
-use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port};
-
-async fn publisher(endpoint: &str) -> zenoh::Session {
-    let mut c = zenoh::Config::default();
-    c.insert_json5("mode", "\"client\"").unwrap();
-    c.insert_json5("connect/endpoints", &format!("[\"{endpoint}\"]"))
-        .unwrap();
-    c.insert_json5("scouting/multicast/enabled", "false").unwrap();
-    zenoh::open(c).await.unwrap()
-}
+use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port, raw_session};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn issue_8_a_ros2_point_cloud_over_rmw_zenoh_changes_the_world_model() {
@@ -39,7 +30,7 @@ async fn issue_8_a_ros2_point_cloud_over_rmw_zenoh_changes_the_world_model() {
     let daemon = InProcess::start(cfg).await;
     let client = Client::connect(client_config(&endpoint)).await.unwrap();
     let scene = SceneId::new("ros-shelf").unwrap();
-    let ros = publisher(&endpoint).await;
+    let ros = raw_session(&endpoint).await;
     // rmw_zenoh's key: domain, topic, DDS type name, type hash.
     let key = "0/camera/depth/points/sensor_msgs::msg::dds_::PointCloud2_/RIHS01_9198cabf7da3796ae6fe19c4cb3bdd3525492988c70522628af5daa124bae2b5";
     // Not CDR: refused, said on the scene's events, and nothing else happens.

@@ -97,10 +97,7 @@ fn issue_7_demo_runs_as_ci_runs_it() {
         ])
         .output()
         .expect("rummage runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "demo failed: {stderr}");
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let line: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let (line, stdout) = demo_summary(&output);
     for key in [
         "found",
         "actions",
@@ -135,10 +132,7 @@ fn issue_7_demo_connects_to_a_running_daemon_and_draws_each_iteration() {
         .arg(pictures.path())
         .output()
         .expect("rummage runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "demo failed: {stderr}");
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let line: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let (line, stdout) = demo_summary(&output);
     assert_eq!(line["found"], true, "{stdout}");
     let iterations = line["iterations"].as_u64().unwrap();
     assert!(iterations >= 2, "the target starts hidden: {line}");
@@ -157,4 +151,14 @@ fn issue_7_demo_connects_to_a_running_daemon_and_draws_each_iteration() {
     // The replay behind the top views held what the daemon held.
     assert!(!index.contains("the replay failed"), "{index}");
     assert!(!index.contains("refused the report"), "{index}");
+}
+
+/// The `--json` summary (the last line) of a `rummage demo` run that must have succeeded,
+/// and its whole output.
+fn demo_summary(output: &std::process::Output) -> (serde_json::Value, String) {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "demo failed: {stderr}");
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let line = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    (line, stdout)
 }

@@ -159,25 +159,11 @@ fn ransac(
     if let Some(up) = level {
         return level_plane(points, candidates, &scored, up, config, rng);
     }
-    let mut best: Option<(Plane, usize)> = None;
-    for _ in 0..config.iterations {
+    let mut plane = most_supported(&scored, config, || {
         let pick = |rng: &mut ChaCha8Rng| scored[rng.random_range(0..scored.len())];
         let (a, b, c) = (pick(rng), pick(rng), pick(rng));
-        let Some(plane) = Plane::through(&a, &b, &c) else {
-            continue;
-        };
-        if !accept(&plane.normal) {
-            continue;
-        }
-        let count = scored
-            .iter()
-            .filter(|p| plane.distance(p).abs() < config.threshold)
-            .count();
-        if best.is_none_or(|(_, n)| count > n) {
-            best = Some((plane, count));
-        }
-    }
-    let (mut plane, _) = best?;
+        Plane::through(&a, &b, &c).filter(|plane| accept(&plane.normal))
+    })?;
     // Refine on the scored sample (thousands of points fix a plane well), then take every
     // inlier of the whole candidate set once, and fit those (strided) for the final plane.
     for _ in 0..2 {
@@ -229,6 +215,29 @@ fn ransac(
     Some(FoundPlane { plane, inliers })
 }
 
+/// Of `config.iterations` hypotheses (`None`: a draw that makes none), the first plane with
+/// the most of `scored` within the threshold.
+fn most_supported(
+    scored: &[Point3],
+    config: &super::config::PlaneConfig,
+    mut hypothesis: impl FnMut() -> Option<Plane>,
+) -> Option<Plane> {
+    let mut best: Option<(Plane, usize)> = None;
+    for _ in 0..config.iterations {
+        let Some(plane) = hypothesis() else {
+            continue;
+        };
+        let count = scored
+            .iter()
+            .filter(|p| plane.distance(p).abs() < config.threshold)
+            .count();
+        if best.is_none_or(|(_, n)| count > n) {
+            best = Some((plane, count));
+        }
+    }
+    best.map(|(plane, _)| plane)
+}
+
 /// [`ransac`] for a plane whose normal is known (`up`, from the camera pose): one point per
 /// hypothesis, and only the height refined (the mean of the inliers', twice).
 fn level_plane(
@@ -239,19 +248,9 @@ fn level_plane(
     config: &super::config::PlaneConfig,
     rng: &mut ChaCha8Rng,
 ) -> Option<FoundPlane> {
-    let mut best: Option<(Plane, usize)> = None;
-    for _ in 0..config.iterations {
-        let a = scored[rng.random_range(0..scored.len())];
-        let plane = Plane::oriented(*up, &a);
-        let count = scored
-            .iter()
-            .filter(|p| plane.distance(p).abs() < config.threshold)
-            .count();
-        if best.is_none_or(|(_, n)| count > n) {
-            best = Some((plane, count));
-        }
-    }
-    let (mut plane, _) = best?;
+    let mut plane = most_supported(scored, config, || {
+        Some(Plane::oriented(*up, &scored[rng.random_range(0..scored.len())]))
+    })?;
     let mut band = config.threshold;
     for _ in 0..2 {
         let near: Vec<f32> = scored

@@ -192,21 +192,18 @@ fn a_pick_into_a_hidden_object_fails_and_a_push_stops_at_contact() {
     assert_eq!(free.object, None, "nothing stands at the old place any more");
 }
 
-/// With the camera pose known, a shelf whose board is mostly hidden by eight objects is
-/// still found level (before, a plane tilted 36° through the board's strips and the
-/// objects' feet won, and every box came out sheared: too deep and too low), and each
-/// object's box matches the true one.
-#[test]
-fn issue_7_a_cluttered_shelf_is_perceived_level_and_true_to_size() {
-    use crate::perception::{PerceptionConfig, Workspace, decode, perceive_decoded};
-    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
-    let spec = SceneSpec {
-        objects: 8,
-        ..SceneSpec::default()
-    };
-    let shelf = hidden_scene(&spec, &camera, 1080067).expect("the scene draws");
-    let rendered = camera.render(&shelf, 1080068);
-    let ws = workspace(&shelf);
+/// The decoded cloud of `rendered` and the perception settings a robot would send with
+/// it: the shelf's workspace and the camera pose.
+fn cloud_and_config(
+    camera: &SimCamera,
+    shelf: &SimShelf,
+    rendered: &Rendered,
+) -> (
+    crate::perception::CameraCloud,
+    crate::perception::PerceptionConfig,
+) {
+    use crate::perception::{PerceptionConfig, Workspace, decode};
+    let ws = workspace(shelf);
     let config = PerceptionConfig {
         workspace: Workspace::Box {
             min: crate::math::Point3::from(ws.min),
@@ -215,7 +212,27 @@ fn issue_7_a_cluttered_shelf_is_perceived_level_and_true_to_size() {
         world_from_camera: Some(camera.world_from_camera),
         ..PerceptionConfig::default()
     };
-    let cloud = decode(&rendered.cloud, 5_000_000).expect("the cloud decodes");
+    (
+        decode(&rendered.cloud, 5_000_000).expect("the cloud decodes"),
+        config,
+    )
+}
+
+/// With the camera pose known, a shelf whose board is mostly hidden by eight objects is
+/// still found level (before, a plane tilted 36° through the board's strips and the
+/// objects' feet won, and every box came out sheared: too deep and too low), and each
+/// object's box matches the true one.
+#[test]
+fn issue_7_a_cluttered_shelf_is_perceived_level_and_true_to_size() {
+    use crate::perception::perceive_decoded;
+    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
+    let spec = SceneSpec {
+        objects: 8,
+        ..SceneSpec::default()
+    };
+    let shelf = hidden_scene(&spec, &camera, 1080067).expect("the scene draws");
+    let rendered = camera.render(&shelf, 1080068);
+    let (cloud, config) = cloud_and_config(&camera, &shelf, &rendered);
     let perception = perceive_decoded(&cloud, &config).expect("perception");
     let up = camera.world_from_camera.rotation * perception.support.normal;
     assert!(
@@ -249,7 +266,7 @@ fn issue_7_a_cluttered_shelf_is_perceived_level_and_true_to_size() {
 /// as one mixed-colour box. Their colours now keep them apart.
 #[test]
 fn issue_7_a_target_1_cm_in_front_of_another_box_is_its_own_cluster() {
-    use crate::perception::{PerceptionConfig, Workspace, decode, perceive_decoded};
+    use crate::perception::{PerceptionConfig, perceive_decoded};
     let camera = SimCamera::in_front(0.55, 0.35, 25.0);
     let block = |y: f32, size: [f32; 3], colour: [u8; 3], is_target: bool| SimObject {
         solid: Solid::Box(Vector3::from(size)),
@@ -268,16 +285,7 @@ fn issue_7_a_target_1_cm_in_front_of_another_box_is_its_own_cluster() {
     };
     let rendered = camera.render(&shelf, 7);
     assert!(rendered.pixels_of(0) > 500, "the target is in view");
-    let ws = workspace(&shelf);
-    let config = PerceptionConfig {
-        workspace: Workspace::Box {
-            min: crate::math::Point3::from(ws.min),
-            max: crate::math::Point3::from(ws.max),
-        },
-        world_from_camera: Some(camera.world_from_camera),
-        ..PerceptionConfig::default()
-    };
-    let cloud = decode(&rendered.cloud, 5_000_000).expect("the cloud decodes");
+    let (cloud, config) = cloud_and_config(&camera, &shelf, &rendered);
     let objects = perceive_decoded(&cloud, &config).expect("perception").objects;
     let red = objects
         .iter()

@@ -50,6 +50,15 @@ pub struct ShelfModel {
     root: ShelfBelief,
 }
 
+/// Bit per object (the first 32) still where it was seen.
+fn unmoved(b: &ShelfBelief) -> u32 {
+    b.at.iter()
+        .take(32)
+        .enumerate()
+        .filter(|(_, p)| **p == 0)
+        .fold(0, |m, (j, _)| m | 1 << j)
+}
+
 fn popcount(bits: &[u64]) -> u64 {
     bits.iter().map(|w| u64::from(w.count_ones())).sum()
 }
@@ -177,12 +186,23 @@ impl ShelfModel {
     /// 3.5 cm apart on the shelf come out about 2.5 cm apart, and 2 cm kept here deadlocked
     /// an object whose corridor grazed a neighbour it hid).
     fn corridor_clear(&self, b: &ShelfBelief, j: usize, target: &Rectangle) -> bool {
-        let Some(corridor) = approach_corridor(target, self.extent.0.y) else {
-            return true;
-        };
-        (0..self.objects.len())
-            .filter(|&k| k != j)
-            .all(|k| !footprints_overlap(&corridor, &self.footprint(b, k), self.clearance / 2.0))
+        self.in_approach(b, j, target).next().is_none()
+    }
+
+    /// The objects, `j` aside, standing in the corridor [`Self::corridor_clear`] checks.
+    fn in_approach<'s>(
+        &'s self,
+        b: &'s ShelfBelief,
+        j: usize,
+        target: &Rectangle,
+    ) -> impl Iterator<Item = usize> + 's {
+        let corridor = approach_corridor(target, self.extent.0.y);
+        (0..self.objects.len()).filter(move |&k| {
+            k != j
+                && corridor
+                    .as_ref()
+                    .is_some_and(|c| footprints_overlap(c, &self.footprint(b, k), self.clearance / 2.0))
+        })
     }
 
     /// Whether object `j` can be moved in `b`: moved already, or seen movable, or every
@@ -205,12 +225,7 @@ impl ShelfModel {
     /// those that cannot move yet, what stops it (an object that hid part of it, an object
     /// in its approach), and so on. Only orders the search ([`ExplorationModel::rank_actions`]).
     fn wanted(&self, b: &ShelfBelief) -> u32 {
-        let unmoved =
-            b.at.iter()
-                .take(32)
-                .enumerate()
-                .filter(|(_, p)| **p == 0)
-                .fold(0u32, |m, (j, _)| m | 1 << j);
+        let unmoved = unmoved(b);
         let mut wanted = 0u32;
         for (mask, members) in &self.groups {
             if mask & unmoved & !wanted != 0
@@ -228,17 +243,13 @@ impl ShelfModel {
             if self.movable(b, j) {
                 continue;
             }
-            let here = self.footprint(b, j);
-            let corridor = approach_corridor(&here, self.extent.0.y);
             for (k, o) in self.objects.iter().enumerate().take(32) {
-                let hid_j = b.at[k] == 0 && self.objects[j].occluded_by.contains(&o.id);
-                let in_the_way = k != j
-                    && corridor
-                        .as_ref()
-                        .is_some_and(|c| footprints_overlap(c, &self.footprint(b, k), self.clearance / 2.0));
-                if hid_j || in_the_way {
+                if b.at[k] == 0 && self.objects[j].occluded_by.contains(&o.id) {
                     wanted |= 1 << k;
                 }
+            }
+            for k in self.in_approach(b, j, &self.footprint(b, j)).filter(|&k| k < 32) {
+                wanted |= 1 << k;
             }
         }
         wanted
@@ -314,12 +325,7 @@ impl ExplorationModel for ShelfModel {
     fn gain_bound(&self, b: &ShelfBelief, remaining: usize) -> Gain {
         // A sample needs every object that hides it moved: those hidden by more objects
         // still standing where they were seen than moves remain cannot be revealed.
-        let unmoved: u32 =
-            b.at.iter()
-                .enumerate()
-                .take(32)
-                .filter(|(_, p)| **p == 0)
-                .fold(0, |m, (j, _)| m | 1 << j);
+        let unmoved = unmoved(b);
         let mut bound = 0;
         for s in 0..self.samples.len() {
             let (w, bit) = (s / 64, 1u64 << (s % 64));

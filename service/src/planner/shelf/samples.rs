@@ -470,7 +470,7 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
             .enumerate()
             .take(if hidden_for_good { 0 } else { 32 })
         {
-            if may_hide(shadow.bounds(), &b) && pts.iter().zip(&image).any(|(p, q)| shadow.hides(p, q)) {
+            if casts_over(shadow, &b, &pts, &image) {
                 mask |= 1 << j;
             }
         }
@@ -488,6 +488,12 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         bounds,
         projected,
     }
+}
+
+/// Whether `shadow` hides some point of a sample (its points, their projections, and its
+/// image bounds), after the cheap test of the bounds.
+fn casts_over(shadow: &Shadow, bounds: &[f32; 5], points: &[Point3; 8], projected: &[[f32; 3]; 8]) -> bool {
+    may_hide(shadow.bounds(), bounds) && points.iter().zip(projected).any(|(p, q)| shadow.hides(p, q))
 }
 
 /// Whether a box with image bounds `view` can hide a sample with bounds `sample`.
@@ -509,13 +515,13 @@ pub fn hidden_by(
     // than its nearest point, can be behind it; samples something static hides do not
     // matter.
     let mut test = |s: usize| {
-        if samples.static_hidden[s] || !may_hide(shadow.bounds(), &samples.bounds[s]) {
-            return;
-        }
-        if samples.points[s]
-            .iter()
-            .zip(&samples.projected[s])
-            .any(|(p, q)| shadow.hides(p, q))
+        if !samples.static_hidden[s]
+            && casts_over(
+                &shadow,
+                &samples.bounds[s],
+                &samples.points[s],
+                &samples.projected[s],
+            )
         {
             bits[s / 64] |= 1 << (s % 64);
         }
