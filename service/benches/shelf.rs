@@ -54,6 +54,7 @@ fn shelf(c: &mut Criterion) {
         world: &world,
         model_from_camera: camera,
         intrinsics: Intrinsics::KINECT,
+        failed: Vec::new(),
     };
     let params = ShelfParams::default();
     let target = TargetSpec::of_size(params.target_size);

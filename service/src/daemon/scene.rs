@@ -14,11 +14,13 @@ use crate::math::{Isometry3, Point2, Point3};
 use crate::perception::{
     Intrinsics, ObjectBox, Perception, PerceptionError, decode, estimate_intrinsics, perceive_decoded,
 };
-use crate::planner::shelf::{ShelfObject, ShelfParams, ShelfPlan, ShelfScene, TargetSpec, plan_shelf};
+use crate::planner::shelf::{
+    FailedMove, ShelfObject, ShelfParams, ShelfPlan, ShelfScene, TargetSpec, plan_shelf,
+};
 use crate::planner::{SearchLimits, Strategy};
 use crate::wire::{
-    camera_intrinsics, intrinsics, isometry, millis, object_box, object_info, plan_report, pose3,
-    voxel_counts, world_from_snapshot, world_snapshot,
+    camera_intrinsics, failed_move, failed_move_from_record, failed_move_record, intrinsics, isometry,
+    millis, object_box, object_info, plan_report, pose3, voxel_counts, world_from_snapshot, world_snapshot,
 };
 use crate::world::{SensorModel, UprightBox, WorldModel, frame_of, integrate};
 
@@ -31,7 +33,12 @@ struct Mapped {
     extent: (Point2, Point2),
     objects: Vec<ObjectBox>,
     world: Arc<WorldModel>,
+    /// Moves that failed, oldest first, at most [`MAX_FAILED_MOVES`].
+    failed: Vec<FailedMove>,
 }
+
+/// Failed moves a scene remembers (the oldest are forgotten first).
+pub const MAX_FAILED_MOVES: usize = 64;
 
 /// One scene.
 #[derive(Debug, Clone)]
@@ -98,6 +105,7 @@ impl PlanJob {
             world: &m.world,
             model_from_camera: m.model_from_camera,
             intrinsics: m.intrinsics,
+            failed: m.failed.clone(),
         }
     }
 }
@@ -230,6 +238,7 @@ impl Scene {
                     extent: perception.extent,
                     objects: perception.objects,
                     world: Arc::new(world),
+                    failed: Vec::new(),
                 });
                 changed
             }
@@ -323,6 +332,7 @@ impl Scene {
             return Ok(0);
         }
         let mut moves: Vec<(u32, PlanarPose)> = Vec::new();
+        let mut failed = Vec::new();
         if !put.outcomes.is_empty() {
             let plan = self
                 .last_plan
@@ -347,6 +357,9 @@ impl Scene {
                     (None, true) => moves.push((action.object, action.to.clone())),
                     (None, false) => {}
                 }
+                if !outcome.succeeded {
+                    failed.extend(failed_move(action, outcome.reached.as_ref()));
+                }
             }
             self.executed_iteration = Some(put.iteration);
         }
@@ -358,6 +371,9 @@ impl Scene {
                 )));
             }
         }
+        mapped.failed.extend(failed);
+        let excess = mapped.failed.len().saturating_sub(MAX_FAILED_MOVES);
+        mapped.failed.drain(..excess);
         let world = Arc::make_mut(&mut mapped.world);
         for (object, to) in &moves {
             let Some(o) = mapped.objects.iter_mut().find(|o| o.id == *object) else {
@@ -428,6 +444,7 @@ impl Scene {
             last_sequence: self.last_sequence,
             last_plan: self.last_plan.clone(),
             executed_iteration: self.executed_iteration,
+            failed_moves: m.failed.iter().map(failed_move_record).collect(),
         })
     }
 
@@ -445,6 +462,11 @@ impl Scene {
                 extent: (Point2::new(x0, y0), Point2::new(x1, y1)),
                 objects: record.objects.iter().map(object_box).collect(),
                 world: Arc::new(world),
+                failed: record
+                    .failed_moves
+                    .iter()
+                    .map(|f| failed_move_from_record(f).ok_or_else(|| bad("failed move")))
+                    .collect::<Result<_, _>>()?,
             }),
             iteration: record.iteration,
             observations: record.observations,

@@ -304,3 +304,48 @@ fn issue_7_a_target_1_cm_in_front_of_another_box_is_its_own_cluster() {
         "without the colour test they merge (this scene checks it)"
     );
 }
+
+/// Sim-study seed 1070074 (7 objects): from the second cloud on, perception sees two boxes
+/// standing close together as one, and pushing that box to the side stops after 30 mm
+/// against the hidden one. The daemon had learnt nothing from the stopped push and planned
+/// it again in every later iteration (17 failed pushes); it now remembers it and plans
+/// something else.
+#[test]
+fn issue_7_a_push_that_stopped_short_is_not_planned_again() {
+    use rummage_schemas::bus::PlanRequest;
+    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
+    let spec = SceneSpec {
+        objects: 7,
+        ..SceneSpec::default()
+    };
+    let seed = 1070074;
+    let shelf = hidden_scene(&spec, &camera, seed).expect("the scene draws");
+    // The demo's request (`rummage demo --seed 1070074 --objects 7`), with a deadline no
+    // debug build reaches.
+    let mut request = PlanRequest::for_target(spec.target_size.into());
+    request.target.colour = Some(spec.target_colour);
+    request.seed = seed;
+    request.deadline_ms = 600_000;
+    let mut episode = Episode {
+        shelf,
+        config: EpisodeConfig {
+            camera,
+            request,
+            max_iterations: 3,
+            seed,
+        },
+    };
+    let mut executed = Vec::new();
+    let end = episode
+        .run(&mut InProcessPlanner::like_the_daemon(), |log| {
+            executed.push(log.executed.clone())
+        })
+        .expect("the loop runs");
+    assert!(
+        executed
+            .get(1)
+            .is_some_and(|e| e.iter().any(|(kind, ok, _)| kind == "push" && !ok)),
+        "the scene still has the push that stops short: {executed:?}"
+    );
+    assert_eq!(end.failed_actions, 1, "{executed:?}");
+}

@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use redb::{Database, ReadableTable, TableDefinition};
-use rummage_schemas::store::SceneRecord;
+use rummage_schemas::store::{SceneRecord, SceneRecordV1};
 use rummage_schemas::{Encoding, decode, encode};
 
 const SCENES: TableDefinition<&str, &[u8]> = TableDefinition::new("scenes");
@@ -40,6 +40,16 @@ pub struct Unreadable {
     pub scene: String,
     /// Why.
     pub reason: String,
+}
+
+/// A stored record: the current layout, or the one before failed moves were kept (read as
+/// a scene with none). On failure, the current layout's error.
+fn decode_record(bytes: &[u8]) -> Result<SceneRecord, rummage_schemas::CodecError> {
+    decode::<SceneRecord>(bytes, Encoding::Bincode).or_else(|e| {
+        decode::<SceneRecordV1>(bytes, Encoding::Bincode)
+            .map(SceneRecord::from)
+            .map_err(|_| e)
+    })
 }
 
 /// The scene records.
@@ -101,13 +111,70 @@ impl SceneStore {
         for entry in table.iter().map_err(db_error)? {
             let (key, value) = entry.map_err(db_error)?;
             let scene = key.value().to_string();
-            out.push(
-                decode::<SceneRecord>(value.value(), Encoding::Bincode).map_err(|e| Unreadable {
-                    scene,
-                    reason: e.to_string(),
-                }),
-            );
+            out.push(decode_record(value.value()).map_err(|e| Unreadable {
+                scene,
+                reason: e.to_string(),
+            }));
         }
         Ok(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::{Isometry3, Point3};
+    use crate::perception::Intrinsics;
+    use crate::wire::{camera_intrinsics, pose3, world_snapshot};
+    use crate::world::WorldModel;
+    use rummage_schemas::plan::PlanarPose;
+    use rummage_schemas::store::FailedMoveRecord;
+
+    fn v1() -> SceneRecordV1 {
+        let world = WorldModel::new(Point3::new(-0.1, 0.0, 0.0), Point3::new(0.1, 0.2, 0.1), 0.02)
+            .expect("a small world");
+        SceneRecordV1 {
+            version: rummage_schemas::PROTOCOL_VERSION,
+            scene: "kitchen".into(),
+            model_from_world: pose3(&Isometry3::identity()),
+            model_from_camera: pose3(&Isometry3::translation(0.0, -0.5, 0.3)),
+            intrinsics: camera_intrinsics(&Intrinsics::KINECT),
+            extent: [-0.1, 0.0, 0.1, 0.2],
+            objects: Vec::new(),
+            world: world_snapshot(&world),
+            iteration: 3,
+            observations: 4,
+            last_sequence: Some(4),
+            last_plan: None,
+            executed_iteration: Some(3),
+        }
+    }
+
+    /// A state directory written before failed moves were kept still restores every scene.
+    #[test]
+    fn issue_7_a_record_without_failed_moves_still_loads() {
+        let old = v1();
+        let bytes = encode(&old, Encoding::Bincode).expect("encodes");
+        let read = decode_record(&bytes).expect("the old layout decodes");
+        assert_eq!(read, SceneRecord::from(old));
+        assert!(read.failed_moves.is_empty());
+
+        let mut new = read;
+        new.failed_moves.push(FailedMoveRecord {
+            kind: "push".into(),
+            size: [0.1, 0.05],
+            from: PlanarPose {
+                position: [0.0, 0.1, 0.0],
+                yaw: 0.2,
+            },
+            to: PlanarPose {
+                position: [-0.2, 0.1, 0.0],
+                yaw: 0.2,
+            },
+        });
+        let bytes = encode(&new, Encoding::Bincode).expect("encodes");
+        assert_eq!(decode_record(&bytes).expect("the new layout decodes"), new);
+        let scene = crate::daemon::Scene::from_record(&new).expect("a valid record");
+        assert_eq!(scene.record().expect("mapped").failed_moves, new.failed_moves);
     }
 }

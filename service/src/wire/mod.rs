@@ -6,6 +6,8 @@ mod scene;
 mod world;
 
 pub use perception::{millis, object_info, perception_report, timings};
-pub use plan::{plan_report, planned_action, status_name};
+pub use plan::{
+    failed_move, failed_move_from_record, failed_move_record, plan_report, planned_action, status_name,
+};
 pub use scene::{camera_intrinsics, intrinsics, isometry, object_box, pose3};
 pub use world::{voxel_counts, world_from_snapshot, world_snapshot};

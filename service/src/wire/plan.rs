@@ -1,9 +1,65 @@
 //! Shelf plans into their wire form.
 
 use rummage_schemas::plan::{BoxPose, PlanReport, PlanTimings, PlanarPose, PlannedAction, SampleCounts};
+use rummage_schemas::store::FailedMoveRecord;
 
+use crate::math::{Point2, Vector2};
 use crate::perception::Rectangle;
-use crate::planner::shelf::{Arm, MoveKind, PlannedMove, ShelfPlan, ShelfStatus};
+use crate::planner::shelf::{Arm, FailedMove, MoveKind, PlannedMove, ShelfPlan, ShelfStatus};
+
+fn kind_name(kind: MoveKind) -> &'static str {
+    match kind {
+        MoveKind::PickAndPlace => "pick_and_place",
+        MoveKind::Push => "push",
+    }
+}
+
+fn kind_of(name: &str) -> Option<MoveKind> {
+    match name {
+        "pick_and_place" => Some(MoveKind::PickAndPlace),
+        "push" => Some(MoveKind::Push),
+        _ => None,
+    }
+}
+
+/// The footprint of size `size` at `pose`, when every number is finite.
+fn rectangle(pose: &PlanarPose, size: [f32; 2]) -> Option<Rectangle> {
+    let r = Rectangle {
+        center: Point2::new(pose.position[0], pose.position[1]),
+        size: Vector2::new(size[0], size[1]),
+        yaw: pose.yaw,
+    };
+    (r.center.coords.iter().chain(r.size.iter()).all(|v| v.is_finite()) && r.yaw.is_finite()).then_some(r)
+}
+
+/// A planned action that failed, the object left at `reached` (`None`: where it stood).
+pub fn failed_move(action: &PlannedAction, reached: Option<&PlanarPose>) -> Option<FailedMove> {
+    let size = [action.shape.size[0], action.shape.size[1]];
+    Some(FailedMove {
+        kind: kind_of(&action.kind)?,
+        from: rectangle(reached.unwrap_or(&action.from), size)?,
+        to: rectangle(&action.to, size)?,
+    })
+}
+
+/// A failed move's durable form.
+pub fn failed_move_record(f: &FailedMove) -> FailedMoveRecord {
+    FailedMoveRecord {
+        kind: kind_name(f.kind).to_string(),
+        size: [f.from.size.x, f.from.size.y],
+        from: planar(&f.from),
+        to: planar(&f.to),
+    }
+}
+
+/// A stored failed move (`None` if it does not parse).
+pub fn failed_move_from_record(r: &FailedMoveRecord) -> Option<FailedMove> {
+    Some(FailedMove {
+        kind: kind_of(&r.kind)?,
+        from: rectangle(&r.from, r.size)?,
+        to: rectangle(&r.to, r.size)?,
+    })
+}
 
 fn planar(r: &Rectangle) -> PlanarPose {
     PlanarPose {
@@ -16,11 +72,7 @@ fn planar(r: &Rectangle) -> PlanarPose {
 pub fn planned_action(m: &PlannedMove) -> PlannedAction {
     PlannedAction {
         object: m.object,
-        kind: match m.kind {
-            MoveKind::PickAndPlace => "pick_and_place",
-            MoveKind::Push => "push",
-        }
-        .to_string(),
+        kind: kind_name(m.kind).to_string(),
         shape: BoxPose {
             center: m.shape.center.coords.into(),
             size: m.shape.size.into(),

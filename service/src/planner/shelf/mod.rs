@@ -15,7 +15,7 @@ pub use model::{ShelfBelief, ShelfModel, ShelfMove};
 pub use moves::{Arm, MoveKind, Placement};
 pub use plan::{PlannedMove, ShelfPlan, ShelfStatus, TargetSpec, plan_shelf};
 pub use samples::TargetSamples;
-pub use scene::{ArmReach, ShelfObject, ShelfParams, ShelfScene};
+pub use scene::{ArmReach, FailedMove, ShelfObject, ShelfParams, ShelfScene};
 pub use synthetic::{camera_over_support, synthetic_world};
 
 #[cfg(test)]

@@ -112,6 +112,7 @@ pub fn placements(
                 j != index && footprints_overlap(&footprint, &o.footprint, params.placement_gap)
             });
             match (overlapping.next(), overlapping.next()) {
+                _ if scene.failed.iter().any(|f| f.blocks_place(&footprint)) => {}
                 (None, _) if found < params.placement_samples && columns.all_free_under(&footprint, None) => {
                     found += 1;
                     push(footprint, MoveKind::PickAndPlace, None, 0);
@@ -183,6 +184,13 @@ pub fn placements(
             columns.survey_except(f, &except)
         };
         for dir in [side, -side, away] {
+            if scene
+                .failed
+                .iter()
+                .any(|f| f.blocks_push(&object.footprint, &dir))
+            {
+                continue;
+            }
             let mut travelled = 0.0f32;
             let mut requires = 0u32;
             'steps: for &step in &params.push_steps {

@@ -1,7 +1,7 @@
 //! What the shelf planner is given: the objects as boxes on the support, the world model,
 //! the camera, and the parameters of the search.
 
-use crate::math::{Isometry3, Point2, Point3, Vector3};
+use crate::math::{Isometry3, Point2, Point3, Vector2, Vector3};
 use crate::perception::{Intrinsics, ObjectBox, Rectangle};
 use crate::world::{UprightBox, WorldModel};
 
@@ -147,7 +147,47 @@ impl<'a> ShelfScene<'a> {
             world,
             model_from_camera,
             intrinsics,
+            failed: Vec::new(),
         }
+    }
+}
+
+/// A move the robot tried that did not happen as planned (the report said it failed, or a
+/// push stopped short): the planner does not plan it again. Perception's ids change from
+/// cloud to cloud, so a failed move is known by where its object stood.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FailedMove {
+    /// Pick-and-place or push.
+    pub kind: super::MoveKind,
+    /// The object's footprint when the move stopped (where a stopped push left it).
+    pub from: Rectangle,
+    /// Where the move was to take it.
+    pub to: Rectangle,
+}
+
+impl FailedMove {
+    /// Whether `footprint` is the object that failed: each centre lies in the other's
+    /// footprint (clouds refit a box by a centimetre or so, and merged boxes change size).
+    pub fn same_object(&self, footprint: &Rectangle) -> bool {
+        use super::geometry::Obb2;
+        Obb2::from(&self.from).contains(&footprint.center)
+            && Obb2::from(footprint).contains(&self.from.center)
+    }
+
+    /// Whether pushing `footprint` along `direction` (unit) is the push that stopped:
+    /// the same object, within 45 degrees of the push that failed.
+    pub fn blocks_push(&self, footprint: &Rectangle, direction: &Vector2) -> bool {
+        let failed = self.to.center - self.from.center;
+        self.kind == super::MoveKind::Push
+            && self.same_object(footprint)
+            && failed.norm() > 1e-3
+            && failed.normalize().dot(direction) > std::f32::consts::FRAC_1_SQRT_2
+    }
+
+    /// Whether placing anything at `footprint` repeats a pick-and-place that failed at its
+    /// destination (something unseen stands there).
+    pub fn blocks_place(&self, footprint: &Rectangle) -> bool {
+        self.kind == super::MoveKind::PickAndPlace && super::footprints_overlap(&self.to, footprint, 0.0)
     }
 }
 
@@ -164,4 +204,6 @@ pub struct ShelfScene<'a> {
     pub model_from_camera: Isometry3,
     /// The camera's intrinsics.
     pub intrinsics: Intrinsics,
+    /// Moves that failed earlier in this scene, not planned again.
+    pub failed: Vec<FailedMove>,
 }

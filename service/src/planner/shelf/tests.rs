@@ -48,6 +48,7 @@ fn with_scene<R>(objects: Vec<ShelfObject>, f: impl FnOnce(&ShelfScene) -> R) ->
         world: &world,
         model_from_camera: camera,
         intrinsics: Intrinsics::KINECT,
+        failed: Vec::new(),
     })
 }
 
@@ -121,6 +122,79 @@ fn push_only_objects_are_never_picked() {
     for m in plan.moves.iter().filter(|m| m.object == 0) {
         assert_eq!(m.kind, MoveKind::Push);
     }
+}
+
+/// A push that stopped short (or a pick-and-place that failed at its destination) is not
+/// planned again: the object is known by where it stood (refitted a centimetre off in the
+/// next cloud), a push by its direction; the other directions and destinations stay.
+#[test]
+fn issue_7_a_failed_move_is_not_planned_again() {
+    let pushed = object(0, -0.15, 0.55, 0.2, 0.06, 0.2, false);
+    let picked = object(1, 0.2, 0.6, 0.06, 0.06, 0.15, true);
+    let p = params(2000);
+    let direction = |pl: &Placement, from: &Rectangle| (pl.footprint.center - from.center).normalize();
+    with_scene(vec![pushed.clone(), picked.clone()], |scene| {
+        let before = ShelfModel::new(scene, &p);
+        let left = Vector2::new(-1.0, 0.0);
+        assert!(
+            before
+                .placements_of(0)
+                .iter()
+                .any(|pl| direction(pl, &pushed.footprint).dot(&left) > 0.99),
+            "the scene offers a push to the left"
+        );
+        let destination = before
+            .placements_of(1)
+            .iter()
+            .find(|pl| pl.requires == 0)
+            .expect("a destination")
+            .footprint;
+        let refit = |r: &Rectangle, dx: f32| Rectangle {
+            center: r.center + Vector2::new(dx, 0.01),
+            ..*r
+        };
+        let mut failed = scene.clone();
+        failed.failed = vec![
+            FailedMove {
+                kind: MoveKind::Push,
+                from: refit(&pushed.footprint, -0.01),
+                to: refit(&pushed.footprint, -0.21),
+            },
+            FailedMove {
+                kind: MoveKind::PickAndPlace,
+                from: picked.footprint,
+                to: destination,
+            },
+        ];
+        let after = ShelfModel::new(&failed, &p);
+        let pushes: Vec<Vector2> = after
+            .placements_of(0)
+            .iter()
+            .map(|pl| direction(pl, &pushed.footprint))
+            .collect();
+        assert!(!pushes.is_empty(), "the other directions stay");
+        assert!(
+            pushes.iter().all(|d| d.dot(&left) < 0.7),
+            "no push to the left: {pushes:?}"
+        );
+        assert!(!after.placements_of(1).is_empty());
+        assert!(
+            after
+                .placements_of(1)
+                .iter()
+                .all(|pl| !footprints_overlap(&pl.footprint, &destination, 0.0)),
+            "no destination where the pick-and-place failed"
+        );
+        // The same push of an object elsewhere (another object) is still planned.
+        let mut elsewhere = scene.clone();
+        elsewhere.failed = vec![FailedMove {
+            kind: MoveKind::Push,
+            from: refit(&pushed.footprint, 0.12),
+            to: refit(&pushed.footprint, -0.08),
+        }];
+        let other = ShelfModel::new(&elsewhere, &p);
+        assert_eq!(other.placements_of(0), before.placements_of(0));
+    });
 }
 
 #[test]
