@@ -154,6 +154,27 @@ pub struct SimSummaryLine {
     /// Scenes per outcome ([`SimEpisodeLine::outcome`]).
     #[serde(default)]
     pub outcomes: BTreeMap<String, usize>,
+    /// Its actions against adaptive's on the same scenes (a planner other than adaptive,
+    /// when adaptive ran in the same study).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub versus_adaptive: Option<VersusAdaptive>,
+}
+
+/// A planner's actions against adaptive's, scene by scene (the paper's Fig. 3 plots the
+/// first ratio for random).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VersusAdaptive {
+    /// Scenes where adaptive found the target.
+    pub scenes: usize,
+    /// Its actions over those scenes divided by adaptive's. A run that did not find the
+    /// target counts with the actions it took: where the iteration budget stopped it, it
+    /// would have needed more, so the ratio is a lower bound.
+    pub actions_ratio: f64,
+    /// Scenes where both found the target.
+    pub both_found_scenes: usize,
+    /// Its actions over those scenes divided by adaptive's (biased toward the scenes it
+    /// finds quickly when the iteration budget cuts it off often).
+    pub both_found_ratio: f64,
 }
 
 /// One closed-loop run of `rummage sim-study --per-scene` (before the summaries).

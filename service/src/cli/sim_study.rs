@@ -5,7 +5,7 @@ use std::io::Write;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rummage_schemas::study::{SimEpisodeLine, SimSummaryLine};
+use rummage_schemas::study::{SimEpisodeLine, SimSummaryLine, VersusAdaptive};
 
 use super::demo::{default_camera, loop_request};
 use super::error::CliError;
@@ -39,6 +39,36 @@ fn scene_seed(seed: u64, objects: usize, k: usize) -> u64 {
     seed.wrapping_mul(1_000_003)
         .wrapping_add(objects as u64 * 10_007)
         .wrapping_add(k as u64)
+}
+
+/// `ends` against `adaptive`, scene by scene (`None` in either: that scene did not run).
+fn versus(ends: &[Option<&EpisodeEnd>], adaptive: &[Option<&EpisodeEnd>]) -> VersusAdaptive {
+    let (mut all, mut both) = ((0, 0u64, 0u64), (0, 0u64, 0u64));
+    for (e, a) in ends.iter().zip(adaptive) {
+        let (Some(e), Some(a)) = (e, a) else { continue };
+        if !a.found {
+            continue;
+        }
+        all = (
+            all.0 + 1,
+            all.1 + u64::from(e.actions),
+            all.2 + u64::from(a.actions),
+        );
+        if e.found {
+            both = (
+                both.0 + 1,
+                both.1 + u64::from(e.actions),
+                both.2 + u64::from(a.actions),
+            );
+        }
+    }
+    let ratio = |(_, mine, theirs): (usize, u64, u64)| mine as f64 / theirs.max(1) as f64;
+    VersusAdaptive {
+        scenes: all.0,
+        actions_ratio: ratio(all),
+        both_found_scenes: both.0,
+        both_found_ratio: ratio(both),
+    }
 }
 
 fn mean(v: impl Iterator<Item = f64>) -> f64 {
@@ -137,22 +167,27 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
             }
         }
     }
+    // Scene by scene (index k), each planner's run at each object count.
+    let by_scene = |planner: SimPlanner, objects: usize| -> Vec<Option<&EpisodeEnd>> {
+        jobs.iter()
+            .zip(&results)
+            .filter(|((p, n, _), _)| *p == planner && *n == objects)
+            .map(|(_, r)| match r {
+                Some(Ok(end)) => Some(end),
+                _ => None,
+            })
+            .collect()
+    };
+    for ((planner, objects, k), result) in jobs.iter().zip(&results) {
+        if let Some(Err(e)) = result {
+            tracing::warn!("{} with {objects} objects, scene {k}: {e}", name(*planner));
+        }
+    }
     let mut lines = Vec::new();
     for &planner in &args.planner {
         for &objects in counts {
-            let ends: Vec<&EpisodeEnd> = jobs
-                .iter()
-                .zip(&results)
-                .filter(|((p, n, _), _)| *p == planner && *n == objects)
-                .filter_map(|(_, r)| match r {
-                    Some(Ok(end)) => Some(end),
-                    Some(Err(e)) => {
-                        tracing::warn!("{} with {objects} objects: {e}", name(planner));
-                        None
-                    }
-                    None => None,
-                })
-                .collect();
+            let runs = by_scene(planner, objects);
+            let ends: Vec<&EpisodeEnd> = runs.iter().flatten().copied().collect();
             let found: Vec<&&EpisodeEnd> = ends.iter().filter(|e| e.found).collect();
             let basis: Vec<&EpisodeEnd> = if found.is_empty() {
                 ends.clone()
@@ -172,6 +207,9 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 mean_iterations: mean(basis.iter().map(|e| f64::from(e.iterations))),
                 mean_plan_ms: mean(ends.iter().flat_map(|e| e.plan_ms.iter().copied())),
                 outcomes,
+                versus_adaptive: (planner != SimPlanner::Adaptive
+                    && args.planner.contains(&SimPlanner::Adaptive))
+                .then(|| versus(&runs, &by_scene(SimPlanner::Adaptive, objects))),
             });
         }
     }
@@ -181,7 +219,7 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
         } else {
             writeln!(
                 out,
-                "{:<8} {:>2} objects: found {:>5.1}% of {} scenes, {:.2} actions, {:.2} iterations, plan {:.0} ms; {}",
+                "{:<8} {:>2} objects: found {:>5.1}% of {} scenes, {:.2} actions, {:.2} iterations, plan {:.0} ms; {}{}",
                 line.planner,
                 line.objects,
                 100.0 * line.found_fraction,
@@ -193,7 +231,11 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                     .iter()
                     .map(|(k, n)| format!("{k} {n}"))
                     .collect::<Vec<_>>()
-                    .join(", ")
+                    .join(", "),
+                line.versus_adaptive.as_ref().map_or(String::new(), |v| format!(
+                    "; {:.2}x adaptive's actions on the {} scenes adaptive found, {:.2}x on the {} both found",
+                    v.actions_ratio, v.scenes, v.both_found_ratio, v.both_found_scenes
+                ))
             )?;
         }
     }
@@ -226,9 +268,52 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                     y_label: "found fraction".into(),
                     series: series(|l| l.found_fraction),
                 },
+                Panel {
+                    title: "Actions against adaptive (scenes adaptive found)".into(),
+                    x_label: "objects besides the target".into(),
+                    y_label: "actions / adaptive's (lower bound)".into(),
+                    series: series(|l| l.versus_adaptive.as_ref().map_or(1.0, |v| v.actions_ratio)),
+                },
             ],
         };
         write_figure(dir, &figure)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn end(found: bool, actions: u32) -> EpisodeEnd {
+        EpisodeEnd {
+            found,
+            status: if found { "target_visible" } else { "planned" }.into(),
+            actions,
+            iterations: actions + 1,
+            explored_fraction: 0.5,
+            plan_ms: vec![1.0],
+            failed_actions: 0,
+            target_pixels: 0,
+        }
+    }
+
+    /// Scene by scene against adaptive: over the scenes adaptive found, a run cut off by
+    /// the budget counts with what it took; over the scenes both found, only those.
+    #[test]
+    fn issue_7_actions_against_adaptive_are_counted_scene_by_scene() {
+        let adaptive = [end(true, 2), end(true, 1), end(false, 3), end(true, 2)];
+        let random = [end(true, 4), end(false, 15), end(true, 1), end(true, 2)];
+        let a: Vec<Option<&EpisodeEnd>> = adaptive.iter().map(Some).collect();
+        let mut r: Vec<Option<&EpisodeEnd>> = random.iter().map(Some).collect();
+        r[3] = None; // that run failed to start: the scene is left out
+        let v = versus(&r, &a);
+        assert_eq!(
+            v.scenes, 2,
+            "scenes 0 and 1 (adaptive missed 2, random did not run 3)"
+        );
+        assert!((v.actions_ratio - 19.0 / 3.0).abs() < 1e-9, "{v:?}");
+        assert_eq!(v.both_found_scenes, 1);
+        assert!((v.both_found_ratio - 2.0).abs() < 1e-9, "{v:?}");
+    }
 }
