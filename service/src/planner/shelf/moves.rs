@@ -133,8 +133,8 @@ pub fn placements(
             push(footprint, MoveKind::PickAndPlace, None, requires);
         }
     } else {
-        // Pushes along the footprint's axes: sideways (both ways) and away from the camera.
-        // The slide (footprints every 2 cm) must meet no known occupied voxel; the
+        // Pushes along the footprint's axes, sideways (both ways) and away from the camera,
+        // and along the support's (below). The slide (footprints every 2 cm) must meet no known occupied voxel; the
         // destination must be clear of every object and mostly seen free (no pushing blind
         // into hidden space). A slide may run into where one other object stands if that
         // object is moved away first: its footprint then counts as free (`requires`).
@@ -183,7 +183,15 @@ pub fn placements(
             );
             columns.survey_except(f, &except)
         };
-        for dir in [side, -side, away] {
+        // And along the support's axes where they differ from those by more than 20°
+        // (a turned box or a cylinder slides along x as well as along its own axes).
+        let mut directions = vec![side, -side, away];
+        for d in [Vector2::x(), -Vector2::x(), Vector2::y()] {
+            if directions.iter().all(|e| e.dot(&d) < 20f32.to_radians().cos()) {
+                directions.push(d);
+            }
+        }
+        for dir in directions {
             if scene
                 .failed
                 .iter()

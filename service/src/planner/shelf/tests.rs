@@ -104,6 +104,53 @@ fn samples_behind_two_objects_in_a_line_need_a_two_step_plan() {
     assert!(plan.info_gain > 0.5, "gain {}", plan.info_gain);
 }
 
+/// Sim-study seed 1080068 (8 objects): a push-only cylinder fitted at 45° stood in front of
+/// the box that hid the target, and its pushes along its own axes all ran diagonally into
+/// other objects. Pushes now also run along the support's axes: straight sideways here.
+#[test]
+fn issue_7_a_turned_push_only_object_is_also_pushed_straight_sideways() {
+    let mut turned = object(0, 0.0, 0.5, 0.08, 0.08, 0.15, false);
+    turned.footprint.yaw = std::f32::consts::FRAC_PI_4;
+    let p = params(2000);
+    with_scene(vec![turned.clone()], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let directions: Vec<Vector2> = model
+            .placements_of(0)
+            .iter()
+            .map(|pl| (pl.footprint.center - turned.footprint.center).normalize())
+            .collect();
+        for (want, name) in [
+            (Vector2::x(), "+x"),
+            (-Vector2::x(), "-x"),
+            // Its own sideways axis (the other two run into its shadow, unknown floor).
+            (Vector2::new(1.0, -1.0).normalize(), "along its own axis"),
+        ] {
+            assert!(
+                directions.iter().any(|d| d.dot(&want) > 0.999),
+                "no push {name}: {directions:?}"
+            );
+        }
+    });
+    // An object square to the support keeps its own directions, which are the support's
+    // (away runs into its shadow here): no others.
+    let square = object(0, 0.0, 0.5, 0.08, 0.08, 0.15, false);
+    with_scene(vec![square.clone()], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let mut directions: Vec<(i32, i32)> = model
+            .placements_of(0)
+            .iter()
+            .map(|pl| {
+                let d = (pl.footprint.center - square.footprint.center).normalize();
+                (d.x.round() as i32, d.y.round() as i32)
+            })
+            .collect();
+        directions.dedup();
+        directions.sort();
+        directions.dedup();
+        assert_eq!(directions, vec![(-1, 0), (1, 0)]);
+    });
+}
+
 #[test]
 fn push_only_objects_are_never_picked() {
     let objects = vec![
