@@ -32,7 +32,7 @@ fn explore_config(args: &GridStudyArgs) -> ExploreConfig {
         strategy: strategy(args),
         limits: SearchLimits {
             max_expansions: args.max_expansions,
-            deadline: None,
+            ..SearchLimits::default()
         },
         max_actions: args.max_actions,
     }

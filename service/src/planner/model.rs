@@ -42,6 +42,12 @@ pub trait ExplorationModel {
         self.object(action)
     }
 
+    /// Memory one belief holds, bytes (the search bounds its transposition table by it).
+    /// The default counts the value alone; a belief with heap data should count that too.
+    fn belief_bytes(&self, _belief: &Self::Belief) -> usize {
+        std::mem::size_of::<Self::Belief>()
+    }
+
     /// The belief after `action`, predicted as if unknown space held nothing new.
     fn predict(&self, belief: &Self::Belief, action: &Self::Action) -> Self::Belief;
 

@@ -30,7 +30,7 @@ pub enum Reach {
 }
 
 /// Explores the beliefs reachable from `root`, nearest first, within `limits` (at most
-/// `max_expansions` beliefs, until the deadline).
+/// `max_expansions` beliefs, holding at most `max_table_bytes` of them, until the deadline).
 pub fn informative_reachable<M: ExplorationModel>(
     model: &M,
     root: &M::Belief,
@@ -41,6 +41,7 @@ pub fn informative_reachable<M: ExplorationModel>(
     let mut layer = vec![root.clone()];
     let mut actions = Vec::new();
     let mut depth = 0;
+    let mut bytes = 0usize;
     while !layer.is_empty() {
         depth += 1;
         let mut next = Vec::new();
@@ -61,7 +62,9 @@ pub fn informative_reachable<M: ExplorationModel>(
                     return Reach::Informative { depth };
                 }
                 if seen.insert(child.clone()) {
-                    if limits.exhausted(seen.len() as u64) {
+                    // Each belief is held twice (the set and the next layer).
+                    bytes += 2 * model.belief_bytes(&child);
+                    if limits.exhausted(seen.len() as u64) || bytes > limits.max_table_bytes {
                         return Reach::Unknown;
                     }
                     next.push(child);

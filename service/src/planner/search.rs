@@ -27,13 +27,22 @@ pub struct SearchLimits {
     /// When the search must stop and return the best sequence found (a plan request's
     /// deadline); `None`: no time limit.
     pub deadline: Option<Instant>,
+    /// Bytes of beliefs the transposition table may hold ([`ExplorationModel::belief_bytes`]);
+    /// once full, the search goes on without remembering more, so a long deadline costs
+    /// time but never unbounded memory (the best sequence stays the best: a belief not
+    /// remembered is expanded again).
+    pub max_table_bytes: usize,
 }
+
+/// The default [`SearchLimits::max_table_bytes`]: 256 MiB.
+pub const DEFAULT_TABLE_BYTES: usize = 256 << 20;
 
 impl Default for SearchLimits {
     fn default() -> Self {
         Self {
             max_expansions: 5_000_000,
             deadline: None,
+            max_table_bytes: DEFAULT_TABLE_BYTES,
         }
     }
 }
@@ -104,6 +113,8 @@ struct Search<'m, M: ExplorationModel> {
     /// Shortest path length each belief was reached at, and the object whose moves that
     /// visit did not try (`None` once every move has been tried).
     seen: FxHashMap<M::Belief, (usize, Option<ObjectKey>)>,
+    /// Bytes of the beliefs in `seen`.
+    seen_bytes: usize,
     path: Vec<Frame<M::Action>>,
     best: Option<(Candidate, Vec<M::Action>, Vec<Gain>)>,
     expansions: u64,
@@ -126,6 +137,7 @@ pub fn best_sequence<M: ExplorationModel>(
         horizon: horizon.max(1),
         limits,
         seen: FxHashMap::default(),
+        seen_bytes: 0,
         path: Vec::with_capacity(horizon),
         best: None,
         expansions: 0,
@@ -200,18 +212,31 @@ impl<M: ExplorationModel> Search<'_, M> {
                         continue;
                     }
                 },
-                _ => {
+                Some(_) => {
                     self.seen.insert(child.clone(), (len, Some(object)));
+                    None
+                }
+                None => {
+                    let bytes = self.model.belief_bytes(&child);
+                    if self.seen_bytes + bytes <= self.limits.max_table_bytes {
+                        self.seen_bytes += bytes;
+                        self.seen.insert(child.clone(), (len, Some(object)));
+                    }
                     None
                 }
             };
             if let Some(only) = only {
                 self.transpositions += 1;
-                if remaining > 1 && self.can_improve(&child, gain, remaining - 1) {
-                    self.path.push(Frame { action, gain });
-                    self.expand(&child, Some(object), Some(only));
-                    self.path.pop();
+                // The bound as below, with the child on the path.
+                self.path.push(Frame { action, gain });
+                if remaining > 1 {
+                    if self.can_improve(&child, gain, remaining - 1) {
+                        self.expand(&child, Some(object), Some(only));
+                    } else {
+                        self.pruned += 1;
+                    }
                 }
+                self.path.pop();
                 continue;
             }
             self.path.push(Frame { action, gain });

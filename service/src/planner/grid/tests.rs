@@ -183,7 +183,8 @@ fn adaptive_grows_the_horizon_only_when_needed_and_fixed_does_not() {
             &belief,
             SearchLimits {
                 max_expansions: 1000,
-                deadline: None
+                deadline: None,
+                ..SearchLimits::default()
             }
         ),
         Reach::Informative { depth: 2 }
@@ -354,7 +355,8 @@ fn when_nothing_reachable_reveals_anything_the_end_is_no_moves_left() {
             world.belief(),
             SearchLimits {
                 max_expansions: 100_000,
-                deadline: None
+                deadline: None,
+                ..SearchLimits::default()
             }
         ),
         Reach::Closed { .. }

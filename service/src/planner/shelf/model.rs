@@ -314,6 +314,12 @@ impl ExplorationModel for ShelfModel {
         ObjectKey::from(action.object)
     }
 
+    fn belief_bytes(&self, b: &ShelfBelief) -> usize {
+        std::mem::size_of::<ShelfBelief>()
+            + std::mem::size_of_val(b.at.as_slice())
+            + std::mem::size_of_val(b.revealed.as_slice())
+    }
+
     fn predict(&self, b: &ShelfBelief, action: &ShelfMove) -> ShelfBelief {
         let mut at = b.at.clone();
         at[action.object as usize] = action.placement + 1;

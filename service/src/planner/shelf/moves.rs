@@ -46,6 +46,13 @@ pub struct Placement {
     pub hides: std::sync::OnceLock<Vec<u64>>,
 }
 
+/// `yaw` turned by a quarter, kept in (-π/2, π/2] like every footprint's.
+fn quarter_turn(yaw: f32) -> f32 {
+    use std::f32::consts::{FRAC_PI_2, PI};
+    let turned = yaw + FRAC_PI_2;
+    if turned > FRAC_PI_2 { turned - PI } else { turned }
+}
+
 fn arm_for(scene: &ShelfScene, params: &ShelfParams, at: &Point2) -> Option<Arm> {
     let (lo, hi) = scene.extent;
     let arm = if at.x < (lo.x + hi.x) / 2.0 {
@@ -86,7 +93,8 @@ pub fn placements(
         }
     };
     if object.graspable {
-        // k_v destinations on known-free floor; and up to k_v / 5 more where one other
+        // k_v destinations on known-free floor (each as the object stands or turned a
+        // quarter, whichever fits first); and up to k_v / 5 more where one other
         // object stands now, valid once it has moved away earlier in the plan (its
         // footprint, grown by a voxel and a half, then counts as free: `requires`).
         let attempts = params.placement_samples as u64 * 40;
@@ -98,35 +106,48 @@ pub fn placements(
                 break;
             }
             let k = i + params.seed.wrapping_mul(7919) % 1000 + 1000 * index as u64;
-            let footprint = Rectangle {
+            let at = Rectangle {
                 center: Point2::new(
                     lo.x + (hi.x - lo.x) * halton(k, 2),
                     lo.y + (hi.y - lo.y) * halton(k, 3),
                 ),
                 ..object.footprint
             };
-            if !inside(&footprint, &lo, &hi) {
-                continue;
-            }
-            let mut overlapping = scene.objects.iter().enumerate().filter(|&(j, o)| {
-                j != index && footprints_overlap(&footprint, &o.footprint, params.placement_gap)
-            });
-            match (overlapping.next(), overlapping.next()) {
-                _ if scene.failed.iter().any(|f| f.blocks_place(&footprint)) => {}
-                (None, _) if found < params.placement_samples && columns.all_free_under(&footprint, None) => {
-                    found += 1;
-                    push(footprint, MoveKind::PickAndPlace, None, 0);
+            // As it stands; where it does not fit so, turned a quarter (an object whose
+            // depth was guessed keeps its yaw: its guessed side would face the camera).
+            let turned = (!object.depth_guessed
+                && (object.footprint.size.x - object.footprint.size.y).abs() > 0.01)
+                .then(|| Rectangle {
+                    yaw: quarter_turn(at.yaw),
+                    ..at
+                });
+            for footprint in std::iter::once(at).chain(turned) {
+                if !inside(&footprint, &lo, &hi) || scene.failed.iter().any(|f| f.blocks_place(&footprint)) {
+                    continue;
                 }
-                (Some((j, other)), None) if j < 32 && conditional.len() < extra => {
-                    let vacated = Rectangle {
-                        size: other.footprint.size + Vector2::repeat(2.0 * margin),
-                        ..other.footprint
-                    };
-                    if columns.all_free_under(&footprint, Some(&vacated)) {
-                        conditional.push((footprint, 1u32 << j));
+                let mut overlapping = scene.objects.iter().enumerate().filter(|&(j, o)| {
+                    j != index && footprints_overlap(&footprint, &o.footprint, params.placement_gap)
+                });
+                match (overlapping.next(), overlapping.next()) {
+                    (None, _)
+                        if found < params.placement_samples && columns.all_free_under(&footprint, None) =>
+                    {
+                        found += 1;
+                        push(footprint, MoveKind::PickAndPlace, None, 0);
+                        break;
                     }
+                    (Some((j, other)), None) if j < 32 && conditional.len() < extra => {
+                        let vacated = Rectangle {
+                            size: other.footprint.size + Vector2::repeat(2.0 * margin),
+                            ..other.footprint
+                        };
+                        if columns.all_free_under(&footprint, Some(&vacated)) {
+                            conditional.push((footprint, 1u32 << j));
+                            break;
+                        }
+                    }
+                    _ => {}
                 }
-                _ => {}
             }
         }
         for (footprint, requires) in conditional {
@@ -230,4 +251,28 @@ pub fn placements(
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::quarter_turn;
+    use std::f32::consts::{FRAC_PI_2, FRAC_PI_4};
+
+    /// A quarter turn keeps yaws in (-π/2, π/2], the footprints' convention.
+    #[test]
+    fn a_quarter_turn_stays_in_the_footprint_range() {
+        for (yaw, turned) in [
+            (0.0, FRAC_PI_2),
+            (FRAC_PI_4, -FRAC_PI_4),
+            (-FRAC_PI_4, FRAC_PI_4),
+            (FRAC_PI_2, 0.0),
+            (-FRAC_PI_2 + 0.01, 0.01),
+        ] {
+            assert!(
+                (quarter_turn(yaw) - turned).abs() < 1e-6,
+                "{yaw} -> {}",
+                quarter_turn(yaw)
+            );
+        }
+    }
 }

@@ -151,6 +151,38 @@ fn issue_7_a_turned_push_only_object_is_also_pushed_straight_sideways() {
     });
 }
 
+/// The search's memory is bounded: with no room in its transposition table it remembers
+/// nothing and finds the same best sequence; the reachability closure says it cannot tell
+/// rather than hold more.
+#[test]
+fn a_search_without_room_to_remember_finds_the_same_plan() {
+    let front = object(0, 0.0, 0.5, 0.12, 0.05, 0.12, true);
+    let mut back = object(1, 0.0, 0.56, 0.12, 0.05, 0.25, true);
+    back.movable = false;
+    back.occluded_by = vec![0];
+    let side = object(2, -0.25, 0.55, 0.06, 0.06, 0.15, true);
+    let p = params(2000);
+    with_scene(vec![front, back, side], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let full = best_sequence(&model, model.root(), 3, SearchLimits::default());
+        let none = SearchLimits {
+            max_table_bytes: 0,
+            ..SearchLimits::default()
+        };
+        let bare = best_sequence(&model, model.root(), 3, none);
+        assert!(full.transpositions > 0, "this scene meets beliefs twice");
+        let (a, b) = (full.best.unwrap(), bare.best.unwrap());
+        assert_eq!((a.gain, a.actions), (b.gain, b.actions));
+        // A belief met again is pruned by the same bound as a new one (the search used to
+        // test it with the path one move short: 1150 expansions here instead of 96).
+        assert_eq!(bare.expansions, full.expansions);
+        assert_eq!(
+            crate::planner::informative_reachable(&model, model.root(), none),
+            crate::planner::Reach::Unknown
+        );
+    });
+}
+
 #[test]
 fn push_only_objects_are_never_picked() {
     let objects = vec![
@@ -498,6 +530,7 @@ fn issue_7_the_search_moves_what_is_in_the_way_first() {
         let limits = SearchLimits {
             max_expansions: 30,
             deadline: None,
+            ..SearchLimits::default()
         };
         let outcome = best_sequence(&model, root, 3, limits);
         let best = outcome.best.unwrap();
