@@ -14,7 +14,7 @@ use super::error::CliError;
 use super::online::client_config;
 use super::report::median;
 use super::sim_args::{DemoArgs, LoopArgs};
-use crate::sim::{BusPlanner, Episode, EpisodeConfig, IterationLog, SceneSpec, SimCamera, hidden_scene};
+use crate::sim::{BusPlanner, Episode, EpisodeConfig, IterationLog, SceneSpec, hidden_scene};
 
 /// The plan request of the loop's settings.
 pub fn loop_request(args: &LoopArgs, spec: &SceneSpec, seed: u64) -> PlanRequest {
@@ -27,11 +27,6 @@ pub fn loop_request(args: &LoopArgs, spec: &SceneSpec, seed: u64) -> PlanRequest
     request.seed = seed;
     request.deadline_ms = args.deadline_ms;
     request
-}
-
-/// The camera every simulated run uses: 0.55 m in front of the shelf, 0.35 m up, 25° down.
-pub fn default_camera() -> SimCamera {
-    SimCamera::in_front(0.55, 0.35, 25.0)
 }
 
 /// One line per iteration.
@@ -87,13 +82,15 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
         .worker_threads(2)
         .enable_all()
         .build()?;
-    let camera = default_camera();
-    let spec = SceneSpec {
-        objects: args.objects as usize,
-        ..SceneSpec::default()
-    };
-    let shelf = hidden_scene(&spec, &camera, args.seed)
-        .ok_or_else(|| CliError::Usage(format!("{} objects do not fit on the shelf", args.objects)))?;
+    let camera = args.scene.camera();
+    let spec = args.scene.spec(args.objects as usize);
+    let shelf = hidden_scene(&spec, &camera, args.seed).ok_or_else(|| {
+        CliError::Usage(format!(
+            "{} objects ({} of them hidden) do not fit on the shelf, or no draw keeps the target hidden from the camera",
+            args.objects + args.scene.hidden,
+            args.scene.hidden
+        ))
+    })?;
 
     // The daemon: embedded unless --connect names one.
     let (endpoint_config, embedded) = if bus.connect.is_empty() {

@@ -30,6 +30,84 @@ pub struct LoopArgs {
     pub deadline_ms: u32,
 }
 
+/// Three numbers, comma-separated (`--shelf`, `--camera`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Triple(pub [f32; 3]);
+
+/// Parses `a,b,c`, each within its `ranges` entry (named by `names`).
+fn parse_triple(text: &str, names: [&str; 3], ranges: [(f32, f32); 3]) -> Result<Triple, String> {
+    let parts: Vec<&str> = text.split(',').map(str::trim).collect();
+    let [a, b, c] = parts.as_slice() else {
+        return Err(format!(
+            "`{text}`: give {} as three comma-separated numbers",
+            names.join(", ")
+        ));
+    };
+    let mut out = [0.0f32; 3];
+    for (k, part) in [a, b, c].into_iter().enumerate() {
+        let v: f32 = part
+            .parse()
+            .map_err(|_| format!("{} `{part}` is not a number", names[k]))?;
+        let (lo, hi) = ranges[k];
+        if !(lo..=hi).contains(&v) {
+            return Err(format!("{} {v} is not in {lo}..={hi}", names[k]));
+        }
+        out[k] = v;
+    }
+    Ok(Triple(out))
+}
+
+fn parse_shelf(text: &str) -> Result<Triple, String> {
+    parse_triple(
+        text,
+        ["width (m)", "depth (m)", "wall height (m)"],
+        [(0.3, 3.0), (0.2, 1.5), (0.15, 1.5)],
+    )
+}
+
+fn parse_camera(text: &str) -> Result<Triple, String> {
+    parse_triple(
+        text,
+        ["distance in front (m)", "height (m)", "pitch down (degrees)"],
+        [(0.2, 3.0), (0.0, 2.0), (0.0, 80.0)],
+    )
+}
+
+/// The simulated shelf and camera, shared by `demo` and `sim-study`.
+#[derive(Debug, Clone, Args)]
+pub struct SceneArgs {
+    /// Extra objects drawn where the camera cannot see them, behind others: the planner
+    /// learns of them only when they come into view, or when a move runs into one.
+    #[arg(long, default_value_t = 0, value_parser = clap::value_parser!(u64).range(0..=6))]
+    pub hidden: u64,
+    /// The shelf's inside: width, depth, wall height, metres.
+    #[arg(long, value_name = "W,D,H", default_value = "0.8,0.4,0.4", value_parser = parse_shelf)]
+    pub shelf: Triple,
+    /// The camera, centred on the shelf: distance in front of its front edge and height
+    /// above its board, metres, and pitch down, degrees.
+    #[arg(long, value_name = "DIST,HEIGHT,PITCH", default_value = "0.55,0.35,25", value_parser = parse_camera)]
+    pub camera: Triple,
+}
+
+impl SceneArgs {
+    /// The scenes to draw with `objects` objects besides the target.
+    pub fn spec(&self, objects: usize) -> crate::sim::SceneSpec {
+        let [width, depth, height] = self.shelf.0;
+        crate::sim::SceneSpec {
+            size: crate::sim::ShelfSize { width, depth, height },
+            objects,
+            hidden: self.hidden as usize,
+            ..crate::sim::SceneSpec::default()
+        }
+    }
+
+    /// The camera.
+    pub fn camera(&self) -> crate::sim::SimCamera {
+        let [distance, height, pitch] = self.camera.0;
+        crate::sim::SimCamera::in_front(distance, height, pitch)
+    }
+}
+
 /// `rummage demo`.
 #[derive(Debug, Clone, Args)]
 pub struct DemoArgs {
@@ -39,6 +117,9 @@ pub struct DemoArgs {
     /// Objects on the shelf besides the target.
     #[arg(long, default_value_t = 6, value_parser = clap::value_parser!(u64).range(1..=14))]
     pub objects: u64,
+    /// The shelf and camera.
+    #[command(flatten)]
+    pub scene: SceneArgs,
     /// The loop.
     #[command(flatten)]
     pub run: LoopArgs,
@@ -82,6 +163,9 @@ pub struct SimStudyArgs {
     /// Seed of every scene (scene k of N objects is the same for every planner).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// The shelf and camera.
+    #[command(flatten)]
+    pub scene: SceneArgs,
     /// The loop.
     #[command(flatten)]
     pub run: LoopArgs,

@@ -7,12 +7,12 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rummage_schemas::study::{SimEpisodeLine, SimSummaryLine, VersusAdaptive};
 
-use super::demo::{default_camera, loop_request};
+use super::demo::loop_request;
 use super::error::CliError;
 use super::progress::Progress;
 use super::sim_args::{SimPlanner, SimStudyArgs};
 use crate::planner::Strategy;
-use crate::sim::{Episode, EpisodeConfig, EpisodeEnd, InProcessPlanner, SceneSpec, hidden_scene};
+use crate::sim::{Episode, EpisodeConfig, EpisodeEnd, InProcessPlanner, hidden_scene};
 use crate::study::plot::{Figure, Panel, Series, write_figure};
 
 fn strategy(planner: SimPlanner, args: &SimStudyArgs) -> Strategy {
@@ -78,7 +78,7 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
 
 /// Runs `rummage sim-study`.
 pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
-    let camera = default_camera();
+    let camera = args.scene.camera();
     let counts = &args.objects.0;
     let jobs: Vec<(SimPlanner, usize, usize)> = args
         .planner
@@ -103,10 +103,7 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                     let Some(&(planner, objects, k)) = jobs.get(j) else {
                         break;
                     };
-                    let spec = SceneSpec {
-                        objects,
-                        ..SceneSpec::default()
-                    };
+                    let spec = args.scene.spec(objects);
                     let seed = scene_seed(args.seed, objects, k);
                     let result = match hidden_scene(&spec, &camera, seed) {
                         None => Err(format!("{objects} objects do not fit (scene {k})")),

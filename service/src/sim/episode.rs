@@ -101,7 +101,8 @@ impl EpisodeEnd {
     }
 }
 
-/// A shelf from `spec` and `seed` whose target `camera` cannot see (the first such draw).
+/// A shelf from `spec` and `seed` whose target, and every extra hidden object, `camera`
+/// cannot see (the first such draw).
 pub fn hidden_scene(spec: &SceneSpec, camera: &SimCamera, seed: u64) -> Option<SimShelf> {
     let probe = SimCamera {
         width: camera.width / 4,
@@ -112,7 +113,9 @@ pub fn hidden_scene(spec: &SceneSpec, camera: &SimCamera, seed: u64) -> Option<S
     (0..50).find_map(|k| {
         let shelf = spec.scene(seed.wrapping_mul(1_000).wrapping_add(k))?;
         let target = shelf.target()?;
-        (probe.render(&shelf, 0).pixels_of(target) == 0).then_some(shelf)
+        let extras = shelf.objects.len() - spec.hidden.min(shelf.objects.len())..shelf.objects.len();
+        let seen = probe.render(&shelf, 0);
+        (seen.pixels_of(target) == 0 && extras.into_iter().all(|i| seen.pixels_of(i) == 0)).then_some(shelf)
     })
 }
 

@@ -8,7 +8,7 @@ use rand::Rng;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
-use crate::math::{Isometry3, Point2, Vector3};
+use crate::math::{Isometry3, Point2, Vector2, Vector3};
 
 /// The shelf's size.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -221,6 +221,11 @@ pub struct SceneSpec {
     pub target_size: Vector3,
     /// The target's colour.
     pub target_colour: [u8; 3],
+    /// Extra objects drawn behind others, after every other object (the last `hidden` of
+    /// a drawn shelf): [`super::hidden_scene`] keeps only draws where the camera sees none
+    /// of them, so the planner knows nothing of them until they come into view or a move
+    /// runs into one.
+    pub hidden: usize,
 }
 
 impl Default for SceneSpec {
@@ -230,6 +235,7 @@ impl Default for SceneSpec {
             objects: 6,
             target_size: Vector3::new(0.04, 0.04, 0.1),
             target_colour: [220, 30, 30],
+            hidden: 0,
         }
     }
 }
@@ -316,6 +322,47 @@ impl SceneSpec {
                     solid,
                     position,
                     yaw: rng.random_range(-0.4..0.4),
+                    colour,
+                    is_target: false,
+                });
+                let i = shelf.objects.len() - 1;
+                if shelf.is_free(i, position, shelf.objects[i].yaw, GAP) {
+                    placed = true;
+                    break;
+                }
+                shelf.objects.pop();
+            }
+            if !placed {
+                return None;
+            }
+        }
+        // The extras, each a box narrower and lower than an object already standing (not
+        // the target) and 7-12 cm behind it, in its shadow. Drawn last, so a shelf without
+        // them is the same draw.
+        for h in 0..self.hidden {
+            if shelf.objects.len() < 2 {
+                return None;
+            }
+            let colour = PALETTE[(self.objects + h) % PALETTE.len()];
+            let mut placed = false;
+            for _ in 0..200 {
+                let front = shelf.objects[rng.random_range(1..shelf.objects.len())].clone();
+                let width = front.solid.radius() * 1.2;
+                let height = front.solid.height() * 0.7;
+                if width < 0.04 || height < 0.06 {
+                    continue;
+                }
+                let solid = Solid::Box(Vector3::new(
+                    rng.random_range(0.03..width),
+                    rng.random_range(0.03..0.06),
+                    rng.random_range(0.05..height),
+                ));
+                let position = front.position
+                    + Vector2::new(rng.random_range(-0.01..0.01), rng.random_range(0.07..0.12));
+                shelf.objects.push(SimObject {
+                    solid,
+                    position,
+                    yaw: front.yaw + rng.random_range(-0.1..0.1),
                     colour,
                     is_target: false,
                 });

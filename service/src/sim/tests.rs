@@ -101,6 +101,52 @@ fn depth_noise_follows_the_kinect_model() {
     assert_eq!(camera.render(&open_floor(Vec::new()), 7), r);
 }
 
+/// `--hidden N`: extra objects drawn behind others where the camera sees none of them; a
+/// shelf drawn without them is the same draw.
+#[test]
+fn issue_7_extra_hidden_objects_start_unseen() {
+    let camera = SimCamera {
+        width: 320,
+        height: 240,
+        ..SimCamera::in_front(0.55, 0.35, 25.0)
+    };
+    let mut compared = 0;
+    for seed in 1..4 {
+        let spec = SceneSpec {
+            objects: 6,
+            hidden: 2,
+            ..SceneSpec::default()
+        };
+        let shelf = hidden_scene(&spec, &camera, seed).expect("a layout with two hidden extras");
+        assert_eq!(shelf.objects.len(), 9, "target, 6 objects, 2 extras");
+        let full = camera.render(&shelf, 0);
+        for i in 7..9 {
+            assert!(full.pixels_of(i) < 5, "seed {seed}: extra {i} shows");
+            let o = &shelf.objects[i];
+            assert!(
+                shelf.is_free(i, o.position, o.yaw, GAP * 0.99),
+                "seed {seed}: extra {i}"
+            );
+        }
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
+        let plain = SceneSpec {
+            hidden: 0,
+            ..spec.clone()
+        }
+        .draw(&mut rng);
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(seed);
+        if let (Some(plain), Some(with)) = (plain, spec.draw(&mut rng)) {
+            assert_eq!(
+                plain.objects[..],
+                with.objects[..7],
+                "seed {seed}: the same draw before the extras"
+            );
+            compared += 1;
+        }
+    }
+    assert!(compared > 0, "no first draw fitted both ways");
+}
+
 #[test]
 fn drawn_scenes_hide_their_target_and_keep_their_gaps() {
     let camera = SimCamera {
