@@ -148,6 +148,18 @@ impl SimShelf {
         self.objects.iter().position(|o| o.is_target)
     }
 
+    /// Adds `object` if it stands [`GAP`] clear of the others and the walls; whether it did.
+    fn add_if_free(&mut self, object: SimObject) -> bool {
+        let (position, yaw) = (object.position, object.yaw);
+        self.objects.push(object);
+        let i = self.objects.len() - 1;
+        let free = self.is_free(i, position, yaw, GAP);
+        if !free {
+            self.objects.pop();
+        }
+        free
+    }
+
     /// Whether object `i` at `position`, `yaw` would stand inside the shelf, clear of the
     /// walls and (by `gap`) of every other object.
     pub fn is_free(&self, i: usize, position: Point2, yaw: f32, gap: f32) -> bool {
@@ -318,19 +330,17 @@ impl SceneSpec {
                         rng.random_range(0.0..s.depth),
                     )
                 };
-                shelf.objects.push(SimObject {
+                let object = SimObject {
                     solid,
                     position,
                     yaw: rng.random_range(-0.4..0.4),
                     colour,
                     is_target: false,
-                });
-                let i = shelf.objects.len() - 1;
-                if shelf.is_free(i, position, shelf.objects[i].yaw, GAP) {
+                };
+                if shelf.add_if_free(object) {
                     placed = true;
                     break;
                 }
-                shelf.objects.pop();
             }
             if !placed {
                 return None;
@@ -359,19 +369,17 @@ impl SceneSpec {
                 ));
                 let position = front.position
                     + Vector2::new(rng.random_range(-0.01..0.01), rng.random_range(0.07..0.12));
-                shelf.objects.push(SimObject {
+                let object = SimObject {
                     solid,
                     position,
                     yaw: front.yaw + rng.random_range(-0.1..0.1),
                     colour,
                     is_target: false,
-                });
-                let i = shelf.objects.len() - 1;
-                if shelf.is_free(i, position, shelf.objects[i].yaw, GAP) {
+                };
+                if shelf.add_if_free(object) {
                     placed = true;
                     break;
                 }
-                shelf.objects.pop();
             }
             if !placed {
                 return None;

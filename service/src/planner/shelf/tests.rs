@@ -80,16 +80,20 @@ fn moving_the_one_object_that_hides_everything_reveals_everything() {
     assert_eq!(plan.moves[0].kind, MoveKind::PickAndPlace);
 }
 
-#[test]
-fn samples_behind_two_objects_in_a_line_need_a_two_step_plan() {
-    // A short box in front of a tall one: what the tall one hides, the short one hides too
-    // (for the low sample points), and the tall one cannot move before the short one has.
+/// A short box (0) in front of a tall one (1): what the tall one hides, the short one hides
+/// too (for the low sample points), and the tall one cannot move before the short one has.
+fn two_in_a_line() -> Vec<ShelfObject> {
     let front = object(0, 0.0, 0.5, 0.12, 0.05, 0.12, true);
     let mut back = object(1, 0.0, 0.56, 0.12, 0.05, 0.25, true);
     back.movable = false;
     back.occluded_by = vec![0];
+    vec![front, back]
+}
+
+#[test]
+fn samples_behind_two_objects_in_a_line_need_a_two_step_plan() {
     let p = params(2000);
-    let (one, plan) = with_scene(vec![front, back], |scene| {
+    let (one, plan) = with_scene(two_in_a_line(), |scene| {
         let model = ShelfModel::new(scene, &p);
         let one = best_sequence(&model, model.root(), 1, SearchLimits::default())
             .best
@@ -156,13 +160,10 @@ fn issue_7_a_turned_push_only_object_is_also_pushed_straight_sideways() {
 /// rather than hold more.
 #[test]
 fn a_search_without_room_to_remember_finds_the_same_plan() {
-    let front = object(0, 0.0, 0.5, 0.12, 0.05, 0.12, true);
-    let mut back = object(1, 0.0, 0.56, 0.12, 0.05, 0.25, true);
-    back.movable = false;
-    back.occluded_by = vec![0];
-    let side = object(2, -0.25, 0.55, 0.06, 0.06, 0.15, true);
+    let mut objects = two_in_a_line();
+    objects.push(object(2, -0.25, 0.55, 0.06, 0.06, 0.15, true));
     let p = params(2000);
-    with_scene(vec![front, back, side], |scene| {
+    with_scene(objects, |scene| {
         let model = ShelfModel::new(scene, &p);
         let full = best_sequence(&model, model.root(), 3, SearchLimits::default());
         let none = SearchLimits {
