@@ -200,7 +200,16 @@ impl Actor {
     }
 
     async fn executed(&mut self, put: &ExecutedPut) -> Result<u32, RequestError> {
+        let failed_before = self.scene.failed_moves();
         let applied = self.scene.executed(put)?;
+        if self.scene.failed_moves() != failed_before {
+            tracing::info!(
+                scene = self.scene.id(),
+                iteration = put.iteration,
+                remembered = self.scene.failed_moves(),
+                "a move failed; it is not planned again"
+            );
+        }
         self.persist().await?;
         self.cx.stats.count(Counter::Executed);
         self.emit(EventKind::Executed {

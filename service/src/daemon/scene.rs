@@ -396,6 +396,11 @@ impl Scene {
         Ok(moves.len() as u32)
     }
 
+    /// Failed moves remembered (not planned again).
+    pub fn failed_moves(&self) -> usize {
+        self.mapped.as_ref().map_or(0, |m| m.failed.len())
+    }
+
     /// The summary a world query returns.
     pub fn summary(&self) -> SceneSummary {
         let (voxels, hidden, objects) = match &self.mapped {
