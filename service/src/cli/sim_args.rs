@@ -180,3 +180,24 @@ pub struct SimStudyArgs {
     #[arg(long)]
     pub per_scene: bool,
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--shelf` and `--camera` take three numbers, each in its range, and say which one
+    /// is wrong.
+    #[test]
+    fn issue_7_shelf_and_camera_parse_and_name_what_is_wrong() {
+        assert_eq!(parse_shelf("0.8,0.4,0.4"), Ok(Triple([0.8, 0.4, 0.4])));
+        assert_eq!(parse_camera(" 0.6, 0.4 ,30"), Ok(Triple([0.6, 0.4, 30.0])));
+        let e = parse_shelf("1,2").unwrap_err();
+        assert!(e.contains("three comma-separated numbers"), "{e}");
+        let e = parse_shelf("0.8,x,0.4").unwrap_err();
+        assert!(e.contains("depth") && e.contains("`x`"), "{e}");
+        let e = parse_camera("0.5,0.3,95").unwrap_err();
+        assert!(e.contains("pitch") && e.contains("95"), "{e}");
+        let e = parse_shelf("0.8,0.4,NaN").unwrap_err();
+        assert!(e.contains("wall height"), "{e}");
+    }
+}
