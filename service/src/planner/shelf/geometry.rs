@@ -160,17 +160,31 @@ pub fn approach_corridor(r: &Rectangle, front: f32) -> Option<Rectangle> {
     })
 }
 
-/// The rectangle swept by `r` sliding to `to` (its centre), as one rectangle along the
-/// slide (exact for slides along one of its axes, which are the only pushes).
+/// The rectangle swept by `r` sliding to `to` (its centre): one rectangle along the slide,
+/// as long as the slide plus `r`'s extent along it and as wide as `r`'s extent across it
+/// (exact for slides along one of `r`'s axes; a slide at an angle to them, such as a turned
+/// box pushed along the support's x, sweeps a hexagon inside it).
 pub fn swept(r: &Rectangle, to: &Point2) -> Rectangle {
     let d = to - r.center;
-    let (u, _) = r.axes();
-    let along_u = d.dot(&u).abs();
-    let along_v = (d - u * d.dot(&u)).norm();
+    let length = d.norm();
+    if length < 1e-6 {
+        return *r;
+    }
+    let along = d / length;
+    let across = Vector2::new(-along.y, along.x);
+    let (u, v) = r.axes();
+    let extent = |a: &Vector2| r.size.x * u.dot(a).abs() + r.size.y * v.dot(a).abs();
+    let mut yaw = along.y.atan2(along.x);
+    // Footprints keep yaw in (-π/2, π/2] (a rectangle turned by π is the same).
+    if yaw > std::f32::consts::FRAC_PI_2 {
+        yaw -= std::f32::consts::PI;
+    } else if yaw <= -std::f32::consts::FRAC_PI_2 {
+        yaw += std::f32::consts::PI;
+    }
     Rectangle {
         center: nalgebra::center(&r.center, to),
-        size: Vector2::new(r.size.x + along_u, r.size.y + along_v),
-        yaw: r.yaw,
+        size: Vector2::new(extent(&along) + length, extent(&across)),
+        yaw,
     }
 }
 
@@ -213,6 +227,49 @@ mod tests {
         };
         assert!(!footprints_overlap(&a, &c, 0.0));
         assert!(footprints_overlap(&a, &c, 0.1));
+    }
+
+    /// A slide along the rectangle's own axis sweeps exactly the rectangle grown by the
+    /// slide; a slide at an angle sweeps a rectangle along the slide that holds every corner
+    /// of the start and the end, and no more than the rectangle's extent across it.
+    #[test]
+    fn a_slide_sweeps_one_rectangle_along_it() {
+        let r = Rectangle {
+            center: Point2::new(0.1, 0.5),
+            size: Vector2::new(0.1, 0.06),
+            yaw: 0.3,
+        };
+        let (u, _) = r.axes();
+        let along = swept(&r, &(r.center + u * 0.2));
+        assert!((along.size - Vector2::new(0.3, 0.06)).norm() < 1e-5, "{along:?}");
+        assert!((along.yaw - 0.3).abs() < 1e-5);
+
+        let turned = Rectangle {
+            yaw: std::f32::consts::FRAC_PI_4,
+            size: Vector2::new(0.08, 0.08),
+            ..r
+        };
+        for d in [
+            Vector2::new(0.2, 0.0),
+            Vector2::new(-0.15, 0.0),
+            Vector2::new(0.0, 0.1),
+        ] {
+            let end = Rectangle {
+                center: turned.center + d,
+                ..turned
+            };
+            let sweep = swept(&turned, &end.center);
+            let o = Obb2::from(&Rectangle {
+                size: sweep.size + Vector2::repeat(1e-4),
+                ..sweep
+            });
+            for c in turned.corners().iter().chain(end.corners().iter()) {
+                assert!(o.contains(c), "{d:?}: corner {c:?} outside {sweep:?}");
+            }
+            let across = 0.08 * std::f32::consts::SQRT_2;
+            assert!((sweep.size.y - across).abs() < 1e-4, "{d:?}: {sweep:?}");
+            assert!(sweep.yaw > -std::f32::consts::FRAC_PI_2 && sweep.yaw <= std::f32::consts::FRAC_PI_2);
+        }
     }
 
     #[test]

@@ -269,7 +269,10 @@ impl ShelfModel {
                 .filter(|&k| k != j)
                 .all(|k| !footprints_overlap(r, &self.footprint(b, k), gap))
         };
-        if !inside(&p.footprint, &self.extent.0, &self.extent.1) || !others_clear(&p.footprint) {
+        // (A push was kept within the extent, grown to where its object already stood over
+        // it, when the placements were drawn.)
+        let within = p.kind == MoveKind::Push || inside(&p.footprint, &self.extent.0, &self.extent.1);
+        if !within || !others_clear(&p.footprint) {
             return false;
         }
         match p.kind {

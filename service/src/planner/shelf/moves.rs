@@ -204,6 +204,14 @@ pub fn placements(
             );
             columns.survey_except(f, &except)
         };
+        // A push keeps within the support's extent, grown to where the object's fitted
+        // footprint already sticks out of it (a cylinder fitted at 45° pokes its corner over
+        // the front edge, and could otherwise only be pushed back).
+        let (plo, phi) = object
+            .footprint
+            .corners()
+            .iter()
+            .fold((lo, hi), |(a, b), c| (a.inf(c), b.sup(c)));
         // And along the support's axes where they differ from those by more than 20°
         // (a turned box or a cylinder slides along x as well as along its own axes).
         let mut directions = vec![side, -side, away];
@@ -230,7 +238,7 @@ pub fn placements(
                         ..object.footprint
                     };
                     requires |= met(&f, params.clearance, true);
-                    if !inside(&f, &lo, &hi) || requires.count_ones() > 1 || survey(&f, requires).2 {
+                    if !inside(&f, &plo, &phi) || requires.count_ones() > 1 || survey(&f, requires).2 {
                         break 'steps;
                     }
                 }
@@ -241,7 +249,10 @@ pub fn placements(
                 };
                 let requires = requires | met(&footprint, params.clearance, false);
                 let (cells, free, occupied) = survey(&footprint, requires);
-                if requires.count_ones() > 1 || !inside(&footprint, &lo, &hi) || occupied || free * 2 < cells
+                if requires.count_ones() > 1
+                    || !inside(&footprint, &plo, &phi)
+                    || occupied
+                    || free * 2 < cells
                 {
                     break;
                 }

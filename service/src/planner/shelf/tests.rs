@@ -184,6 +184,38 @@ fn a_search_without_room_to_remember_finds_the_same_plan() {
     });
 }
 
+/// Sim-study seed 1050043 (5 objects): a push-only cylinder fitted at 45° stood at the
+/// front, its fitted corner over the support's front edge, and hid the box that hid the
+/// target. Every push that kept the corner out there was refused, so it could only be
+/// pushed back, into that box. A push now keeps within the extent grown to where the
+/// object already stands, and the sideways pushes are valid moves.
+#[test]
+fn issue_7_an_object_over_the_front_edge_is_pushed_along_it() {
+    let mut front = object(0, 0.0, EXTENT.0.y + 0.03, 0.08, 0.08, 0.15, false);
+    front.footprint.yaw = std::f32::consts::FRAC_PI_4;
+    let over = front
+        .footprint
+        .corners()
+        .iter()
+        .map(|c| c.y)
+        .fold(f32::INFINITY, f32::min);
+    assert!(over < EXTENT.0.y, "the fitted corner is over the edge ({over})");
+    let p = params(2000);
+    with_scene(vec![front.clone()], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let mut actions = Vec::new();
+        model.actions(model.root(), &mut actions);
+        let sideways: Vec<f32> = actions
+            .iter()
+            .map(|a| model.placements_of(0)[a.placement as usize].footprint.center - front.footprint.center)
+            .filter(|d| d.y.abs() < 1e-4)
+            .map(|d| d.x)
+            .collect();
+        assert!(sideways.iter().any(|&x| x > 0.04), "no push right: {sideways:?}");
+        assert!(sideways.iter().any(|&x| x < -0.04), "no push left: {sideways:?}");
+    });
+}
+
 #[test]
 fn push_only_objects_are_never_picked() {
     let objects = vec![
