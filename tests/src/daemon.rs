@@ -37,6 +37,10 @@ pub fn config(port: u16, state_dir: &Path) -> DaemonConfig {
     c.zenoh.multicast = false;
     c.zenoh.gossip = false;
     c.limits.shutdown_grace_ms = 2_000;
+    // A debug build perceives a 307,200-point cloud in seconds, and tests run two at a time
+    // on these 2-core machines: a plan that names an observation may wait longer than the
+    // daemon's default 5 s (one CI run saw `issue_6_observe_then_plan_round_trip` time out).
+    c.limits.observation_wait_ms = 60_000;
     c
 }
 
