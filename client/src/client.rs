@@ -72,15 +72,31 @@ impl Client {
         encode(value, self.config.encoding).map_err(|e| ClientError::Codec(e.to_string()))
     }
 
-    async fn put<T: Serialize>(&self, key: &str, value: &T) -> Result<(), ClientError> {
+    /// Puts `value` on `key` once some subscriber (the daemon serving `scene`) matches it:
+    /// a put sent before the daemon's subscription has reached this session, just after
+    /// [`Client::connect`], would be dropped unheard. Waits at most the client timeout.
+    async fn put<T: Serialize>(&self, scene: &SceneId, key: &str, value: &T) -> Result<(), ClientError> {
         let bytes = self.encode(value)?;
-        self.session
-            .put(key, bytes)
+        let publisher = self
+            .session
+            .declare_publisher(key.to_string())
             .encoding(zenoh_encoding(self.config.encoding))
             // A cloud must not be dropped under load: block instead.
             .congestion_control(CongestionControl::Block)
             .await
-            .map_err(zenoh_error)
+            .map_err(zenoh_error)?;
+        let started = std::time::Instant::now();
+        while !publisher.matching_status().await.map_err(zenoh_error)?.matching() {
+            if started.elapsed() >= self.config.timeout {
+                return Err(ClientError::NoDaemon {
+                    scene: scene.as_str().to_string(),
+                    key: key.to_string(),
+                });
+            }
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
+        publisher.put(bytes).await.map_err(zenoh_error)?;
+        publisher.undeclare().await.map_err(zenoh_error)
     }
 
     /// Sends one query and returns the first reply (a daemon's refusal is
@@ -139,10 +155,12 @@ impl Client {
         }
     }
 
-    /// Sends an observation (a put: its integration is confirmed by an
-    /// `observation_integrated` event, or by a plan naming its sequence number).
+    /// Sends an observation (a put, sent once a daemon subscribes to the scene's key, else
+    /// [`ClientError::NoDaemon`] after the client timeout; its integration is confirmed by
+    /// an `observation_integrated` event, or by a plan naming its sequence number).
     pub async fn observe(&self, scene: &SceneId, observation: &ObservationPut) -> Result<(), ClientError> {
-        self.put(&SceneKey::Observation.of(scene), observation).await
+        self.put(scene, &SceneKey::Observation.of(scene), observation)
+            .await
     }
 
     /// Asks for a plan; waits the request's deadline plus the client timeout.
@@ -177,7 +195,7 @@ impl Client {
 
     /// Reports what was executed (a put; applied in order with the scene's observations).
     pub async fn report(&self, scene: &SceneId, executed: &ExecutedPut) -> Result<(), ClientError> {
-        self.put(&SceneKey::Executed.of(scene), executed).await
+        self.put(scene, &SceneKey::Executed.of(scene), executed).await
     }
 
     /// Forgets a scene.
