@@ -69,7 +69,9 @@ pub fn convex_hull(points: &[Point2]) -> Vec<Point2> {
     hull
 }
 
-fn normalise_yaw(mut yaw: f32, mut size: Vector2) -> (f32, Vector2) {
+/// `yaw` brought into (-π/2, π/2], the range of every [`Rectangle::yaw`] (a rectangle
+/// turned by π is the same rectangle).
+pub fn footprint_yaw(mut yaw: f32) -> f32 {
     use std::f32::consts::{FRAC_PI_2, PI};
     while yaw > FRAC_PI_2 {
         yaw -= PI;
@@ -77,6 +79,12 @@ fn normalise_yaw(mut yaw: f32, mut size: Vector2) -> (f32, Vector2) {
     while yaw <= -FRAC_PI_2 {
         yaw += PI;
     }
+    yaw
+}
+
+fn normalise_yaw(yaw: f32, mut size: Vector2) -> (f32, Vector2) {
+    use std::f32::consts::FRAC_PI_2;
+    let mut yaw = footprint_yaw(yaw);
     // Prefer the axis closest to support x as the first one.
     if yaw.abs() > std::f32::consts::FRAC_PI_4 {
         yaw = if yaw > 0.0 {

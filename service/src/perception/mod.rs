@@ -17,7 +17,7 @@ pub use cloud::{CameraCloud, decode};
 pub use config::{PerceptionConfig, PlaneConfig, Workspace};
 pub use crop::crop;
 pub use error::PerceptionError;
-pub use footprint::{Rectangle, convex_hull, min_area_rectangle};
+pub use footprint::{Rectangle, convex_hull, footprint_yaw, min_area_rectangle};
 pub use frame::SupportFrame;
 pub use intrinsics::{Intrinsics, estimate_intrinsics};
 pub use objects::ObjectBox;

@@ -2,7 +2,7 @@
 //! axes), segments against upright boxes (slabs), and a low-discrepancy sequence.
 
 use crate::math::{Point2, Point3, Vector2, Vector3};
-use crate::perception::Rectangle;
+use crate::perception::{Rectangle, footprint_yaw};
 use crate::world::UprightBox;
 
 /// A footprint with its axes worked out once (the hot loops test thousands of them).
@@ -174,17 +174,10 @@ pub fn swept(r: &Rectangle, to: &Point2) -> Rectangle {
     let across = Vector2::new(-along.y, along.x);
     let (u, v) = r.axes();
     let extent = |a: &Vector2| r.size.x * u.dot(a).abs() + r.size.y * v.dot(a).abs();
-    let mut yaw = along.y.atan2(along.x);
-    // Footprints keep yaw in (-π/2, π/2] (a rectangle turned by π is the same).
-    if yaw > std::f32::consts::FRAC_PI_2 {
-        yaw -= std::f32::consts::PI;
-    } else if yaw <= -std::f32::consts::FRAC_PI_2 {
-        yaw += std::f32::consts::PI;
-    }
     Rectangle {
         center: nalgebra::center(&r.center, to),
         size: Vector2::new(extent(&along) + length, extent(&across)),
-        yaw,
+        yaw: footprint_yaw(along.y.atan2(along.x)),
     }
 }
 

@@ -3,7 +3,7 @@
 //! so far. Predicting a move is a few bitset operations: a sample is revealed when nothing
 //! that never moves hides it and no object, where it now stands, does.
 
-use super::geometry::{approach_corridor, footprints_overlap, inside};
+use super::geometry::{approach_corridor, footprints_overlap};
 use super::moves::{MoveKind, Placement, placements};
 use super::samples::{FreeColumns, TargetSamples, hidden_by, sample_targets};
 use super::scene::{ShelfObject, ShelfParams, ShelfScene};
@@ -269,10 +269,9 @@ impl ShelfModel {
                 .filter(|&k| k != j)
                 .all(|k| !footprints_overlap(r, &self.footprint(b, k), gap))
         };
-        // (A push was kept within the extent, grown to where its object already stood over
-        // it, when the placements were drawn.)
-        let within = p.kind == MoveKind::Push || inside(&p.footprint, &self.extent.0, &self.extent.1);
-        if !within || !others_clear(&p.footprint) {
+        // Every destination was drawn inside the support's extent (a push's grown to where
+        // its object already stood over it), so only the other objects are checked here.
+        if !others_clear(&p.footprint) {
             return false;
         }
         match p.kind {

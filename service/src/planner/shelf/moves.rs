@@ -7,7 +7,7 @@ use super::geometry::{footprints_overlap, halton, inside, swept};
 use super::samples::FreeColumns;
 use super::scene::{ShelfParams, ShelfScene};
 use crate::math::{Point2, Vector2};
-use crate::perception::Rectangle;
+use crate::perception::{Rectangle, footprint_yaw};
 
 /// How an object is moved.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -48,9 +48,7 @@ pub struct Placement {
 
 /// `yaw` turned by a quarter, kept in (-π/2, π/2] like every footprint's.
 fn quarter_turn(yaw: f32) -> f32 {
-    use std::f32::consts::{FRAC_PI_2, PI};
-    let turned = yaw + FRAC_PI_2;
-    if turned > FRAC_PI_2 { turned - PI } else { turned }
+    footprint_yaw(yaw + std::f32::consts::FRAC_PI_2)
 }
 
 fn arm_for(scene: &ShelfScene, params: &ShelfParams, at: &Point2) -> Option<Arm> {
