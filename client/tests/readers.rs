@@ -11,7 +11,7 @@ fn fixture(name: &str) -> Vec<u8> {
     let path = PathBuf::from(
         std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| env!("CARGO_MANIFEST_DIR").into()),
     )
-    .join("../../shared/fixtures/real")
+    .join("../fixtures/real")
     .join(name);
     std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }

@@ -205,6 +205,13 @@ pub fn parse(key: &str) -> Option<(SceneId, SceneKey)> {
     Some((SceneId::new(scene).ok()?, part))
 }
 
+/// The one key expression a daemon answers queries on for the scenes `owned` names
+/// (`rummage/<owned>/**`): every part, so that a query on a part that is not a query (or
+/// does not exist) is answered with the `key` error instead of nothing.
+pub fn scene_queries(owned: &ScenePattern) -> String {
+    format!("{ROOT}/{}/**", owned.chunk)
+}
+
 /// The liveliness token of daemon `id`.
 pub fn daemon_token(id: &SceneId) -> String {
     format!("{DAEMONS}/{}", id.as_str())

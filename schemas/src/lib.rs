@@ -17,6 +17,7 @@ pub mod ros2;
 pub mod store;
 pub mod study;
 pub mod world;
+mod words;
 
 pub use codec::{CodecError, Encoding, decode, encode};
 

@@ -35,10 +35,13 @@ pub struct SceneRecord {
     pub last_sequence: Option<u64>,
     /// The latest plan.
     pub last_plan: Option<PlanReport>,
-    /// The latest executed report's iteration applied (a repeated report is ignored).
+    /// The latest iteration an executed report applied outcomes of.
     pub executed_iteration: Option<u64>,
     /// Moves that failed in this scene, oldest first: not planned again.
     pub failed_moves: Vec<FailedMoveRecord>,
+    /// The action indices of `executed_iteration`'s plan whose outcomes are applied, sorted
+    /// (an outcome for one of them again is ignored).
+    pub executed_actions: Vec<u32>,
 }
 
 /// A move that failed: a pick-and-place the robot reported failed, or a push that stopped
@@ -53,6 +56,68 @@ pub struct FailedMoveRecord {
     pub from: PlanarPose,
     /// Where the move was to take it.
     pub to: PlanarPose,
+}
+
+/// [`SceneRecord`] as written before outcomes were kept per action (read back, never
+/// written): a report for `executed_iteration` had applied all of its outcomes at once.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneRecordV2 {
+    /// [`SceneRecord::version`].
+    pub version: u16,
+    /// [`SceneRecord::scene`].
+    pub scene: String,
+    /// [`SceneRecord::model_from_world`].
+    pub model_from_world: Pose3,
+    /// [`SceneRecord::model_from_camera`].
+    pub model_from_camera: Pose3,
+    /// [`SceneRecord::intrinsics`].
+    pub intrinsics: CameraIntrinsics,
+    /// [`SceneRecord::extent`].
+    pub extent: [f32; 4],
+    /// [`SceneRecord::objects`].
+    pub objects: Vec<ObjectInfo>,
+    /// [`SceneRecord::world`].
+    pub world: WorldSnapshot,
+    /// [`SceneRecord::iteration`].
+    pub iteration: u64,
+    /// [`SceneRecord::observations`].
+    pub observations: u64,
+    /// [`SceneRecord::last_sequence`].
+    pub last_sequence: Option<u64>,
+    /// [`SceneRecord::last_plan`].
+    pub last_plan: Option<PlanReport>,
+    /// [`SceneRecord::executed_iteration`].
+    pub executed_iteration: Option<u64>,
+    /// [`SceneRecord::failed_moves`].
+    pub failed_moves: Vec<FailedMoveRecord>,
+}
+
+impl From<SceneRecordV2> for SceneRecord {
+    fn from(r: SceneRecordV2) -> Self {
+        // The old rule applied a report's outcomes all at once: every action of the plan
+        // reported on counts as applied.
+        let executed_actions = match (&r.last_plan, r.executed_iteration) {
+            (Some(plan), Some(done)) if done == r.iteration => (0..plan.actions.len() as u32).collect(),
+            _ => Vec::new(),
+        };
+        Self {
+            version: r.version,
+            scene: r.scene,
+            model_from_world: r.model_from_world,
+            model_from_camera: r.model_from_camera,
+            intrinsics: r.intrinsics,
+            extent: r.extent,
+            objects: r.objects,
+            world: r.world,
+            iteration: r.iteration,
+            observations: r.observations,
+            last_sequence: r.last_sequence,
+            last_plan: r.last_plan,
+            executed_iteration: r.executed_iteration,
+            failed_moves: r.failed_moves,
+            executed_actions,
+        }
+    }
 }
 
 /// [`SceneRecord`] as written before failed moves were kept (read back, never written).
@@ -86,7 +151,7 @@ pub struct SceneRecordV1 {
     pub executed_iteration: Option<u64>,
 }
 
-impl From<SceneRecordV1> for SceneRecord {
+impl From<SceneRecordV1> for SceneRecordV2 {
     fn from(r: SceneRecordV1) -> Self {
         Self {
             version: r.version,

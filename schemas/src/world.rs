@@ -14,10 +14,15 @@ pub struct WorldSnapshot {
     pub origin: [f32; 3],
     /// Voxels along x, y, z (multiples of 8).
     pub dims: [u32; 3],
-    /// Per 8 x 8 x 8 brick: 0 unknown, 1 free, 2 occupied (uniform), or 3 + n for dense
+    /// Per 8 x 8 x 8 brick, x fastest then y then z over the brick grid (`dims / 8`
+    /// bricks along each axis): 0 unknown, 1 free, 2 occupied (uniform), or 3 + n for dense
     /// brick n.
     pub slots: Vec<u32>,
-    /// Dense bricks, 16 little-endian words each, 2 bits a voxel, x fastest.
+    /// Dense bricks, 16 words each: voxel (x, y, z) of a brick, each 0..8, is number
+    /// x + 8 y + 64 z, held in word number / 32 at bits 2 (number % 32) and up; 0 unknown,
+    /// 1 free, 2 occupied. In JSON, base64 of the words' little-endian bytes (128 bytes a
+    /// brick), so that every language reads them exactly.
+    #[serde(with = "crate::words")]
     pub bricks: Vec<u64>,
 }
 

@@ -9,14 +9,14 @@ use rummage_service::perception::{PerceptionConfig, Workspace, decode, perceive,
 fn fixture() -> Option<Vec<u8>> {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../shared/fixtures/real/floor_laptop_box.pcd"
+        "/../fixtures/real/floor_laptop_box.pcd"
     );
     std::fs::read(path).ok()
 }
 
 fn whole_perception(c: &mut Criterion) {
     let Some(bytes) = fixture() else {
-        eprintln!("../shared/fixtures/real/floor_laptop_box.pcd is missing: nothing to measure");
+        eprintln!("fixtures/real/floor_laptop_box.pcd is missing: nothing to measure");
         return;
     };
     let cloud = read_pcd(&bytes, 5_000_000).expect("the fixture reads").cloud;

@@ -11,7 +11,7 @@ use rummage_service::world::{SensorModel, map_clouds, scene_frame};
 fn integrate_fixture(c: &mut Criterion) {
     let path = concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../shared/fixtures/real/floor_laptop_box.pcd"
+        "/../fixtures/real/floor_laptop_box.pcd"
     );
     let Ok(bytes) = std::fs::read(path) else {
         eprintln!("{path} is missing: nothing to measure");

@@ -1,4 +1,4 @@
-//! `rummage perceive` end to end on the real fixtures in `../shared` (issue 3).
+//! `rummage perceive` end to end on the real fixtures in `fixtures/real` (issue 3).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a test fails loudly on bad data
 
 #[allow(dead_code)] // each test crate uses a part of it

@@ -126,10 +126,10 @@ pub async fn raw_session(endpoint: &str) -> zenoh::Session {
     zenoh::open(c).await.unwrap()
 }
 
-/// The real cloud the tests observe (`../shared/fixtures/real/floor_laptop_box.pcd`).
+/// The real cloud the tests observe (`fixtures/real/floor_laptop_box.pcd`).
 pub fn fixture_observation(sequence: u64) -> ObservationPut {
-    let path = crate::shared_fixtures().join("real/floor_laptop_box.pcd");
-    let bytes = std::fs::read(&path).expect("the fixture is there (../shared/fixtures)");
+    let path = crate::fixtures().join("real/floor_laptop_box.pcd");
+    let bytes = std::fs::read(&path).expect("the fixture is there (fixtures/real)");
     let file = rummage_client::cloud::read_cloud_file("floor_laptop_box.pcd", &bytes, 5_000_000)
         .expect("the fixture reads");
     observation(file.cloud, sequence)

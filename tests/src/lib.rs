@@ -15,9 +15,9 @@ pub fn workspace_root() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(".."))
 }
 
-/// The read-only fixtures shared beside the repository (`../shared/fixtures`).
-pub fn shared_fixtures() -> PathBuf {
-    workspace_root().join("../shared/fixtures")
+/// The fixtures committed with the repository (`fixtures/`).
+pub fn fixtures() -> PathBuf {
+    workspace_root().join("fixtures")
 }
 
 /// Every `.rs` file under `dir`, recursively, sorted.

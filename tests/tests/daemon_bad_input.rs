@@ -77,7 +77,9 @@ async fn issue_6_bad_input_is_refused_with_typed_errors_and_the_daemon_keeps_run
     assert_eq!(e.code, ErrorCode::Version, "{e:?}");
     assert!(e.message.contains('9'), "{e:?}");
     let e = refused(&raw, &plan_key, b"not json".to_vec(), json.clone()).await;
-    assert_eq!(e.code, ErrorCode::Version, "no version to read: {e:?}");
+    assert_eq!(e.code, ErrorCode::Decode, "not JSON at all: {e:?}");
+    let e = refused(&raw, &plan_key, br#"{"horizon":1}"#.to_vec(), json.clone()).await;
+    assert_eq!(e.code, ErrorCode::Version, "JSON with no version to read: {e:?}");
 
     let absurd = [
         PlanRequest {

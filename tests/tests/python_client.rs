@@ -7,7 +7,7 @@ use std::process::Command;
 use std::time::Duration;
 
 use rummage_tests::daemon::{Process, endpoint, free_port, wait_for_daemon};
-use rummage_tests::{shared_fixtures, workspace_root};
+use rummage_tests::{fixtures, workspace_root};
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn issue_6_python_client_plans_a_pcd_file() {
@@ -28,7 +28,7 @@ async fn issue_6_python_client_plans_a_pcd_file() {
             .arg(workspace_root().join("client/python/plan_pcd.py"))
             .args(["--connect", &endpoint(port), "--scene", "py", "--json"])
             .args(["--target-samples", "2000", "--placement-samples", "10"])
-            .arg(shared_fixtures().join("real/floor_laptop_box.pcd"))
+            .arg(fixtures().join("real/floor_laptop_box.pcd"))
             .output()
             .expect("python runs")
     })

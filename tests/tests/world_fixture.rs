@@ -11,10 +11,10 @@ use rummage_service::world::{
     SensorModel, UprightBox, VoxelState, WorldModel, map_clouds, read_octomap_counts, scene_frame,
     write_octomap,
 };
-use rummage_tests::{shared_fixtures, workspace_root};
+use rummage_tests::{fixtures, workspace_root};
 
 fn fixture() -> CameraCloud {
-    let path = shared_fixtures().join("real/floor_laptop_box.pcd");
+    let path = fixtures().join("real/floor_laptop_box.pcd");
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
     decode(&read_pcd(&bytes, 5_000_000).unwrap().cloud, 5_000_000).unwrap()
 }

@@ -104,6 +104,22 @@ fn versions_are_read_before_the_rest() {
 }
 
 #[test]
+fn issue_14_truncated_json_is_malformed_not_versionless() {
+    let truncated = br#"{"version":1,"horizon":"#;
+    assert!(matches!(
+        check_version(truncated, Encoding::Json),
+        Err(VersionError::Malformed { line: 1, .. })
+    ));
+    assert!(matches!(
+        check_version(b"{\"version\":", Encoding::Json),
+        Err(VersionError::Malformed { .. })
+    ));
+    // Valid JSON whose version cannot be read is still `Missing`.
+    assert_eq!(check_version(br#"{"horizon":1}"#, Encoding::Json), Err(VersionError::Missing));
+    assert_eq!(check_version(br#"{"version":"one"}"#, Encoding::Json), Err(VersionError::Missing));
+}
+
+#[test]
 fn mimes_name_encodings() {
     assert_eq!(Encoding::from_mime("application/json"), Some(Encoding::Json));
     assert_eq!(Encoding::from_mime("zenoh/bytes"), Some(Encoding::Bincode));

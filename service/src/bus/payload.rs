@@ -1,7 +1,7 @@
 //! Payloads in and out: the Zenoh encoding picks bincode or JSON, the version is checked
 //! before the rest is decoded, and replies go out in the request's encoding.
 
-use rummage_schemas::bus::{ErrorReply, check_version};
+use rummage_schemas::bus::{ErrorReply, VersionError, check_version};
 use rummage_schemas::{Encoding, PROTOCOL_VERSION, decode, encode};
 use serde::Serialize;
 use serde::de::DeserializeOwned;
@@ -19,7 +19,10 @@ pub fn encoding_of(encoding: Option<&zenoh::bytes::Encoding>) -> Result<Encoding
 
 /// Decodes a request after checking its protocol version.
 pub fn decode_request<T: DeserializeOwned>(bytes: &[u8], encoding: Encoding) -> Result<T, RequestError> {
-    check_version(bytes, encoding).map_err(|e| RequestError::Version(e.to_string()))?;
+    check_version(bytes, encoding).map_err(|e| match e {
+        VersionError::Malformed { .. } => RequestError::Decode(e.to_string()),
+        VersionError::Missing | VersionError::Unsupported { .. } => RequestError::Version(e.to_string()),
+    })?;
     decode(bytes, encoding).map_err(|e| RequestError::Decode(e.to_string()))
 }
 

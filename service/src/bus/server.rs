@@ -99,15 +99,13 @@ pub async fn serve(
             .map_err(|e| declare_error(&key, e))?;
         subscribers.push((part, sub));
     }
-    let mut queryables = Vec::new();
-    for part in [SceneKey::Plan, SceneKey::World, SceneKey::Reset] {
-        let key = part.of_scenes(options.owned);
-        let q = session
-            .declare_queryable(&key)
-            .await
-            .map_err(|e| declare_error(&key, e))?;
-        queryables.push(q);
-    }
+    // One queryable over every part of the owned scenes: plan, world and reset are answered,
+    // any other part gets the `key` error (a query nothing matched would get no reply).
+    let queries_key = keys::scene_queries(options.owned);
+    let scene_queries = session
+        .declare_queryable(&queries_key)
+        .await
+        .map_err(|e| declare_error(&queries_key, e))?;
     let status = session
         .declare_queryable(&status_key)
         .await
@@ -134,7 +132,7 @@ pub async fn serve(
             }
         });
     }
-    for q in queryables.into_iter().chain([status]) {
+    for q in [scene_queries, status] {
         let (scenes, stop, queries) = (scenes.clone(), stop.clone(), queries.clone());
         loops.spawn(async move {
             loop {
@@ -211,9 +209,12 @@ async fn on_put(
         SceneKey::Observation => decode_request::<ObservationPut>(&bytes, enc)
             .and_then(|put| scenes.observe(&scene, put))
             .map(|pending| count_refusal(scenes, tasks, pending)),
-        _ => decode_request::<ExecutedPut>(&bytes, enc)
+        SceneKey::Executed => decode_request::<ExecutedPut>(&bytes, enc)
             .and_then(|put| scenes.executed(&scene, put))
             .map(|pending| count_refusal(scenes, tasks, pending)),
+        SceneKey::Plan | SceneKey::World | SceneKey::Reset | SceneKey::Events => {
+            Err(RequestError::Key(key.clone()))
+        }
     });
     // A refused put has no reply: it becomes an error event on the scene.
     if let Err(e) = queued {
@@ -317,6 +318,6 @@ async fn answer(
             let _: rummage_schemas::bus::ResetRequest = decode_request(bytes, encoding)?;
             encode_reply(&scenes.reset(&scene).await?, encoding)
         }
-        _ => Err(RequestError::Key(key.to_string())),
+        SceneKey::Observation | SceneKey::Executed | SceneKey::Events => Err(RequestError::Key(key.to_string())),
     }
 }

@@ -142,9 +142,10 @@ impl Actor {
     async fn plan(&mut self, mut request: PlanRequest) -> Result<PlanReply, RequestError> {
         let started = Instant::now();
         check_plan(&request)?;
-        if let Some(put) = request.observation.take() {
-            self.observe(Box::new(put)).await?;
-        }
+        let observed = match request.observation.take() {
+            Some(put) => Some(self.observe(Box::new(put)).await?),
+            None => None,
+        };
         if let Some(wanted) = request.after_sequence
             && self.scene.last_sequence().is_none_or(|s| s < wanted)
         {
@@ -181,7 +182,7 @@ impl Actor {
             () = self.cx.shutdown.cancelled() => return Err(RequestError::ShuttingDown),
         };
         let total_ms = started.elapsed().as_secs_f64() * 1e3;
-        let (iteration, report) = self.scene.commit_plan(&plan, total_ms);
+        let (iteration, report) = self.scene.commit_plan(&plan, total_ms, observed.as_ref());
         self.persist().await?;
         self.cx.stats.count(Counter::Plan);
         self.cx.stats.plan_latency(total_ms);

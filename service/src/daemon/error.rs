@@ -15,7 +15,7 @@ pub enum RequestError {
     #[error("{0}")]
     Version(String),
     /// The key names no valid scene or part.
-    #[error("bad key {0:?}")]
+    #[error("no query is answered on {0:?} (the queries are rummage/<scene>/plan, world and reset)")]
     Key(String),
     /// The cloud has more points than the daemon accepts.
     #[error("{0}")]

@@ -8,6 +8,8 @@ mod run;
 mod scene;
 mod scenes;
 mod stats;
+#[cfg(test)]
+mod tests;
 
 pub use actor::now_ms;
 pub use args::{DaemonArgs, config_toml};

@@ -50,6 +50,8 @@ pub struct Scene {
     last_sequence: Option<u64>,
     last_plan: Option<PlanReport>,
     executed_iteration: Option<u64>,
+    /// The action indices of `executed_iteration`'s plan already applied, sorted.
+    executed_actions: Vec<u32>,
 }
 
 /// What an integrated observation did.
@@ -61,6 +63,10 @@ pub struct Integrated {
     pub objects: u32,
     /// Voxels changed.
     pub changed: u64,
+    /// Decoding the cloud and perceiving it.
+    pub perceive_time: std::time::Duration,
+    /// Framing the cloud and integrating it into the world model.
+    pub map_time: std::time::Duration,
 }
 
 /// Everything a plan needs, detached from the scene so it runs on another thread.
@@ -154,6 +160,7 @@ impl Scene {
             last_sequence: None,
             last_plan: None,
             executed_iteration: None,
+            executed_actions: Vec::new(),
         }
     }
 
@@ -209,8 +216,11 @@ impl Scene {
             None => None,
         };
         let config = perception_config(put, world_from_camera, limits)?;
+        let perceive_started = std::time::Instant::now();
         let cloud = decode(&put.cloud, limits.max_points).map_err(perception_error)?;
         let perception: Perception = perceive_decoded(&cloud, &config).map_err(perception_error)?;
+        let perceive_time = perceive_started.elapsed();
+        let map_started = std::time::Instant::now();
         let k = given
             .or_else(|| estimate_intrinsics(&cloud))
             .unwrap_or(Intrinsics::KINECT);
@@ -263,6 +273,8 @@ impl Scene {
             sequence: put.sequence,
             objects,
             changed,
+            perceive_time,
+            map_time: map_started.elapsed(),
         })
     }
 
@@ -295,10 +307,17 @@ impl Scene {
     }
 
     /// Records a finished plan as the next iteration; returns the report and its iteration.
-    pub fn commit_plan(&mut self, plan: &ShelfPlan, total_ms: f64) -> (u64, PlanReport) {
+    /// `observed` is the observation the plan request carried, if it carried one (its
+    /// perception and mapping times go into the report).
+    pub fn commit_plan(
+        &mut self,
+        plan: &ShelfPlan,
+        total_ms: f64,
+        observed: Option<&Integrated>,
+    ) -> (u64, PlanReport) {
         let timings = PlanTimings {
-            perceive: 0.0,
-            map: 0.0,
+            perceive: observed.map_or(0.0, |o| millis(o.perceive_time)),
+            map: observed.map_or(0.0, |o| millis(o.map_time)),
             sample: millis(plan.sample_time),
             plan: millis(plan.plan_time),
             total: total_ms,
@@ -321,19 +340,30 @@ impl Scene {
         }
     }
 
-    /// Applies what the robot (or a person) did; returns the moves applied. A report for
-    /// an iteration already applied is ignored (puts may be repeated).
+    /// Applies what the robot (or a person) did; returns the moves applied.
+    ///
+    /// Outcomes accumulate per action of the latest plan, idempotent by index: each index is
+    /// applied once, so a repeated report changes nothing and the outcomes of one plan may
+    /// come in several reports. A repeat of a report for an earlier plan is ignored; new
+    /// outcomes for an earlier plan are refused. Manual moves are absolute poses and are
+    /// applied whenever they come (a repeat puts the object where it already is).
     pub fn executed(&mut self, put: &ExecutedPut) -> Result<u32, RequestError> {
         let mapped = self
             .mapped
             .as_mut()
             .ok_or_else(|| RequestError::UnknownScene(self.id.clone()))?;
-        if self.executed_iteration.is_some_and(|done| put.iteration <= done) && put.manual.is_empty() {
-            return Ok(0);
-        }
         let mut moves: Vec<(u32, PlanarPose)> = Vec::new();
         let mut failed = Vec::new();
-        if !put.outcomes.is_empty() {
+        let mut applied = if self.executed_iteration == Some(put.iteration) {
+            self.executed_actions.clone()
+        } else {
+            Vec::new()
+        };
+        let already = |index: u32, applied: &[u32]| applied.binary_search(&index).is_ok();
+        let repeat_of_earlier = put.iteration < self.iteration
+            && self.executed_iteration == Some(put.iteration)
+            && put.outcomes.iter().all(|o| already(o.index, &applied));
+        if !put.outcomes.is_empty() && !repeat_of_earlier {
             let plan = self
                 .last_plan
                 .as_ref()
@@ -352,6 +382,10 @@ impl Scene {
                         plan.actions.len()
                     ))
                 })?;
+                let Err(at) = applied.binary_search(&outcome.index) else {
+                    continue;
+                };
+                applied.insert(at, outcome.index);
                 match (&outcome.reached, outcome.succeeded) {
                     (Some(reached), _) => moves.push((action.object, reached.clone())),
                     (None, true) => moves.push((action.object, action.to.clone())),
@@ -361,7 +395,6 @@ impl Scene {
                     failed.extend(failed_move(action, outcome.reached.as_ref()));
                 }
             }
-            self.executed_iteration = Some(put.iteration);
         }
         moves.extend(put.manual.iter().map(|m| (m.object, m.to.clone())));
         for (object, _) in &moves {
@@ -370,6 +403,10 @@ impl Scene {
                     "no object {object} in the scene"
                 )));
             }
+        }
+        if !put.outcomes.is_empty() && !repeat_of_earlier {
+            self.executed_iteration = Some(put.iteration);
+            self.executed_actions = applied;
         }
         mapped.failed.extend(failed);
         let excess = mapped.failed.len().saturating_sub(MAX_FAILED_MOVES);
@@ -450,6 +487,7 @@ impl Scene {
             last_plan: self.last_plan.clone(),
             executed_iteration: self.executed_iteration,
             failed_moves: m.failed.iter().map(failed_move_record).collect(),
+            executed_actions: self.executed_actions.clone(),
         })
     }
 
@@ -478,6 +516,7 @@ impl Scene {
             last_sequence: record.last_sequence,
             last_plan: record.last_plan.clone(),
             executed_iteration: record.executed_iteration,
+            executed_actions: record.executed_actions.clone(),
         })
     }
 }

@@ -69,7 +69,7 @@ impl InProcessPlanner {
 
     /// Commits `plan` as the next iteration, as the daemon does before it replies.
     pub fn commit(&mut self, plan: &ShelfPlan, total_ms: f64) -> PlanReply {
-        let (iteration, report) = self.scene.commit_plan(plan, total_ms);
+        let (iteration, report) = self.scene.commit_plan(plan, total_ms, None);
         self.scene.plan_reply(iteration, report)
     }
 }

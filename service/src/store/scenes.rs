@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use redb::{Database, ReadableTable, TableDefinition};
-use rummage_schemas::store::{SceneRecord, SceneRecordV1};
+use rummage_schemas::store::{SceneRecord, SceneRecordV1, SceneRecordV2};
 use rummage_schemas::{Encoding, decode, encode};
 
 const SCENES: TableDefinition<&str, &[u8]> = TableDefinition::new("scenes");
@@ -42,11 +42,13 @@ pub struct Unreadable {
     pub reason: String,
 }
 
-/// A stored record: the current layout, or the one before failed moves were kept (read as
-/// a scene with none). On failure, the current layout's error.
+/// A stored record: the current layout, the one before outcomes were kept per action, or
+/// the one before failed moves were kept (read as a scene with none). On failure, the
+/// current layout's error.
 fn decode_record(bytes: &[u8]) -> Result<SceneRecord, rummage_schemas::CodecError> {
     decode::<SceneRecord>(bytes, Encoding::Bincode).or_else(|e| {
-        decode::<SceneRecordV1>(bytes, Encoding::Bincode)
+        decode::<SceneRecordV2>(bytes, Encoding::Bincode)
+            .or_else(|_| decode::<SceneRecordV1>(bytes, Encoding::Bincode).map(SceneRecordV2::from))
             .map(SceneRecord::from)
             .map_err(|_| e)
     })
@@ -156,7 +158,7 @@ mod tests {
         let old = v1();
         let bytes = encode(&old, Encoding::Bincode).expect("encodes");
         let read = decode_record(&bytes).expect("the old layout decodes");
-        assert_eq!(read, SceneRecord::from(old));
+        assert_eq!(read, SceneRecord::from(SceneRecordV2::from(old)));
         assert!(read.failed_moves.is_empty());
 
         let mut new = read;

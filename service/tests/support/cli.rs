@@ -3,10 +3,10 @@
 use std::path::PathBuf;
 use std::process::{Command, Output};
 
-/// A file of `../shared/fixtures/real`, as a path string.
+/// A file of `fixtures/real` (committed with the repository), as a path string.
 pub fn fixture(name: &str) -> String {
     let root = std::env::var("CARGO_MANIFEST_DIR").unwrap_or_else(|_| env!("CARGO_MANIFEST_DIR").into());
-    let path = PathBuf::from(root).join("../../shared/fixtures/real").join(name);
+    let path = PathBuf::from(root).join("../fixtures/real").join(name);
     assert!(path.exists(), "fixture {} is missing", path.display());
     path.to_string_lossy().into_owned()
 }
