@@ -35,7 +35,7 @@ pub mod datatype {
 }
 
 /// One field of each point (`sensor_msgs/msg/PointField`).
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PointField {
     /// Name: `x`, `y`, `z`, `rgb`, `rgba`, ...
     pub name: String,
@@ -51,7 +51,7 @@ pub struct PointField {
 ///
 /// `height > 1` means organized: `data` holds `height` rows of `width` points, as the
 /// camera's pixels. Invalid points are NaN.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PointCloud2 {
     /// Rows (1 for an unorganized cloud).
     pub height: u32,
@@ -67,6 +67,7 @@ pub struct PointCloud2 {
     pub row_step: u32,
     /// `row_step * height` bytes; base64 in JSON.
     #[serde(with = "crate::bytes")]
+    #[schemars(with = "String")]
     pub data: Vec<u8>,
     /// Whether every point is valid (no NaN).
     pub is_dense: bool,

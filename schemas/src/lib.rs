@@ -16,8 +16,8 @@ pub mod plan;
 pub mod ros2;
 pub mod store;
 pub mod study;
-pub mod world;
 mod words;
+pub mod world;
 
 pub use codec::{CodecError, Encoding, decode, encode};
 

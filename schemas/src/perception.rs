@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// Point counts through the crop.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PointCounts {
     /// Points in the cloud.
     pub total: usize,
@@ -16,7 +16,7 @@ pub struct PointCounts {
 
 /// The support plane `normal · p + offset = 0` in the camera frame, normal towards the
 /// camera.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SupportInfo {
     /// Unit normal, camera frame.
     pub normal: [f32; 3],
@@ -27,7 +27,7 @@ pub struct SupportInfo {
 }
 
 /// One object as a box in the support frame.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ObjectInfo {
     /// Object id (left to right); plans name objects by it.
     pub id: u32,
@@ -54,7 +54,7 @@ pub struct ObjectInfo {
 }
 
 /// Per-stage times, milliseconds (medians over `--repeat` runs).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PerceptionTimings {
     /// Decoding and cropping.
     pub crop: f64,
@@ -71,7 +71,7 @@ pub struct PerceptionTimings {
 }
 
 /// The report of `rummage perceive --json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PerceptionReport {
     /// Point counts.
     pub points: PointCounts,

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// An object's box.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct BoxPose {
     /// Centre, metres.
     pub center: [f32; 3],
@@ -15,7 +15,7 @@ pub struct BoxPose {
 }
 
 /// A footprint pose on the support.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PlanarPose {
     /// Footprint centre x, y and the support (z = 0), metres.
     pub position: [f32; 3],
@@ -24,7 +24,7 @@ pub struct PlanarPose {
 }
 
 /// One planned manipulation.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PlannedAction {
     /// The object id perception reports for the same cloud.
     pub object: u32,
@@ -47,7 +47,7 @@ pub struct PlannedAction {
 }
 
 /// Target sample counts.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SampleCounts {
     /// Drawn.
     pub target: usize,
@@ -56,7 +56,7 @@ pub struct SampleCounts {
 }
 
 /// Stage times, milliseconds (medians over `--repeat`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PlanTimings {
     /// Perception.
     pub perceive: f64,
@@ -71,7 +71,7 @@ pub struct PlanTimings {
 }
 
 /// The report of `rummage plan-offline --json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PlanReport {
     /// `target_visible`, `explored`, `planned`, `no_moves_left` or `no_informative_plan`.
     pub status: String,

@@ -4,7 +4,7 @@
 use serde::{Deserialize, Serialize};
 
 /// A world model snapshot (bincode), canonical: equal models give equal bytes.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct WorldSnapshot {
     /// [`crate::PROTOCOL_VERSION`] when written.
     pub version: u16,
@@ -23,11 +23,12 @@ pub struct WorldSnapshot {
     /// 1 free, 2 occupied. In JSON, base64 of the words' little-endian bytes (128 bytes a
     /// brick), so that every language reads them exactly.
     #[serde(with = "crate::words")]
+    #[schemars(with = "String")]
     pub bricks: Vec<u64>,
 }
 
 /// Voxels per state.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct VoxelCounts {
     /// Known free.
     pub free: u64,
@@ -38,7 +39,7 @@ pub struct VoxelCounts {
 }
 
 /// The report of `rummage map --json`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct MapReport {
     /// Voxel edge, metres.
     pub resolution: f32,

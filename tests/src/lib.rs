@@ -20,6 +20,32 @@ pub fn fixtures() -> PathBuf {
     workspace_root().join("fixtures")
 }
 
+/// Every JSON example of docs/protocol.md with the message it is labelled with (the
+/// `<!-- Label -->` comment before its fenced block), in document order.
+pub fn protocol_examples() -> Vec<(String, String)> {
+    let path = workspace_root().join("docs/protocol.md");
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut examples = Vec::new();
+    let mut rest = text.as_str();
+    while let Some(start) = rest.find("<!-- ") {
+        let after = &rest[start + 5..];
+        let Some(label_end) = after.find(" -->") else {
+            panic!("an unclosed label comment in docs/protocol.md");
+        };
+        let label = &after[..label_end];
+        let body = &after[label_end..];
+        let Some(open) = body.find("```json\n").map(|o| o + 8) else {
+            panic!("label {label} has no JSON block after it");
+        };
+        let Some(close) = body[open..].find("```") else {
+            panic!("the JSON block of {label} is not closed");
+        };
+        examples.push((label.to_string(), body[open..open + close].to_string()));
+        rest = &body[open + close..];
+    }
+    examples
+}
+
 /// Every `.rs` file under `dir`, recursively, sorted.
 pub fn rust_files(dir: &Path) -> Vec<PathBuf> {
     let mut found = Vec::new();

@@ -5,7 +5,7 @@
 use rummage_schemas::bus::*;
 use rummage_schemas::keys::{SceneId, SceneKey};
 use rummage_schemas::{Encoding, decode};
-use rummage_tests::workspace_root;
+use rummage_tests::{protocol_examples, workspace_root};
 
 fn check(label: &str, json: &str) -> Result<(), String> {
     let b = json.as_bytes();
@@ -31,17 +31,9 @@ fn check(label: &str, json: &str) -> Result<(), String> {
 fn issue_6_protocol_doc_examples_decode() {
     let text = std::fs::read_to_string(workspace_root().join("docs/protocol.md")).unwrap();
     let mut checked = Vec::new();
-    let mut rest = text.as_str();
-    while let Some(start) = rest.find("<!-- ") {
-        let after = &rest[start + 5..];
-        let label_end = after.find(" -->").unwrap();
-        let label = &after[..label_end];
-        let body = &after[label_end..];
-        let open = body.find("```json\n").unwrap() + 8;
-        let close = body[open..].find("```").unwrap();
-        check(label, &body[open..open + close]).unwrap();
-        checked.push(label.to_string());
-        rest = &body[open + close..];
+    for (label, json) in protocol_examples() {
+        check(&label, &json).unwrap();
+        checked.push(label);
     }
     for label in [
         "ObservationPut",

@@ -10,11 +10,18 @@ use rummage_client::schemas::bus::{ErrorCode, ErrorReply, WorldReply, WorldReque
 use rummage_client::schemas::keys::SceneKey;
 use rummage_client::schemas::{Encoding, decode, encode};
 use rummage_client::{Client, SceneId};
-use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port, raw_session, small_plan};
+use rummage_tests::daemon::{
+    InProcess, client_config, config, fixture_observation, free_port, raw_session, small_plan,
+};
 use zenoh::bytes::Encoding as ZEncoding;
 
 /// Sends one query and returns its one reply: the payload and whether it is an error.
-async fn ask(session: &zenoh::Session, key: &str, payload: Vec<u8>, encoding: ZEncoding) -> Result<Vec<u8>, Vec<u8>> {
+async fn ask(
+    session: &zenoh::Session,
+    key: &str,
+    payload: Vec<u8>,
+    encoding: ZEncoding,
+) -> Result<Vec<u8>, Vec<u8>> {
     let replies = session
         .get(key)
         .payload(payload)
@@ -53,14 +60,21 @@ async fn issue_14_the_daemon_does_what_the_protocol_doc_says() {
     assert!(t.perceive + t.map + t.sample + t.plan <= t.total + 1e-6, "{t:?}");
     // Without a cloud, there was nothing to perceive.
     let again = client.plan(&scene, &small_plan()).await.unwrap();
-    assert_eq!((again.plan.timings_ms.perceive, again.plan.timings_ms.map), (0.0, 0.0));
+    assert_eq!(
+        (again.plan.timings_ms.perceive, again.plan.timings_ms.map),
+        (0.0, 0.0)
+    );
 
     let raw = raw_session(&daemon.endpoint).await;
     let json = ZEncoding::APPLICATION_JSON;
 
     // 2. A JSON syntax error is `decode`, not `version`.
     let truncated = br#"{"version":1,"horizon":"#.to_vec();
-    let e = error(&ask(&raw, &SceneKey::Plan.of(&scene), truncated, json.clone()).await.unwrap_err());
+    let e = error(
+        &ask(&raw, &SceneKey::Plan.of(&scene), truncated, json.clone())
+            .await
+            .unwrap_err(),
+    );
     assert_eq!(e.code, ErrorCode::Decode, "{e:?}");
 
     // 3. A query on a part that is no query, or on no part at all, gets the `key` error.
@@ -77,9 +91,14 @@ async fn issue_14_the_daemon_does_what_the_protocol_doc_says() {
         version: 1,
         snapshot: true,
     };
-    let text = ask(&raw, &SceneKey::World.of(&scene), encode(&request, Encoding::Json).unwrap(), json.clone())
-        .await
-        .unwrap();
+    let text = ask(
+        &raw,
+        &SceneKey::World.of(&scene),
+        encode(&request, Encoding::Json).unwrap(),
+        json.clone(),
+    )
+    .await
+    .unwrap();
     let value: serde_json::Value = serde_json::from_slice(&text).unwrap();
     let bricks = value["snapshot"]["bricks"].as_str().expect("bricks is a string");
     let bytes = base64::engine::general_purpose::STANDARD.decode(bricks).unwrap();
@@ -102,7 +121,14 @@ async fn issue_14_the_daemon_does_what_the_protocol_doc_says() {
     .unwrap();
     let from_bincode: WorldReply = decode(&binary, Encoding::Bincode).unwrap();
     assert_eq!(from_json.snapshot, from_bincode.snapshot);
-    assert!(from_bincode.snapshot.unwrap().bricks.iter().any(|&w| w > (1 << 53)));
+    assert!(
+        from_bincode
+            .snapshot
+            .unwrap()
+            .bricks
+            .iter()
+            .any(|&w| w > (1 << 53))
+    );
 
     raw.close().await.unwrap();
     client.close().await.unwrap();

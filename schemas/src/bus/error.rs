@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 /// What kind of error, for programs; the message is for people.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum ErrorCode {
     /// The payload is not a valid message of the key's type.
@@ -39,7 +39,7 @@ pub enum ErrorCode {
 }
 
 /// The payload of a `reply_err`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ErrorReply {
     /// [`crate::PROTOCOL_VERSION`].
     pub version: u16,

@@ -6,7 +6,7 @@ use super::error::ErrorCode;
 
 /// One thing that happened to a scene (in JSON an object with one key, the kind in
 /// snake case; `"reset"` alone for a reset).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum EventKind {
     /// An observation was integrated.
@@ -53,7 +53,7 @@ pub enum EventKind {
 }
 
 /// An event of one scene.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Event {
     /// [`crate::PROTOCOL_VERSION`].
     pub version: u16,

@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::plan::PlanarPose;
 
 /// How one planned action went.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ActionOutcome {
     /// Its index in the plan's actions.
     pub index: u32,
@@ -18,7 +18,7 @@ pub struct ActionOutcome {
 }
 
 /// An object a person moved.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ManualMove {
     /// The object id of the scene's latest observation.
     pub object: u32,
@@ -27,7 +27,7 @@ pub struct ManualMove {
 }
 
 /// `rummage/<scene>/executed` (put).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ExecutedPut {
     /// [`crate::PROTOCOL_VERSION`].
     pub version: u16,

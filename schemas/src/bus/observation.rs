@@ -5,7 +5,7 @@ use serde::{Deserialize, Serialize};
 use crate::cloud::PointCloud2;
 
 /// A rigid pose: translation and unit quaternion.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Pose3 {
     /// Translation, metres.
     pub translation: [f64; 3],
@@ -24,7 +24,7 @@ impl Pose3 {
 }
 
 /// A pinhole camera, pixels.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct CameraIntrinsics {
     /// Image width.
     pub width: u32,
@@ -42,7 +42,7 @@ pub struct CameraIntrinsics {
 
 /// An axis-aligned workspace box: in the world frame when the camera pose is given, else
 /// in the camera frame (x right, y down, z forward).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct WorkspaceBox {
     /// Lower corner, metres.
     pub min: [f32; 3],
@@ -51,7 +51,7 @@ pub struct WorkspaceBox {
 }
 
 /// `rummage/<scene>/observation`: a cloud to integrate into the scene's world model.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ObservationPut {
     /// [`crate::PROTOCOL_VERSION`].
     pub version: u16,

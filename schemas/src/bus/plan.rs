@@ -6,7 +6,7 @@ use super::observation::{ObservationPut, Pose3};
 use crate::plan::PlanReport;
 
 /// What is searched for.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct TargetRequest {
     /// Footprint x, y and height, metres (e.g. a salt shaker: 0.04, 0.04, 0.1).
     pub size: [f32; 3],
@@ -15,15 +15,15 @@ pub struct TargetRequest {
 }
 
 /// `rummage/<scene>/plan` (query): plan the next moves.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PlanRequest {
     /// [`crate::PROTOCOL_VERSION`].
     pub version: u16,
     /// The target.
     pub target: TargetRequest,
-    /// The first horizon tried (H0, 1 to 5).
+    /// The first horizon tried (H0, 1 to 4).
     pub horizon: u8,
-    /// The largest horizon the adaptive search grows to (H0 to 5).
+    /// The largest horizon the adaptive search grows to (H0 to 4).
     pub max_horizon: u8,
     /// Target poses sampled (k_t, 1 to 200,000).
     pub target_samples: u32,
@@ -60,7 +60,7 @@ impl PlanRequest {
 }
 
 /// The reply to a [`PlanRequest`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PlanReply {
     /// [`crate::PROTOCOL_VERSION`].
     pub version: u16,

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 /// One scene in brief.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SceneBrief {
     /// The scene id.
     pub scene: String,
@@ -14,7 +14,7 @@ pub struct SceneBrief {
 }
 
 /// Requests handled since start.
-#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct RequestCounts {
     /// Observations integrated.
     pub observations: u64,
@@ -31,7 +31,7 @@ pub struct RequestCounts {
 }
 
 /// Plan latency percentiles over the latest plans, milliseconds.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct LatencyMs {
     /// Plans measured.
     pub count: u64,
@@ -44,7 +44,7 @@ pub struct LatencyMs {
 }
 
 /// The reply of `rummage/@daemons/<id>/status`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct DaemonStatus {
     /// [`crate::PROTOCOL_VERSION`].
     pub version: u16,

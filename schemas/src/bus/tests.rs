@@ -115,8 +115,14 @@ fn issue_14_truncated_json_is_malformed_not_versionless() {
         Err(VersionError::Malformed { .. })
     ));
     // Valid JSON whose version cannot be read is still `Missing`.
-    assert_eq!(check_version(br#"{"horizon":1}"#, Encoding::Json), Err(VersionError::Missing));
-    assert_eq!(check_version(br#"{"version":"one"}"#, Encoding::Json), Err(VersionError::Missing));
+    assert_eq!(
+        check_version(br#"{"horizon":1}"#, Encoding::Json),
+        Err(VersionError::Missing)
+    );
+    assert_eq!(
+        check_version(br#"{"version":"one"}"#, Encoding::Json),
+        Err(VersionError::Missing)
+    );
 }
 
 #[test]

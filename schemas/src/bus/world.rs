@@ -7,7 +7,7 @@ use crate::plan::PlanReport;
 use crate::world::{VoxelCounts, WorldSnapshot};
 
 /// `rummage/<scene>/world` (query).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct WorldRequest {
     /// [`crate::PROTOCOL_VERSION`].
     pub version: u16,
@@ -16,7 +16,7 @@ pub struct WorldRequest {
 }
 
 /// A scene's state in brief.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SceneSummary {
     /// The scene id.
     pub scene: String,
@@ -37,7 +37,7 @@ pub struct SceneSummary {
 }
 
 /// The reply to a [`WorldRequest`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct WorldReply {
     /// [`crate::PROTOCOL_VERSION`].
     pub version: u16,
@@ -48,14 +48,14 @@ pub struct WorldReply {
 }
 
 /// `rummage/<scene>/reset` (query): forget the scene.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ResetRequest {
     /// [`crate::PROTOCOL_VERSION`].
     pub version: u16,
 }
 
 /// The reply to a [`ResetRequest`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ResetReply {
     /// [`crate::PROTOCOL_VERSION`].
     pub version: u16,

@@ -318,6 +318,8 @@ async fn answer(
             let _: rummage_schemas::bus::ResetRequest = decode_request(bytes, encoding)?;
             encode_reply(&scenes.reset(&scene).await?, encoding)
         }
-        SceneKey::Observation | SceneKey::Executed | SceneKey::Events => Err(RequestError::Key(key.to_string())),
+        SceneKey::Observation | SceneKey::Executed | SceneKey::Events => {
+            Err(RequestError::Key(key.to_string()))
+        }
     }
 }

@@ -4,7 +4,7 @@
 
 use rummage_schemas::bus::{ActionOutcome, ExecutedPut, ManualMove};
 use rummage_schemas::perception::ObjectInfo;
-use rummage_schemas::plan::{BoxPose, PlanReport, PlanTimings, PlannedAction, PlanarPose, SampleCounts};
+use rummage_schemas::plan::{BoxPose, PlanReport, PlanTimings, PlanarPose, PlannedAction, SampleCounts};
 use rummage_schemas::store::SceneRecord;
 
 use super::Scene;
@@ -131,7 +131,10 @@ fn issue_14_outcomes_sent_in_separate_reports_are_each_applied_once() {
     assert_eq!(scene.executed(&report(1, vec![outcome(1)], Vec::new())), Ok(1));
     assert_eq!(centre(&scene, 1), [0.2, 0.2]);
     // Either again, or both at once: nothing more happens.
-    assert_eq!(scene.executed(&report(1, vec![outcome(0), outcome(1)], Vec::new())), Ok(0));
+    assert_eq!(
+        scene.executed(&report(1, vec![outcome(0), outcome(1)], Vec::new())),
+        Ok(0)
+    );
     assert_eq!(scene.executed(&report(1, vec![outcome(1)], Vec::new())), Ok(0));
     assert_eq!(centre(&scene, 0), [-0.2, 0.2]);
     // The per-index progress survives the durable record.
@@ -154,7 +157,10 @@ fn issue_14_a_repeated_report_changes_nothing_and_a_manual_move_is_always_applie
         object: 1,
         to: pose(0.3, 0.4),
     };
-    assert_eq!(scene.executed(&report(1, Vec::new(), vec![manual.clone()])), Ok(1));
+    assert_eq!(
+        scene.executed(&report(1, Vec::new(), vec![manual.clone()])),
+        Ok(1)
+    );
     assert_eq!(centre(&scene, 1), [0.3, 0.4]);
     // Sent again, it puts the object where it already is.
     assert_eq!(scene.executed(&report(1, Vec::new(), vec![manual])), Ok(1));
@@ -167,7 +173,11 @@ fn issue_14_outcomes_for_another_plan_or_action_are_refused() {
     assert!(scene.executed(&report(2, vec![outcome(0)], Vec::new())).is_err());
     assert!(scene.executed(&report(1, vec![outcome(2)], Vec::new())).is_err());
     // A refused report applies none of its outcomes.
-    assert!(scene.executed(&report(1, vec![outcome(0), outcome(5)], Vec::new())).is_err());
+    assert!(
+        scene
+            .executed(&report(1, vec![outcome(0), outcome(5)], Vec::new()))
+            .is_err()
+    );
     assert_eq!(centre(&scene, 0), [-0.1, 0.3]);
     assert_eq!(scene.executed(&report(1, vec![outcome(0)], Vec::new())), Ok(1));
 }
