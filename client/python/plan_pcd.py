@@ -33,7 +33,7 @@ def main() -> int:
                                   placement_samples=args.placement_samples, observe=obs)
         reply = client.plan(args.scene, request)
     except rc.RummageError as e:
-        print(f"error: daemon refused ({e.code}): {e.message}", file=sys.stderr)
+        print(f"error: the daemon refused ({e.code.replace('_', ' ')}): {e.message}", file=sys.stderr)
         return 2
     except TimeoutError as e:
         print(f"error: {e}", file=sys.stderr)

@@ -22,6 +22,10 @@ _PCD_TYPES = {("F", 4): (7, "<f4"), ("F", 8): (8, "<f8"), ("U", 1): (2, "u1"), (
               ("U", 4): (6, "<u4"), ("I", 1): (1, "i1"), ("I", 2): (3, "<i2"), ("I", 4): (5, "<i4")}
 
 
+class NoDaemon(Exception):
+    """No daemon's subscription matched the scene's key within the client timeout."""
+
+
 class RummageError(Exception):
     """The daemon refused a request: `code` is its error code (docs/protocol.md)."""
 
@@ -156,8 +160,51 @@ class Client:
             raise RummageError(err.get("code", "unknown"), err.get("message", ""))
         raise TimeoutError(f"no daemon answered on {key} within {timeout} s")
 
-    def observe(self, scene: str, obs: dict):
-        self.session.put(f"rummage/{scene}/observation", json.dumps(obs).encode(), encoding=JSON)
+    def _put(self, key: str, message: dict):
+        """Sends a put once a daemon's subscription matches `key` (at most the timeout)."""
+        publisher = self.session.declare_publisher(key, encoding=JSON)
+        try:
+            deadline = time.monotonic() + self.timeout
+            while not publisher.matching_status.matching:
+                if time.monotonic() > deadline:
+                    raise NoDaemon(f"no daemon subscribes to {key} (waited {self.timeout} s)")
+                time.sleep(0.01)
+            publisher.put(json.dumps(message).encode())
+        finally:
+            publisher.undeclare()
+
+    def observe(self, scene: str, obs: dict, wait: bool = False) -> dict | None:
+        """Sends an observation. With `wait`, returns the daemon's `observation_integrated`
+        event for it, or raises `RummageError` with the code of its `error` event."""
+        key = f"rummage/{scene}/observation"
+        if not wait:
+            self._put(key, obs)
+            return None
+        events = self.session.declare_subscriber(f"rummage/{scene}/events")
+        try:
+            self._put(key, obs)
+            deadline = time.monotonic() + self.timeout
+            while time.monotonic() < deadline:
+                sample = events.try_recv()
+                if sample is None:
+                    time.sleep(0.005)
+                    continue
+                event = json.loads(sample.payload.to_bytes()).get("event")
+                if not isinstance(event, dict):
+                    continue
+                done = event.get("observation_integrated")
+                if done is not None and done.get("sequence") == obs["sequence"]:
+                    return done
+                err = event.get("error")
+                if err is not None:
+                    raise RummageError(err.get("code", "unknown"), err.get("message", ""))
+            raise TimeoutError(f"observation {obs['sequence']} not integrated within {self.timeout} s")
+        finally:
+            events.undeclare()
+
+    def report(self, scene: str, executed: dict):
+        """Sends an ExecutedPut: what the robot did with a plan."""
+        self._put(f"rummage/{scene}/executed", executed)
 
     def plan(self, scene: str, request: dict) -> dict:
         return self._query(f"rummage/{scene}/plan", request, self.timeout + request["deadline_ms"] / 1e3)

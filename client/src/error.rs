@@ -26,7 +26,7 @@ pub enum ClientError {
         key: String,
     },
     /// The daemon refused the request.
-    #[error("daemon refused ({code:?}): {message}")]
+    #[error("the daemon refused ({}): {message}", code.words())]
     Daemon {
         /// What kind of error.
         code: ErrorCode,

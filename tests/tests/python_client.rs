@@ -43,3 +43,60 @@ async fn issue_6_python_client_plans_a_pcd_file() {
     assert_eq!(reply["plan"]["actions"][0]["kind"], "push");
     assert_eq!(daemon.interrupt(), Some(0));
 }
+
+/// What `observe(..., wait=True)` checks, run from outside the checkout, so that the
+/// package pip installed is the one imported.
+const OBSERVE_AND_WAIT: &str = r#"
+import sys, rummage_client as rc
+assert "site-packages" in rc.__file__, rc.__file__
+client = rc.Client([sys.argv[1]], timeout=60.0)
+cloud = rc.read_pcd(sys.argv[2])
+done = client.observe("waits", rc.observation(cloud, 5), wait=True)
+assert done["sequence"] == 5 and done["objects"] >= 2, done
+bad = dict(cloud, data=__import__("base64").b64encode(b"\xff" * len(cloud["data"])).decode())
+try:
+    client.observe("waits", rc.observation(bad, 6), wait=True)
+    raise SystemExit("a cloud of NaN points was not refused")
+except rc.RummageError as e:
+    assert e.code == "bad_cloud", e.code
+try:
+    client.observe("waits", rc.observation(cloud, 5), wait=True)
+    raise SystemExit("an old sequence number was not refused")
+except rc.RummageError as e:
+    assert e.code == "invalid_parameter", e.code
+client.close()
+print("ok")
+"#;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn issue_14_pip_installed_client_observes_and_waits_for_the_outcome() {
+    let Some(python) = std::env::var_os("RUMMAGE_PYTHON") else {
+        assert!(
+            std::env::var_os("RUMMAGE_REQUIRE_PYTHON").is_none(),
+            "RUMMAGE_REQUIRE_PYTHON is set but RUMMAGE_PYTHON is not"
+        );
+        eprintln!(
+            "skipped: set RUMMAGE_PYTHON to a Python with `pip install ./client/python` (scripts/test does)"
+        );
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let daemon = Process::start(port, dir.path(), "for-python-wait");
+    wait_for_daemon(&endpoint(port), "for-python-wait", Duration::from_secs(30)).await;
+    let cwd = dir.path().to_path_buf();
+    let output = tokio::task::spawn_blocking(move || {
+        Command::new(python)
+            .current_dir(cwd)
+            .args(["-c", OBSERVE_AND_WAIT, &endpoint(port)])
+            .arg(fixtures().join("real/floor_laptop_box.pcd"))
+            .output()
+            .expect("python runs")
+    })
+    .await
+    .unwrap();
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "python failed: {stderr}");
+    assert_eq!(String::from_utf8_lossy(&output.stdout).trim(), "ok");
+    assert_eq!(daemon.interrupt(), Some(0));
+}

@@ -38,6 +38,29 @@ pub enum ErrorCode {
     Internal,
 }
 
+impl ErrorCode {
+    /// The code in words, for people (`unknown_scene` is "unknown scene").
+    pub fn words(self) -> &'static str {
+        match self {
+            Self::Decode => "undecodable message",
+            Self::Encoding => "unsupported encoding",
+            Self::Version => "another protocol version",
+            Self::Key => "no such key",
+            Self::CloudTooLarge => "cloud too large",
+            Self::BadCloud => "bad cloud",
+            Self::InvalidParameter => "invalid parameter",
+            Self::UnknownScene => "unknown scene",
+            Self::ObservationTimeout => "observation not integrated in time",
+            Self::Perception => "perception failed",
+            Self::Deadline => "deadline passed",
+            Self::Busy => "busy",
+            Self::ShuttingDown => "shutting down",
+            Self::Storage => "state not stored",
+            Self::Internal => "internal error",
+        }
+    }
+}
+
 /// The payload of a `reply_err`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ErrorReply {

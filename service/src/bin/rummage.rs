@@ -27,11 +27,25 @@ fn main() -> ExitCode {
             EnvFilter::try_from_default_env().unwrap_or_else(|_| EnvFilter::new("warn,zenoh=error")),
         )
         .with_writer(std::io::stderr)
+        .with_ansi(rummage_service::log_colour())
         .init();
     match cli::run(&cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
+            // With --json, a daemon's refusal is also printed as its ErrorReply, code and all.
+            if let cli::CliError::Client(rummage_client::ClientError::Daemon { code, message }) = &e
+                && std::env::args_os().any(|a| a == "--json")
+            {
+                let reply = rummage_client::schemas::bus::ErrorReply {
+                    version: rummage_client::schemas::PROTOCOL_VERSION,
+                    code: *code,
+                    message: message.clone(),
+                };
+                if let Ok(line) = serde_json::to_string(&reply) {
+                    println!("{line}");
+                }
+            }
             ExitCode::from(e.exit_code())
         }
     }

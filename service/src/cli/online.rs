@@ -241,10 +241,10 @@ pub fn world(bus: &BusArgs, args: &WorldArgs, out: &mut dyn Write) -> Result<(),
     }
     writeln!(
         out,
-        "{}: {} observations (latest {:?}), {} plans; voxels free {} occupied {} unknown {} ({:.1}% unknown)",
+        "{}: {} observations (latest {}), {} plans; voxels free {} occupied {} unknown {} ({:.1}% unknown)",
         s.scene,
         s.observations,
-        s.last_sequence,
+        sequence_text(s.last_sequence),
         s.iteration,
         s.voxels.free,
         s.voxels.occupied,
@@ -374,8 +374,10 @@ pub fn status(bus: &BusArgs, args: &StatusArgs, out: &mut dyn Write) -> Result<(
         for scene in &s.scenes {
             writeln!(
                 out,
-                "  {}: {} plans, latest observation {:?}",
-                scene.scene, scene.iteration, scene.last_sequence
+                "  {}: {} plans, latest observation {}",
+                scene.scene,
+                scene.iteration,
+                sequence_text(scene.last_sequence)
             )?;
         }
     }
@@ -396,4 +398,9 @@ pub fn reset(bus: &BusArgs, args: &ResetArgs, out: &mut dyn Write) -> Result<(),
         if reply.existed { "reset" } else { "held nothing" }
     )?;
     Ok(())
+}
+
+/// An observation's sequence number for people: the number, or "none".
+fn sequence_text(sequence: Option<u64>) -> String {
+    sequence.map_or_else(|| "none".to_string(), |s| s.to_string())
 }
