@@ -236,3 +236,35 @@ fn issue_14_the_bincode_layout_table_is_the_types() {
         path.display()
     );
 }
+
+#[test]
+fn issue_14_the_documented_snapshot_example_means_what_the_doc_says() {
+    // docs/protocol.md's tiny snapshot: brick 0 free, brick 1 with its z = 0 layer free.
+    let (_, json) = protocol_examples()
+        .into_iter()
+        .find(|(label, json)| label == "WorldReply" && json.contains("\"tiny\""))
+        .expect("the snapshot example");
+    let reply: WorldReply = rummage_schemas::decode(json.as_bytes(), rummage_schemas::Encoding::Json).unwrap();
+    let snapshot = reply.snapshot.unwrap();
+    let state = |i: u32, j: u32, k: u32| -> u64 {
+        let n = [snapshot.dims[0] / 8, snapshot.dims[1] / 8];
+        let slot = snapshot.slots[((k / 8 * n[1] + j / 8) * n[0] + i / 8) as usize];
+        if slot < 3 {
+            return u64::from(slot);
+        }
+        let number = (i % 8) + 8 * (j % 8) + 64 * (k % 8);
+        let word = snapshot.bricks[(slot - 3) as usize * 16 + (number / 32) as usize];
+        (word >> (2 * (number % 32))) & 3
+    };
+    let mut counts = [0u64; 3];
+    for k in 0..snapshot.dims[2] {
+        for j in 0..snapshot.dims[1] {
+            for i in 0..snapshot.dims[0] {
+                counts[state(i, j, k) as usize] += 1;
+            }
+        }
+    }
+    let v = &reply.summary.voxels;
+    assert_eq!(counts, [v.unknown, v.free, v.occupied]);
+    assert_eq!((state(9, 3, 0), state(9, 3, 1), state(2, 7, 7)), (1, 0, 1));
+}
