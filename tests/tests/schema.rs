@@ -104,13 +104,12 @@ fn wire_type(node: &serde_json::Value, field: &str) -> String {
         let name = r.trim_start_matches("#/$defs/");
         return format!("[{name}](#{})", name.to_lowercase());
     }
-    if let Some(any) = node.get("anyOf").and_then(Value::as_array) {
-        if let Some(inner) = any
+    if let Some(any) = node.get("anyOf").and_then(Value::as_array)
+        && let Some(inner) = any
             .iter()
             .find(|a| a.get("type").and_then(Value::as_str) != Some("null"))
-        {
-            return format!("option: byte 0, or byte 1 then {}", wire_type(inner, field));
-        }
+    {
+        return format!("option: byte 0, or byte 1 then {}", wire_type(inner, field));
     }
     let ty = match node.get("type") {
         Some(Value::String(t)) => t.clone(),
@@ -244,7 +243,8 @@ fn issue_14_the_documented_snapshot_example_means_what_the_doc_says() {
         .into_iter()
         .find(|(label, json)| label == "WorldReply" && json.contains("\"tiny\""))
         .expect("the snapshot example");
-    let reply: WorldReply = rummage_schemas::decode(json.as_bytes(), rummage_schemas::Encoding::Json).unwrap();
+    let reply: WorldReply =
+        rummage_schemas::decode(json.as_bytes(), rummage_schemas::Encoding::Json).unwrap();
     let snapshot = reply.snapshot.unwrap();
     let state = |i: u32, j: u32, k: u32| -> u64 {
         let n = [snapshot.dims[0] / 8, snapshot.dims[1] / 8];

@@ -165,10 +165,34 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
         }
         logs.push(log.clone());
     });
-    if let Some(dir) = &pictures
-        && let Err(e) = super::demo_pictures::write(dir, &logs, &camera, &episode.shelf)
-    {
-        first_error = Some(e);
+    if let Some(dir) = &pictures {
+        let replay = format!(
+            "rummage demo --seed {} --objects {}{}",
+            args.seed,
+            args.objects,
+            if args.scene.hidden > 0 {
+                format!(" --hidden {}", args.scene.hidden)
+            } else {
+                String::new()
+            }
+        );
+        let outcome = match &end {
+            Ok(e) => super::demo_pictures::Outcome::Ended {
+                found: e.found,
+                actions: e.actions,
+                iterations: e.iterations,
+                status: e.status.to_string(),
+                seconds: wall.elapsed().as_secs_f64(),
+                replay,
+            },
+            Err(message) => super::demo_pictures::Outcome::Stopped {
+                message: message.clone(),
+                replay,
+            },
+        };
+        if let Err(e) = super::demo_pictures::write(dir, &logs, &camera, &episode.shelf, &outcome) {
+            first_error = Some(e);
+        }
     }
     runtime.block_on(async {
         let _ = client.close().await;

@@ -32,12 +32,77 @@ fn truth(log: &IterationLog) -> Option<Rectangle> {
     })
 }
 
-/// Writes the pictures of `logs` into `dir`.
+/// How the run ended, for the top of the page.
+#[derive(Debug, Clone)]
+pub enum Outcome {
+    /// The loop ended: found or not, after so many actions.
+    Ended {
+        /// The target came into view.
+        found: bool,
+        /// Actions executed.
+        actions: u32,
+        /// Plans asked for.
+        iterations: u32,
+        /// The last plan's status.
+        status: String,
+        /// Wall time of the run.
+        seconds: f64,
+        /// The command that replays it.
+        replay: String,
+    },
+    /// The loop stopped on an error.
+    Stopped {
+        /// Why.
+        message: String,
+        /// The command that replays it.
+        replay: String,
+    },
+}
+
+impl Outcome {
+    /// One paragraph of HTML.
+    fn html(&self) -> String {
+        match self {
+            Self::Ended {
+                found,
+                actions,
+                iterations,
+                status,
+                seconds,
+                replay,
+            } => format!(
+                "<p><strong>{}</strong> after {actions} action(s) in {iterations} iteration(s) ({}), {seconds:.1} s in all. Replay: <code>{}</code></p>\n",
+                if *found {
+                    "Target found"
+                } else {
+                    "Target not found"
+                },
+                escape(status),
+                escape(replay)
+            ),
+            Self::Stopped { message, replay } => format!(
+                "<p><strong>The run stopped</strong>: {}. Replay: <code>{}</code></p>\n",
+                escape(message),
+                escape(replay)
+            ),
+        }
+    }
+}
+
+/// Text made safe for HTML.
+fn escape(text: &str) -> String {
+    text.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Writes the pictures of `logs` into `dir`, the run's outcome at the top of the page.
 pub fn write(
     dir: &Path,
     logs: &[IterationLog],
     camera: &SimCamera,
     shelf: &SimShelf,
+    outcome: &Outcome,
 ) -> Result<(), CliError> {
     let w = workspace(shelf);
     let config = PerceptionConfig {
@@ -55,6 +120,7 @@ pub fn write(
     let mut html = String::from(
         "<!doctype html><meta charset=utf-8><title>rummage demo</title>\n<h1>rummage demo</h1>\n",
     );
+    html.push_str(&outcome.html());
     let mut replay = InProcessPlanner::like_the_daemon();
     for log in logs {
         let cloud = dir.join(format!("iteration-{:02}.pcd", log.iteration));
