@@ -10,6 +10,43 @@ use crate::cloud::{PointCloud2, PointField};
 /// The DDS type name rmw_zenoh puts in its key expressions.
 pub const POINT_CLOUD2_TYPE: &str = "sensor_msgs::msg::dds_::PointCloud2_";
 
+/// The type hash of `sensor_msgs/msg/PointCloud2` (ROS 2 Jazzy and later), as rmw_zenoh
+/// puts it in keys and liveliness tokens.
+pub const POINT_CLOUD2_TYPE_HASH: &str =
+    "RIHS01_9198cabf7da3796ae6fe19c4cb3bdd3525492988c70522628af5daa124bae2b5";
+
+/// The ROS 2 node name the daemon's rmw_zenoh liveliness tokens give it.
+pub const RMW_NODE_NAME: &str = "rummaged";
+
+/// The QoS a subscription token announces, in rmw_zenoh's key form (reliability, durability,
+/// history and depth, deadline, lifespan, liveliness; empty is the default): best effort with
+/// a depth of 5, ROS 2's sensor-data profile, which matches reliable and best-effort
+/// publishers alike.
+const SENSOR_QOS: &str = "2::,5:,:,:,,";
+
+/// A name in a liveliness token: rmw_zenoh writes each `/` as `%`.
+fn mangle(name: &str) -> String {
+    name.replace('/', "%")
+}
+
+/// The liveliness token rmw_zenoh's graph reads as node [`RMW_NODE_NAME`] of the session
+/// `zid` (`ros2 node list` shows it): `@ros2_lv/<domain>/<zid>/<node id>/<node id>/NN/
+/// <enclave>/<namespace>/<name>`, the root enclave and namespace mangled to `%`.
+pub fn rmw_node_token(domain: u32, zid: &str) -> String {
+    format!("@ros2_lv/{domain}/{zid}/0/0/NN/%/%/{RMW_NODE_NAME}")
+}
+
+/// The liveliness token of a `PointCloud2` subscription of that node on `topic`, entity
+/// `entity` (unique within the session, above 0), so that `ros2 topic info` on the robot
+/// lists the daemon among the topic's subscribers.
+pub fn rmw_subscription_token(domain: u32, zid: &str, entity: u32, topic: &str) -> String {
+    let topic = format!("/{}", topic.trim_start_matches('/').trim_end_matches('/'));
+    format!(
+        "@ros2_lv/{domain}/{zid}/0/{entity}/MS/%/%/{RMW_NODE_NAME}/{}/{POINT_CLOUD2_TYPE}/{POINT_CLOUD2_TYPE_HASH}/{SENSOR_QOS}",
+        mangle(&topic)
+    )
+}
+
 /// How a ROS 2 topic reaches Zenoh.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -12,6 +12,16 @@ use rummage_client::schemas::ros2::{RosHeader, RosPointCloud2, RosTime, rmw_atta
 use rummage_client::{Client, SceneId};
 use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port, raw_session};
 
+/// The session id in the daemon's node token.
+fn daemon_zid(tokens: &[String]) -> String {
+    tokens
+        .iter()
+        .find(|t| t.ends_with("/NN/%/%/rummaged"))
+        .and_then(|t| t.split('/').nth(2))
+        .unwrap_or_else(|| panic!("no node token among {tokens:#?}"))
+        .to_string()
+}
+
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn issue_8_a_ros2_point_cloud_over_rmw_zenoh_changes_the_world_model() {
     let dir = tempfile::tempdir().unwrap();
@@ -83,5 +93,43 @@ async fn issue_8_a_ros2_point_cloud_over_rmw_zenoh_changes_the_world_model() {
     assert!(summary.hidden_fraction < 1.0);
     ros.close().await.unwrap();
     client.close().await.unwrap();
+    daemon.stop().await;
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn issue_14_the_robots_ros2_graph_shows_the_daemon_subscribed() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(free_port(), dir.path());
+    cfg.ros2 = vec![Ros2Feed {
+        scene: "ros-graph".into(),
+        domain: 0,
+        topic: "/camera/depth/points".into(),
+        key_style: Default::default(),
+        world_from_camera: None,
+        intrinsics: None,
+        workspace: None,
+    }];
+    let endpoint = cfg.zenoh.listen[0].clone();
+    let daemon = InProcess::start(cfg).await;
+    let ros = raw_session(&endpoint).await;
+    // The robot's ROS 2 graph sees the daemon: a node and a PointCloud2 subscription on the
+    // topic, as rmw_zenoh's liveliness tokens (issue 14).
+    let replies = ros.liveliness().get("@ros2_lv/0/**").await.unwrap();
+    let mut tokens = Vec::new();
+    while let Ok(reply) = replies.recv_async().await {
+        if let Ok(sample) = reply.result() {
+            tokens.push(sample.key_expr().as_str().to_string());
+        }
+    }
+    let zid = daemon_zid(&tokens);
+    assert!(
+        tokens.contains(&format!("@ros2_lv/0/{zid}/0/0/NN/%/%/rummaged")),
+        "{tokens:#?}"
+    );
+    assert!(
+        tokens.iter().any(|t| t.starts_with(&format!("@ros2_lv/0/{zid}/0/1/MS/%/%/rummaged/%camera%depth%points/sensor_msgs::msg::dds_::PointCloud2_/RIHS01_"))),
+        "{tokens:#?}"
+    );
+    ros.close().await.unwrap();
     daemon.stop().await;
 }

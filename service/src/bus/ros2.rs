@@ -10,7 +10,9 @@ use rummage_schemas::PROTOCOL_VERSION;
 use rummage_schemas::bus::ObservationPut;
 use rummage_schemas::config::Ros2Feed;
 use rummage_schemas::keys::SceneId;
-use rummage_schemas::ros2::{RosPointCloud2, point_cloud_key};
+use rummage_schemas::ros2::{
+    Ros2KeyStyle, RosPointCloud2, point_cloud_key, rmw_node_token, rmw_subscription_token,
+};
 use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
 use zenoh::Session;
@@ -27,7 +29,21 @@ struct Feed {
     key: String,
 }
 
-/// Subscribes to every feed of `feeds`; each runs on `loops` until `stop`.
+/// Declares a liveliness token on `key`, as rmw_zenoh's entities do.
+async fn declare_token(session: &Session, key: &str) -> Result<zenoh::liveliness::LivelinessToken, BusError> {
+    session
+        .liveliness()
+        .declare_token(key)
+        .await
+        .map_err(|e| BusError::Declare {
+            key: key.to_string(),
+            message: e.to_string(),
+        })
+}
+
+/// Subscribes to every feed of `feeds`; each runs on `loops` until `stop`. A feed over
+/// rmw_zenoh also declares the liveliness tokens of a ROS 2 node and its subscription, so
+/// the robot's ROS 2 graph shows the daemon; they live as long as the feed's loop.
 pub(super) async fn serve_feeds(
     session: &Session,
     scenes: &Arc<Scenes>,
@@ -37,7 +53,10 @@ pub(super) async fn serve_feeds(
     loops: &TaskTracker,
     tasks: &TaskTracker,
 ) -> Result<(), BusError> {
-    for config in feeds {
+    let zid = session.zid().to_string();
+    // One node token per ROS 2 domain, shared by that domain's feeds.
+    let mut nodes: Vec<(u32, Arc<zenoh::liveliness::LivelinessToken>)> = Vec::new();
+    for (n, config) in feeds.iter().enumerate() {
         let scene = SceneId::new(config.scene.as_str())
             .map_err(|e| BusError::Config(format!("ros2 feed of scene {:?}: {e}", config.scene)))?;
         let key = point_cloud_key(config.key_style, config.domain, &config.topic);
@@ -49,6 +68,21 @@ pub(super) async fn serve_feeds(
                 message: e.to_string(),
             })?;
         tracing::info!("scene {scene} fed from ROS 2 topic {} on {key}", config.topic);
+        let mut tokens = Vec::new();
+        let mut node = None;
+        if config.key_style == Ros2KeyStyle::RmwZenoh {
+            if !nodes.iter().any(|(d, _)| *d == config.domain) {
+                let token = declare_token(session, &rmw_node_token(config.domain, &zid)).await?;
+                nodes.push((config.domain, Arc::new(token)));
+            }
+            node = nodes
+                .iter()
+                .find(|(d, _)| *d == config.domain)
+                .map(|(_, t)| t.clone());
+            let entity = u32::try_from(n).unwrap_or(u32::MAX - 1).saturating_add(1);
+            let token = rmw_subscription_token(config.domain, &zid, entity, &config.topic);
+            tokens.push(declare_token(session, &token).await?);
+        }
         let feed = Feed {
             config: config.clone(),
             scene,
@@ -66,6 +100,12 @@ pub(super) async fn serve_feeds(
             if let Err(e) = sub.undeclare().await {
                 tracing::warn!("undeclaring {}: {e}", feed.key);
             }
+            for token in tokens {
+                if let Err(e) = token.undeclare().await {
+                    tracing::warn!("undeclaring a liveliness token of {}: {e}", feed.key);
+                }
+            }
+            drop(node);
         });
     }
     Ok(())
