@@ -1,3 +1,4 @@
 //! Tests of perception on rendered scenes with known answers.
 
+mod colour;
 mod pipeline;
