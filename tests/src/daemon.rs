@@ -7,8 +7,9 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-use rummage_client::schemas::bus::{ObservationPut, PlanRequest};
+use rummage_client::schemas::bus::{ErrorReply, ObservationPut, PlanRequest};
 use rummage_client::schemas::config::DaemonConfig;
+use rummage_client::schemas::{Encoding, decode};
 use rummage_client::{Client, ClientConfig, observation};
 use tokio::task::JoinHandle;
 use tokio_util::sync::CancellationToken;
@@ -124,6 +125,34 @@ pub async fn raw_session(endpoint: &str) -> zenoh::Session {
         .unwrap();
     c.insert_json5("scouting/multicast/enabled", "false").unwrap();
     zenoh::open(c).await.unwrap()
+}
+
+/// Sends one query on a raw session and returns its one reply: the payload, or the daemon's
+/// [`ErrorReply`] decoded in the encoding it came in.
+pub async fn raw_query(
+    session: &zenoh::Session,
+    key: &str,
+    payload: Vec<u8>,
+    encoding: zenoh::bytes::Encoding,
+) -> Result<Vec<u8>, ErrorReply> {
+    let replies = session
+        .get(key)
+        .payload(payload)
+        .encoding(encoding)
+        .timeout(Duration::from_secs(30))
+        .await
+        .unwrap();
+    let reply = tokio::time::timeout(Duration::from_secs(30), replies.recv_async())
+        .await
+        .expect("a reply within 30 s")
+        .expect("the daemon replies");
+    match reply.result() {
+        Ok(sample) => Ok(sample.payload().to_bytes().into_owned()),
+        Err(err) => {
+            let enc = Encoding::from_mime(&err.encoding().to_string()).unwrap();
+            Err(decode(&err.payload().to_bytes(), enc).expect("a typed error reply"))
+        }
+    }
 }
 
 /// The real cloud the tests observe (`fixtures/real/floor_laptop_box.pcd`).

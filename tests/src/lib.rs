@@ -46,8 +46,11 @@ pub fn protocol_examples() -> Vec<(String, String)> {
     examples
 }
 
-/// Every `.rs` file under `dir`, recursively, sorted.
-pub fn rust_files(dir: &Path) -> Vec<PathBuf> {
+/// Folders no walk of the tree enters: version control, build output, Python caches.
+const SKIPPED_DIRS: [&str; 4] = [".git", "target", "__pycache__", ".venv"];
+
+/// Every file under `dir`, recursively, sorted, but in [`SKIPPED_DIRS`].
+pub fn tree_files(dir: &Path) -> Vec<PathBuf> {
     let mut found = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(dir) = stack.pop() {
@@ -57,13 +60,22 @@ pub fn rust_files(dir: &Path) -> Vec<PathBuf> {
         for entry in entries.flatten() {
             let path = entry.path();
             if path.is_dir() {
-                stack.push(path);
-            } else if path.extension().is_some_and(|e| e == "rs") {
+                if !SKIPPED_DIRS.iter().any(|s| entry.file_name() == *s) {
+                    stack.push(path);
+                }
+            } else {
                 found.push(path);
             }
         }
     }
     found.sort();
+    found
+}
+
+/// Every `.rs` file under `dir`, recursively, sorted.
+pub fn rust_files(dir: &Path) -> Vec<PathBuf> {
+    let mut found = tree_files(dir);
+    found.retain(|p| p.extension().is_some_and(|e| e == "rs"));
     found
 }
 

@@ -11,23 +11,15 @@ use rummage_client::schemas::keys::{SceneKey, daemon_status};
 use rummage_client::schemas::{Encoding, decode, encode};
 use rummage_client::{Client, SceneId, observation};
 use rummage_tests::daemon::{
-    InProcess, client_config, config, fixture_observation, free_port, raw_session, small_plan,
+    InProcess, client_config, config, fixture_observation, free_port, raw_query, raw_session, small_plan,
 };
 use zenoh::bytes::Encoding as ZEncoding;
 
 /// Sends one query and returns the daemon's error reply.
 async fn refused(session: &zenoh::Session, key: &str, payload: Vec<u8>, encoding: ZEncoding) -> ErrorReply {
-    let replies = session
-        .get(key)
-        .payload(payload)
-        .encoding(encoding)
-        .timeout(Duration::from_secs(30))
+    raw_query(session, key, payload, encoding)
         .await
-        .unwrap();
-    let reply = replies.recv_async().await.expect("the daemon replies");
-    let err = reply.result().expect_err("the daemon refuses");
-    let enc = Encoding::from_mime(&err.encoding().to_string()).unwrap();
-    decode(&err.payload().to_bytes(), enc).expect("a typed error reply")
+        .expect_err("the daemon refuses")
 }
 
 fn nan_cloud() -> PointCloud2 {

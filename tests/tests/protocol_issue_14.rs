@@ -3,45 +3,15 @@
 //! carried its cloud reports perception and mapping times, snapshot words are exact in JSON.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::time::Duration;
-
 use base64::Engine;
-use rummage_client::schemas::bus::{ErrorCode, ErrorReply, WorldReply, WorldRequest};
+use rummage_client::schemas::bus::{ErrorCode, WorldReply, WorldRequest};
 use rummage_client::schemas::keys::SceneKey;
 use rummage_client::schemas::{Encoding, decode, encode};
 use rummage_client::{Client, SceneId};
 use rummage_tests::daemon::{
-    InProcess, client_config, config, fixture_observation, free_port, raw_session, small_plan,
+    InProcess, client_config, config, fixture_observation, free_port, raw_query, raw_session, small_plan,
 };
 use zenoh::bytes::Encoding as ZEncoding;
-
-/// Sends one query and returns its one reply: the payload and whether it is an error.
-async fn ask(
-    session: &zenoh::Session,
-    key: &str,
-    payload: Vec<u8>,
-    encoding: ZEncoding,
-) -> Result<Vec<u8>, Vec<u8>> {
-    let replies = session
-        .get(key)
-        .payload(payload)
-        .encoding(encoding)
-        .timeout(Duration::from_secs(30))
-        .await
-        .unwrap();
-    let reply = tokio::time::timeout(Duration::from_secs(30), replies.recv_async())
-        .await
-        .expect("a reply within 30 s")
-        .expect("the daemon replies");
-    match reply.result() {
-        Ok(s) => Ok(s.payload().to_bytes().into_owned()),
-        Err(e) => Err(e.payload().to_bytes().into_owned()),
-    }
-}
-
-fn error(bytes: &[u8]) -> ErrorReply {
-    decode(bytes, Encoding::Json).expect("a typed JSON error reply")
-}
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn issue_14_the_daemon_does_what_the_protocol_doc_says() {
@@ -70,17 +40,17 @@ async fn issue_14_the_daemon_does_what_the_protocol_doc_says() {
 
     // 2. A JSON syntax error is `decode`, not `version`.
     let truncated = br#"{"version":1,"horizon":"#.to_vec();
-    let e = error(
-        &ask(&raw, &SceneKey::Plan.of(&scene), truncated, json.clone())
-            .await
-            .unwrap_err(),
-    );
+    let e = raw_query(&raw, &SceneKey::Plan.of(&scene), truncated, json.clone())
+        .await
+        .unwrap_err();
     assert_eq!(e.code, ErrorCode::Decode, "{e:?}");
 
     // 3. A query on a part that is no query, or on no part at all, gets the `key` error.
     for part in ["nosuchpart", "observation", "executed", "events"] {
         let key = format!("rummage/{scene}/{part}");
-        let e = error(&ask(&raw, &key, b"{}".to_vec(), json.clone()).await.unwrap_err());
+        let e = raw_query(&raw, &key, b"{}".to_vec(), json.clone())
+            .await
+            .unwrap_err();
         assert_eq!(e.code, ErrorCode::Key, "{key}: {e:?}");
         assert!(e.message.contains(part), "{e:?}");
     }
@@ -91,7 +61,7 @@ async fn issue_14_the_daemon_does_what_the_protocol_doc_says() {
         version: 1,
         snapshot: true,
     };
-    let text = ask(
+    let text = raw_query(
         &raw,
         &SceneKey::World.of(&scene),
         encode(&request, Encoding::Json).unwrap(),
@@ -111,7 +81,7 @@ async fn issue_14_the_daemon_does_what_the_protocol_doc_says() {
     assert!(dense > 0);
     assert_eq!(bytes.len(), dense * 128, "16 words of 8 bytes a dense brick");
     let from_json: WorldReply = decode(&text, Encoding::Json).unwrap();
-    let binary = ask(
+    let binary = raw_query(
         &raw,
         &SceneKey::World.of(&scene),
         encode(&request, Encoding::Bincode).unwrap(),

@@ -3,45 +3,78 @@
 //! eclipse-zenoh and numpy (scripts/test makes that virtualenv and sets it).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use std::ffi::OsString;
+use std::path::PathBuf;
 use std::process::Command;
 use std::time::Duration;
 
 use rummage_tests::daemon::{Process, endpoint, free_port, wait_for_daemon};
 use rummage_tests::{fixtures, workspace_root};
 
-#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
-async fn issue_6_python_client_plans_a_pcd_file() {
-    let Some(python) = std::env::var_os("RUMMAGE_PYTHON") else {
+/// The Python to run the client with, or `None` to skip (only when
+/// `RUMMAGE_REQUIRE_PYTHON` is unset: scripts/test sets both).
+fn python() -> Option<OsString> {
+    let python = std::env::var_os("RUMMAGE_PYTHON");
+    if python.is_none() {
         assert!(
             std::env::var_os("RUMMAGE_REQUIRE_PYTHON").is_none(),
             "RUMMAGE_REQUIRE_PYTHON is set but RUMMAGE_PYTHON is not"
         );
-        eprintln!("skipped: set RUMMAGE_PYTHON to a Python with eclipse-zenoh and numpy (scripts/test does)");
-        return;
-    };
+        eprintln!(
+            "skipped: set RUMMAGE_PYTHON to a Python with `pip install ./client/python` (scripts/test does)"
+        );
+    }
+    python
+}
+
+/// Starts a `rummaged` process named `id`, runs `python` with the arguments `args` makes
+/// of the daemon's endpoint (in `cwd`, if given), checks that it succeeded and that the
+/// daemon then stops cleanly; returns what Python printed.
+async fn run_against_daemon(
+    python: OsString,
+    id: &str,
+    cwd: Option<PathBuf>,
+    args: impl FnOnce(&str) -> Vec<OsString> + Send + 'static,
+) -> Vec<u8> {
     let dir = tempfile::tempdir().unwrap();
     let port = free_port();
-    let daemon = Process::start(port, dir.path(), "for-python");
-    wait_for_daemon(&endpoint(port), "for-python", Duration::from_secs(30)).await;
+    let daemon = Process::start(port, dir.path(), id);
+    wait_for_daemon(&endpoint(port), id, Duration::from_secs(30)).await;
     let output = tokio::task::spawn_blocking(move || {
-        Command::new(python)
-            .arg(workspace_root().join("client/python/plan_pcd.py"))
-            .args(["--connect", &endpoint(port), "--scene", "py", "--json"])
-            .args(["--target-samples", "2000", "--placement-samples", "10"])
-            .arg(fixtures().join("real/floor_laptop_box.pcd"))
-            .output()
-            .expect("python runs")
+        let mut command = Command::new(python);
+        if let Some(cwd) = cwd {
+            command.current_dir(cwd);
+        }
+        command.args(args(&endpoint(port))).output().expect("python runs")
     })
     .await
     .unwrap();
     let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(output.status.success(), "python failed: {stderr}");
-    let reply: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    assert_eq!(daemon.interrupt(), Some(0));
+    output.stdout
+}
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn issue_6_python_client_plans_a_pcd_file() {
+    let Some(python) = python() else { return };
+    let stdout = run_against_daemon(python, "for-python", None, |endpoint| {
+        let mut args: Vec<OsString> = vec![workspace_root().join("client/python/plan_pcd.py").into()];
+        for a in ["--connect", endpoint, "--scene", "py", "--json"] {
+            args.push(a.into());
+        }
+        for a in ["--target-samples", "2000", "--placement-samples", "10"] {
+            args.push(a.into());
+        }
+        args.push(fixtures().join("real/floor_laptop_box.pcd").into());
+        args
+    })
+    .await;
+    let reply: serde_json::Value = serde_json::from_slice(&stdout).unwrap();
     assert_eq!(reply["scene"], "py");
     assert_eq!(reply["plan"]["status"], "planned");
     assert!(reply["plan"]["info_gain"].as_f64().unwrap() > 0.0);
     assert_eq!(reply["plan"]["actions"][0]["kind"], "push");
-    assert_eq!(daemon.interrupt(), Some(0));
 }
 
 /// What `observe(..., wait=True)` checks, run from outside the checkout, so that the
@@ -70,33 +103,21 @@ print("ok")
 
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn issue_14_pip_installed_client_observes_and_waits_for_the_outcome() {
-    let Some(python) = std::env::var_os("RUMMAGE_PYTHON") else {
-        assert!(
-            std::env::var_os("RUMMAGE_REQUIRE_PYTHON").is_none(),
-            "RUMMAGE_REQUIRE_PYTHON is set but RUMMAGE_PYTHON is not"
-        );
-        eprintln!(
-            "skipped: set RUMMAGE_PYTHON to a Python with `pip install ./client/python` (scripts/test does)"
-        );
-        return;
-    };
-    let dir = tempfile::tempdir().unwrap();
-    let port = free_port();
-    let daemon = Process::start(port, dir.path(), "for-python-wait");
-    wait_for_daemon(&endpoint(port), "for-python-wait", Duration::from_secs(30)).await;
-    let cwd = dir.path().to_path_buf();
-    let output = tokio::task::spawn_blocking(move || {
-        Command::new(python)
-            .current_dir(cwd)
-            .args(["-c", OBSERVE_AND_WAIT, &endpoint(port)])
-            .arg(fixtures().join("real/floor_laptop_box.pcd"))
-            .output()
-            .expect("python runs")
-    })
-    .await
-    .unwrap();
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "python failed: {stderr}");
-    assert_eq!(String::from_utf8_lossy(&output.stdout).trim(), "ok");
-    assert_eq!(daemon.interrupt(), Some(0));
+    let Some(python) = python() else { return };
+    let outside = tempfile::tempdir().unwrap();
+    let stdout = run_against_daemon(
+        python,
+        "for-python-wait",
+        Some(outside.path().to_path_buf()),
+        |endpoint| {
+            vec![
+                "-c".into(),
+                OBSERVE_AND_WAIT.into(),
+                endpoint.into(),
+                fixtures().join("real/floor_laptop_box.pcd").into(),
+            ]
+        },
+    )
+    .await;
+    assert_eq!(String::from_utf8_lossy(&stdout).trim(), "ok");
 }

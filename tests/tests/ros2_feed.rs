@@ -7,10 +7,25 @@
 use std::time::{Duration, Instant};
 
 use rummage_client::schemas::bus::{ErrorCode, EventKind};
-use rummage_client::schemas::config::Ros2Feed;
+use rummage_client::schemas::config::{DaemonConfig, Ros2Feed};
 use rummage_client::schemas::ros2::{RosHeader, RosPointCloud2, RosTime, rmw_attachment};
 use rummage_client::{Client, SceneId};
 use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port, raw_session};
+
+/// `cfg` with `scene` fed from the ROS 2 topic `/camera/depth/points` of domain 0 over
+/// rmw_zenoh, the camera fixed at the origin.
+fn fed_from_ros2(mut cfg: DaemonConfig, scene: &str) -> DaemonConfig {
+    cfg.ros2 = vec![Ros2Feed {
+        scene: scene.into(),
+        domain: 0,
+        topic: "/camera/depth/points".into(),
+        key_style: Default::default(),
+        world_from_camera: None,
+        intrinsics: None,
+        workspace: None,
+    }];
+    cfg
+}
 
 /// The session id in the daemon's node token.
 fn daemon_zid(tokens: &[String]) -> String {
@@ -26,16 +41,7 @@ fn daemon_zid(tokens: &[String]) -> String {
 async fn issue_8_a_ros2_point_cloud_over_rmw_zenoh_changes_the_world_model() {
     let dir = tempfile::tempdir().unwrap();
     let port = free_port();
-    let mut cfg = config(port, dir.path());
-    cfg.ros2 = vec![Ros2Feed {
-        scene: "ros-shelf".into(),
-        domain: 0,
-        topic: "/camera/depth/points".into(),
-        key_style: Default::default(),
-        world_from_camera: None,
-        intrinsics: None,
-        workspace: None,
-    }];
+    let cfg = fed_from_ros2(config(port, dir.path()), "ros-shelf");
     let endpoint = cfg.zenoh.listen[0].clone();
     let daemon = InProcess::start(cfg).await;
     let client = Client::connect(client_config(&endpoint)).await.unwrap();
@@ -99,16 +105,7 @@ async fn issue_8_a_ros2_point_cloud_over_rmw_zenoh_changes_the_world_model() {
 #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
 async fn issue_14_the_robots_ros2_graph_shows_the_daemon_subscribed() {
     let dir = tempfile::tempdir().unwrap();
-    let mut cfg = config(free_port(), dir.path());
-    cfg.ros2 = vec![Ros2Feed {
-        scene: "ros-graph".into(),
-        domain: 0,
-        topic: "/camera/depth/points".into(),
-        key_style: Default::default(),
-        world_from_camera: None,
-        intrinsics: None,
-        workspace: None,
-    }];
+    let cfg = fed_from_ros2(config(free_port(), dir.path()), "ros-graph");
     let endpoint = cfg.zenoh.listen[0].clone();
     let daemon = InProcess::start(cfg).await;
     let ros = raw_session(&endpoint).await;

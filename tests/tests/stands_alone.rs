@@ -1,33 +1,7 @@
 //! The repository stands alone: a clone with nothing beside it has every fixture it needs (issue 14).
 #![allow(clippy::unwrap_used, clippy::expect_used)] // a test fails loudly on bad data
 
-use std::path::{Path, PathBuf};
-
-use rummage_tests::{fixtures, workspace_root};
-
-/// Every file of the working tree but `.git` and build output, recursively, sorted.
-fn tree_files(dir: &Path) -> Vec<PathBuf> {
-    let mut found = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else {
-            continue;
-        };
-        for entry in entries.flatten() {
-            let path = entry.path();
-            let name = entry.file_name();
-            if path.is_dir() {
-                if name != ".git" && name != "target" && name != "__pycache__" && name != ".venv" {
-                    stack.push(path);
-                }
-            } else {
-                found.push(path);
-            }
-        }
-    }
-    found.sort();
-    found
-}
+use rummage_tests::{fixtures, tree_files, workspace_root};
 
 #[test]
 fn issue_14_nothing_names_the_folder_beside_the_clone() {

@@ -359,11 +359,14 @@ impl Scene {
         } else {
             Vec::new()
         };
-        let already = |index: u32, applied: &[u32]| applied.binary_search(&index).is_ok();
         let repeat_of_earlier = put.iteration < self.iteration
             && self.executed_iteration == Some(put.iteration)
-            && put.outcomes.iter().all(|o| already(o.index, &applied));
-        if !put.outcomes.is_empty() && !repeat_of_earlier {
+            && put
+                .outcomes
+                .iter()
+                .all(|o| applied.binary_search(&o.index).is_ok());
+        let takes_outcomes = !put.outcomes.is_empty() && !repeat_of_earlier;
+        if takes_outcomes {
             let plan = self
                 .last_plan
                 .as_ref()
@@ -404,7 +407,7 @@ impl Scene {
                 )));
             }
         }
-        if !put.outcomes.is_empty() && !repeat_of_earlier {
+        if takes_outcomes {
             self.executed_iteration = Some(put.iteration);
             self.executed_actions = applied;
         }
