@@ -148,6 +148,10 @@ fn issue_7_demo_connects_to_a_running_daemon_and_draws_each_iteration() {
         }
         assert!(index.contains(&format!("iteration-{k:02}-plan.png")), "{index}");
     }
+    // The page opens with how the run ended and how to replay it (issue 14).
+    let first = index.find("<h2>").unwrap_or(index.len());
+    assert!(index[..first].contains("Target found"), "{index}");
+    assert!(index[..first].contains("rummage demo --seed"), "{index}");
     // The replay behind the top views held what the daemon held.
     assert!(!index.contains("the replay failed"), "{index}");
     assert!(!index.contains("refused the report"), "{index}");

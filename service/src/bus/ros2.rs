@@ -149,3 +149,65 @@ async fn on_cloud(
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used, clippy::expect_used)] // a test fails loudly on bad data
+
+    use rummage_schemas::cloud::{PointCloud2, PointField, datatype};
+    use rummage_schemas::ros2::{RosHeader, RosTime};
+
+    use super::*;
+
+    fn cdr(sec: i32, nanosec: u32) -> Vec<u8> {
+        let field = |name: &str, offset| PointField {
+            name: name.into(),
+            offset,
+            datatype: datatype::FLOAT32,
+            count: 1,
+        };
+        let cloud = PointCloud2 {
+            height: 1,
+            width: 1,
+            fields: vec![field("x", 0), field("y", 4), field("z", 8)],
+            is_bigendian: false,
+            point_step: 12,
+            row_step: 12,
+            data: [0.0f32, 0.0, 1.0].iter().flat_map(|v| v.to_le_bytes()).collect(),
+            is_dense: true,
+        };
+        let header = RosHeader {
+            stamp: RosTime { sec, nanosec },
+            frame_id: "camera".into(),
+        };
+        RosPointCloud2::from_cloud(&cloud, header).to_cdr().unwrap()
+    }
+
+    fn feed() -> Ros2Feed {
+        Ros2Feed {
+            scene: "shelf".into(),
+            domain: 0,
+            topic: "/camera/depth/points".into(),
+            key_style: Ros2KeyStyle::RmwZenoh,
+            world_from_camera: None,
+            intrinsics: None,
+            workspace: None,
+        }
+    }
+
+    #[test]
+    fn issue_14_a_stamp_of_zero_becomes_the_daemons_clock() {
+        let before = crate::daemon::now_ms() * 1_000_000;
+        let put = observation(&feed(), &cdr(0, 0), 1 << 20).unwrap();
+        let after = crate::daemon::now_ms() * 1_000_000;
+        assert!(
+            (before..=after).contains(&put.sequence),
+            "{} not in {before}..={after}",
+            put.sequence
+        );
+        assert_eq!(put.stamp_ns, put.sequence);
+        // A stamped cloud keeps its stamp as its sequence number.
+        let put = observation(&feed(), &cdr(1_700_000_000, 5), 1 << 20).unwrap();
+        assert_eq!(put.sequence, 1_700_000_000_000_000_005);
+    }
+}
