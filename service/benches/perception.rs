@@ -5,6 +5,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use rummage_client::cloud::read_pcd;
 use rummage_service::perception::{PerceptionConfig, Workspace, decode, perceive, perceive_decoded};
+use rummage_service::wire::raw_cloud;
 
 fn fixture() -> Option<Vec<u8>> {
     let path = concat!(
@@ -24,14 +25,14 @@ fn whole_perception(c: &mut Criterion) {
         workspace: Workspace::Auto { max_range: 1.1 },
         ..PerceptionConfig::default()
     };
-    let decoded = decode(&cloud, config.max_points).expect("the fixture decodes");
+    let decoded = decode(raw_cloud(&cloud), config.max_points).expect("the fixture decodes");
     let mut group = c.benchmark_group("perception_floor_laptop_box");
     group.sample_size(30);
     group.bench_function("whole (decode included)", |b| {
-        b.iter(|| std::hint::black_box(perceive(&cloud, &config).expect("perceives")))
+        b.iter(|| std::hint::black_box(perceive(raw_cloud(&cloud), &config).expect("perceives")))
     });
     group.bench_function("decode", |b| {
-        b.iter(|| std::hint::black_box(decode(&cloud, config.max_points).expect("decodes")))
+        b.iter(|| std::hint::black_box(decode(raw_cloud(&cloud), config.max_points).expect("decodes")))
     });
     group.bench_function("after decode", |b| {
         b.iter(|| std::hint::black_box(perceive_decoded(&decoded, &config).expect("perceives")))

@@ -6,6 +6,7 @@
 use criterion::{Criterion, criterion_group, criterion_main};
 use rummage_client::cloud::read_pcd;
 use rummage_service::perception::{PerceptionConfig, decode};
+use rummage_service::wire::raw_cloud;
 use rummage_service::world::{SensorModel, map_clouds, scene_frame};
 
 fn integrate_fixture(c: &mut Criterion) {
@@ -17,7 +18,11 @@ fn integrate_fixture(c: &mut Criterion) {
         eprintln!("{path} is missing: nothing to measure");
         return;
     };
-    let cloud = decode(&read_pcd(&bytes, 5_000_000).expect("reads").cloud, 5_000_000).expect("decodes");
+    let cloud = decode(
+        raw_cloud(&read_pcd(&bytes, 5_000_000).expect("reads").cloud),
+        5_000_000,
+    )
+    .expect("decodes");
     let clouds = [cloud];
     let frame = scene_frame(&clouds, None, &PerceptionConfig::default(), 0.01).expect("frames");
     let sensor = SensorModel::default();

@@ -1,23 +1,19 @@
-//! Rummage's engine and service.
+//! Rummage's service: `rummaged` (daemon, bus, store), the `rummage` command line, the
+//! simulator and the studies, around the engine (`rummage-engine`).
 //!
-//! The engine layers (`perception`, `world` and `planner`) do no I/O and know nothing of
-//! Zenoh or tokio; `study` runs seeded experiments on the engine; `cli` holds the
-//! `rummage` command line, whose binary only parses arguments and calls [`cli::run`].
+//! `wire` converts between the wire types of `rummage-schemas` and the engine's; `bus` is
+//! the only code that touches Zenoh; `cli` holds the `rummage` command line, whose binary
+//! only parses arguments and calls [`cli::run`].
 
 pub mod bus;
 pub mod cli;
 pub mod daemon;
 mod logging;
-pub mod math;
-pub mod perception;
 pub mod picture;
-pub mod planner;
 pub mod sim;
 pub mod store;
 pub mod study;
-#[cfg(test)]
-pub(crate) mod testing;
 pub mod wire;
-pub mod world;
 
 pub use logging::log_colour;
+pub use rummage_engine::{math, perception, planner, world};

@@ -15,10 +15,10 @@ fn code_lines(path: &std::path::Path) -> Vec<(usize, String)> {
         .collect()
 }
 
-/// The engine (perception, world, planner) does no I/O and knows nothing of Zenoh or tokio.
+/// The engine (`rummage-engine`) does no I/O: no files, sockets or printing.
 #[test]
 fn engine_does_no_io_and_knows_no_transport() {
-    let root = workspace_root().join("service/src");
+    let root = workspace_root().join("engine/src");
     let forbidden = [
         "zenoh",
         "tokio",
@@ -30,13 +30,11 @@ fn engine_does_no_io_and_knows_no_transport() {
         "eprintln!",
     ];
     let mut offences = Vec::new();
-    for layer in ["perception", "world", "planner"] {
-        for file in rust_files(&root.join(layer)) {
-            for (n, line) in code_lines(&file) {
-                for word in forbidden {
-                    if line.contains(word) {
-                        offences.push(format!("{}:{n}: {word}", file.display()));
-                    }
+    for file in rust_files(&root) {
+        for (n, line) in code_lines(&file) {
+            for word in forbidden {
+                if line.contains(word) {
+                    offences.push(format!("{}:{n}: {word}", file.display()));
                 }
             }
         }
@@ -49,7 +47,7 @@ fn engine_does_no_io_and_knows_no_transport() {
 fn only_schemas_derives_serde() {
     let root = workspace_root();
     let mut offences = Vec::new();
-    for krate in ["service", "client", "tests"] {
+    for krate in ["engine", "service", "client", "tests"] {
         for file in rust_files(&root.join(krate)) {
             for (n, line) in code_lines(&file) {
                 // Spelled in pieces so that this line does not match itself.
@@ -88,7 +86,7 @@ fn only_bus_touches_zenoh() {
 fn module_files_are_tidy() {
     let root = workspace_root();
     let mut offences = Vec::new();
-    for krate in ["schemas", "service", "client", "tests"] {
+    for krate in ["schemas", "engine", "service", "client", "tests"] {
         for file in rust_files(&root.join(krate)) {
             if file.components().any(|c| c.as_os_str() == "target") {
                 continue;
@@ -126,4 +124,103 @@ fn module_files_are_tidy() {
         }
     }
     assert!(offences.is_empty(), "{offences:#?}");
+}
+
+/// The packages `rummage-engine` reaches through its normal dependencies (not dev or
+/// build ones), from `cargo metadata`'s resolved graph.
+fn engine_dependency_closure() -> Vec<String> {
+    let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+    let rustc = std::env::var_os("RUSTC").unwrap_or_else(|| "rustc".into());
+    let version = std::process::Command::new(rustc)
+        .arg("-vV")
+        .output()
+        .expect("rustc runs");
+    let version = String::from_utf8_lossy(&version.stdout).into_owned();
+    let host = version
+        .lines()
+        .find_map(|l| l.strip_prefix("host: "))
+        .expect("rustc names its host");
+    // Resolved for this host only, so that no other platform's crates need downloading.
+    let output = std::process::Command::new(cargo)
+        .args(["metadata", "--format-version", "1", "--locked", "--offline"])
+        .args(["--filter-platform", host])
+        .current_dir(workspace_root())
+        .output()
+        .expect("cargo metadata runs");
+    assert!(
+        output.status.success(),
+        "{}",
+        String::from_utf8_lossy(&output.stderr)
+    );
+    let meta: serde_json::Value = serde_json::from_slice(&output.stdout).unwrap();
+    let nodes = meta["resolve"]["nodes"].as_array().unwrap();
+    let name_of = |id: &str| -> String {
+        meta["packages"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|p| p["id"] == id)
+            .map(|p| p["name"].as_str().unwrap().to_string())
+            .unwrap()
+    };
+    let engine = nodes
+        .iter()
+        .find(|n| name_of(n["id"].as_str().unwrap()) == "rummage-engine")
+        .expect("rummage-engine is in the workspace");
+    let mut seen = std::collections::BTreeSet::new();
+    let mut stack = vec![engine["id"].as_str().unwrap().to_string()];
+    while let Some(id) = stack.pop() {
+        let node = nodes.iter().find(|n| n["id"] == id.as_str()).unwrap();
+        for dep in node["deps"].as_array().unwrap() {
+            let normal = dep["dep_kinds"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .any(|k| k["kind"].is_null());
+            let pkg = dep["pkg"].as_str().unwrap().to_string();
+            if normal && seen.insert(pkg.clone()) {
+                stack.push(pkg);
+            }
+        }
+    }
+    seen.iter().map(|id| name_of(id)).collect()
+}
+
+/// The engine's invariants as Cargo facts (issue 15): it depends, directly, on nothing but
+/// the maths, randomness, hashing and error crates, and reaches no transport, runtime,
+/// serialisation, storage, command line or plotting crate at all.
+#[test]
+fn issue_15_the_engine_depends_on_no_io_crate() {
+    let closure = engine_dependency_closure();
+    // The walk does see the engine's dependencies and theirs.
+    for expected in ["nalgebra", "rand_chacha", "simba"] {
+        assert!(
+            closure.iter().any(|c| c == expected),
+            "{expected} not in {closure:?}"
+        );
+    }
+    for forbidden in [
+        "zenoh",
+        "tokio",
+        "serde",
+        "redb",
+        "clap",
+        "plotters",
+        "indicatif",
+        "rummage-schemas",
+    ] {
+        assert!(
+            !closure.iter().any(|c| c == forbidden),
+            "rummage-engine reaches {forbidden}: {closure:?}"
+        );
+    }
+    let text = std::fs::read_to_string(workspace_root().join("engine/Cargo.toml")).unwrap();
+    let manifest: toml::Value = toml::from_str(&text).unwrap();
+    let direct: Vec<&String> = manifest["dependencies"].as_table().unwrap().keys().collect();
+    for name in direct {
+        assert!(
+            ["nalgebra", "rand", "rand_chacha", "rustc-hash", "thiserror"].contains(&name.as_str()),
+            "rummage-engine depends on {name}"
+        );
+    }
 }

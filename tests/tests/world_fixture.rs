@@ -7,6 +7,7 @@ use std::process::Command;
 use rummage_client::cloud::read_pcd;
 use rummage_service::math::{Point3, Vector3};
 use rummage_service::perception::{CameraCloud, PerceptionConfig, Workspace, decode};
+use rummage_service::wire::raw_cloud;
 use rummage_service::world::{
     SensorModel, UprightBox, VoxelState, WorldModel, map_clouds, read_octomap_counts, scene_frame,
     write_octomap,
@@ -16,7 +17,7 @@ use rummage_tests::{fixtures, workspace_root};
 fn fixture() -> CameraCloud {
     let path = fixtures().join("real/floor_laptop_box.pcd");
     let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    decode(&read_pcd(&bytes, 5_000_000).unwrap().cloud, 5_000_000).unwrap()
+    decode(raw_cloud(&read_pcd(&bytes, 5_000_000).unwrap().cloud), 5_000_000).unwrap()
 }
 
 fn mapped() -> (WorldModel, rummage_service::world::SceneFrame) {

@@ -12,7 +12,7 @@ use crate::math::{Point3, Vector3};
 use crate::perception::{PerceptionConfig, Rectangle, Workspace, decode, perceive_decoded};
 use crate::picture::{perception_picture, plan_picture};
 use crate::sim::{InProcessPlanner, IterationLog, PlanBackend, SimCamera, SimObject, SimShelf, workspace};
-use crate::wire::isometry;
+use crate::wire::{isometry, raw_cloud};
 
 /// The target's true footprint in the support frame of `log`'s reply.
 fn truth(log: &IterationLog) -> Option<Rectangle> {
@@ -129,7 +129,7 @@ pub fn write(
             source,
         })?;
         let image = format!("iteration-{:02}.png", log.iteration);
-        let cloud = decode(&log.rendered.cloud, 5_000_000)?;
+        let cloud = decode(raw_cloud(&log.rendered.cloud), 5_000_000)?;
         let perception = perceive_decoded(&cloud, &config)?;
         perception_picture(&dir.join(&image), &cloud, &perception)?;
         let p = &log.reply.plan;

@@ -12,7 +12,7 @@ use super::error::CliError;
 use super::perceive::read_cloud;
 use crate::math::Isometry3;
 use crate::perception::{CameraCloud, PerceptionConfig, decode};
-use crate::wire::{millis, voxel_counts, world_snapshot};
+use crate::wire::{millis, raw_cloud, voxel_counts, world_snapshot};
 use crate::world::{SensorModel, UprightBox, map_clouds, scene_frame, write_octomap, write_voxel_pcd};
 
 fn write_file(path: &Path, bytes: &[u8]) -> Result<(), CliError> {
@@ -43,7 +43,7 @@ pub fn run(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
         .iter()
         .map(|f| {
             let file = read_cloud(f, args.max_points)?;
-            Ok(decode(&file.cloud, args.max_points)?)
+            Ok(decode(raw_cloud(&file.cloud), args.max_points)?)
         })
         .collect::<Result<_, CliError>>()?;
     let config = PerceptionConfig {

@@ -10,7 +10,7 @@ use super::args::PerceiveArgs;
 use super::error::CliError;
 use crate::perception::{Perception, PerceptionConfig, StageTimings, decode, perceive};
 use crate::picture::perception_picture;
-use crate::wire::perception_report;
+use crate::wire::{perception_report, raw_cloud};
 
 /// Reads a cloud file by name, mapping failures to input errors.
 pub fn read_cloud(path: &Path, max_points: usize) -> Result<rummage_client::cloud::CloudFile, CliError> {
@@ -48,7 +48,7 @@ pub fn run(args: &PerceiveArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let mut runs = Vec::with_capacity(args.repeat as usize);
     let mut last: Option<Perception> = None;
     for _ in 0..args.repeat.max(1) as usize {
-        let p = perceive(&file.cloud, &config)?;
+        let p = perceive(raw_cloud(&file.cloud), &config)?;
         runs.push(p.timings);
         last = Some(p);
     }
@@ -57,7 +57,7 @@ pub fn run(args: &PerceiveArgs, out: &mut dyn Write) -> Result<(), CliError> {
     };
     let report = perception_report(&perception, median_timings(&runs));
     if let Some(path) = &args.picture {
-        let decoded = decode(&file.cloud, config.max_points)?;
+        let decoded = decode(raw_cloud(&file.cloud), config.max_points)?;
         perception_picture(path, &decoded, &perception)?;
     }
     if args.json {

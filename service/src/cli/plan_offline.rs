@@ -16,7 +16,7 @@ use crate::perception::{Intrinsics, PerceptionConfig, decode, estimate_intrinsic
 use crate::picture::plan_picture;
 use crate::planner::shelf::{ShelfParams, ShelfPlan, ShelfScene, TargetSpec, plan_shelf};
 use crate::planner::{SearchLimits, Strategy};
-use crate::wire::{millis, plan_report};
+use crate::wire::{millis, plan_report, raw_cloud};
 use crate::world::{SensorModel, frame_of, map_clouds};
 
 /// Runs `rummage plan-offline`.
@@ -28,7 +28,7 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
         )));
     }
     let file = read_cloud(&args.file, 5_000_000)?;
-    let cloud = decode(&file.cloud, 5_000_000)?;
+    let cloud = decode(raw_cloud(&file.cloud), 5_000_000)?;
     let config = PerceptionConfig {
         workspace: args.workspace.workspace(args.max_range),
         ..PerceptionConfig::default()

@@ -20,7 +20,8 @@ use crate::planner::shelf::{
 use crate::planner::{SearchLimits, Strategy};
 use crate::wire::{
     camera_intrinsics, failed_move, failed_move_from_record, failed_move_record, intrinsics, isometry,
-    millis, object_box, object_info, plan_report, pose3, voxel_counts, world_from_snapshot, world_snapshot,
+    millis, object_box, object_info, plan_report, pose3, raw_cloud, voxel_counts, world_from_snapshot,
+    world_snapshot,
 };
 use crate::world::{SensorModel, UprightBox, WorldModel, frame_of, integrate};
 
@@ -217,7 +218,7 @@ impl Scene {
         };
         let config = perception_config(put, world_from_camera, limits)?;
         let perceive_started = std::time::Instant::now();
-        let cloud = decode(&put.cloud, limits.max_points).map_err(perception_error)?;
+        let cloud = decode(raw_cloud(&put.cloud), limits.max_points).map_err(perception_error)?;
         let perception: Perception = perceive_decoded(&cloud, &config).map_err(perception_error)?;
         let perceive_time = perceive_started.elapsed();
         let map_started = std::time::Instant::now();

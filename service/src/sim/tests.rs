@@ -2,6 +2,7 @@
 
 use super::*;
 use crate::math::{Isometry3, Matrix3, Point2, UnitQuaternion, Vector3};
+use crate::wire::raw_cloud;
 
 /// A camera `height` above (0, 10), the middle of a 20 m board, looking straight down
 /// (image x along world x).
@@ -259,7 +260,7 @@ fn cloud_and_config(
         ..PerceptionConfig::default()
     };
     (
-        decode(&rendered.cloud, 5_000_000).expect("the cloud decodes"),
+        decode(raw_cloud(&rendered.cloud), 5_000_000).expect("the cloud decodes"),
         config,
     )
 }

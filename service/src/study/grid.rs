@@ -7,7 +7,7 @@ use std::time::Duration;
 use rand::seq::index::sample;
 use rummage_schemas::study::{GridRunLine, GridSummaryLine};
 
-use super::seed::stream;
+use super::stream;
 use crate::planner::grid::{Board, GridError, GridWorld};
 use crate::planner::{ExplorationEnd, ExplorationReport, ExploreConfig, Strategy, explore};
 

@@ -3,6 +3,5 @@
 pub mod grid;
 pub mod paper;
 pub mod plot;
-mod seed;
 
-pub use seed::{StudyRng, stream};
+pub use rummage_engine::seed::{StudyRng, stream};

@@ -11,6 +11,7 @@ mod intrinsics;
 mod objects;
 mod pipeline;
 mod plane;
+mod raw;
 mod voxel;
 
 pub use cloud::{CameraCloud, decode};
@@ -23,6 +24,7 @@ pub use intrinsics::{Intrinsics, estimate_intrinsics};
 pub use objects::ObjectBox;
 pub use pipeline::{Perception, StageTimings, perceive, perceive_decoded};
 pub use plane::{Plane, fit_least_squares};
+pub use raw::{RawCloud, RawField, XyzRgbCloud, datatype};
 
 #[cfg(test)]
 mod tests;

@@ -1,11 +1,11 @@
 //! A tiny ray caster for known-answer tests: axis-aligned boxes in a world frame (z up),
-//! seen by a pinhole camera, rendered into an organized PointCloud2 with depth noise.
+//! seen by a pinhole camera, rendered into an organized x, y, z, rgb cloud with depth noise.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use rummage_schemas::cloud::{PointCloud2, PointField, datatype};
 
 use crate::math::{Isometry3, Point3, Vector3};
+use crate::perception::XyzRgbCloud;
 
 /// An axis-aligned box, world frame.
 #[derive(Debug, Clone, Copy)]
@@ -60,7 +60,7 @@ pub fn render(
     height: u32,
     noise: bool,
     seed: u64,
-) -> PointCloud2 {
+) -> XyzRgbCloud {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let f = 0.82 * width as f32;
     let (cx, cy) = (width as f32 / 2.0 - 0.5, height as f32 / 2.0 - 0.5);
@@ -93,27 +93,7 @@ pub fn render(
             data.extend(packed.to_le_bytes());
         }
     }
-    let field = |name: &str, offset, datatype| PointField {
-        name: name.into(),
-        offset,
-        datatype,
-        count: 1,
-    };
-    PointCloud2 {
-        height,
-        width,
-        fields: vec![
-            field("x", 0, datatype::FLOAT32),
-            field("y", 4, datatype::FLOAT32),
-            field("z", 8, datatype::FLOAT32),
-            field("rgb", 12, datatype::UINT32),
-        ],
-        is_bigendian: false,
-        point_step: 16,
-        row_step: width * 16,
-        data,
-        is_dense: false,
-    }
+    XyzRgbCloud { height, width, data }
 }
 
 /// A board (the support) of `x` by `y` metres, its top at z = 0, front edge at y = 0.

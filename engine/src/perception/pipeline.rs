@@ -3,8 +3,6 @@
 
 use std::time::{Duration, Instant};
 
-use rummage_schemas::cloud::PointCloud2;
-
 use super::cloud::{CameraCloud, decode};
 use super::cluster::{cluster_organized, cluster_voxels, occlusion_pairs, pixel_slots};
 use super::config::PerceptionConfig;
@@ -13,6 +11,7 @@ use super::error::PerceptionError;
 use super::frame::SupportFrame;
 use super::objects::{ClusterShape, ObjectBox, fit_box, relate};
 use super::plane::{Plane, find_support, find_walls};
+use super::raw::RawCloud;
 use super::voxel::voxel_grid;
 use crate::math::{Point2, Point3, Vector3};
 
@@ -64,8 +63,11 @@ pub struct Perception {
     pub timings: StageTimings,
 }
 
-/// Runs perception on a wire cloud.
-pub fn perceive(cloud: &PointCloud2, config: &PerceptionConfig) -> Result<Perception, PerceptionError> {
+/// Runs perception on a raw cloud.
+pub fn perceive<'a>(
+    cloud: impl Into<RawCloud<'a>>,
+    config: &PerceptionConfig,
+) -> Result<Perception, PerceptionError> {
     let started = Instant::now();
     let decoded = decode(cloud, config.max_points)?;
     let mut result = perceive_decoded(&decoded, config)?;

@@ -9,7 +9,7 @@ use crate::planner::{
     Environment, ExplorationEnd, ExplorationModel, ExploreConfig, PlanDecision, Reach, SearchLimits,
     Strategy, best_sequence, explore, informative_reachable, plan,
 };
-use crate::study::stream;
+use crate::seed::stream;
 
 fn board(rows: usize, cols: usize) -> Board {
     Board::new(rows, cols).unwrap()
@@ -19,7 +19,7 @@ fn mask(cells: &[usize]) -> CellMask {
     cells.iter().fold(0, |m, &c| m | bit(c))
 }
 
-fn no_rng() -> crate::study::StudyRng {
+fn no_rng() -> crate::seed::StudyRng {
     stream(0, &[])
 }
 

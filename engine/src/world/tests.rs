@@ -3,12 +3,10 @@
 use crate::math::{Isometry3, Point3, Vector3};
 use crate::perception::{Intrinsics, decode, estimate_intrinsics};
 use crate::testing::scene::{Solid, block, board, camera, render};
-use crate::wire::{world_from_snapshot, world_snapshot};
 use crate::world::{
     SensorModel, UprightBox, VisibilityMap, VoxelState, WorldModel, integrate, read_octomap_counts,
     write_octomap,
 };
-use rummage_schemas::{Encoding, decode as decode_wire, encode};
 
 /// A 1 x 1 x 0.4 m model over a board, world frame = model frame (z up).
 fn model(res: f32) -> WorldModel {
@@ -176,41 +174,12 @@ fn unorganized_clouds_are_ray_cast() {
     let mut cloud = render(&scene, &eye(), 160, 120, false, 1);
     cloud.width *= cloud.height;
     cloud.height = 1;
-    cloud.row_step = cloud.width * cloud.point_step;
     let cloud = decode(&cloud, 1_000_000).unwrap();
     let mut m = model(0.01);
     let changes = integrate(&mut m, &cloud, &eye(), None, &SensorModel::default());
     assert!(changes.newly_occupied > 100);
     assert_eq!(m.state_at(&Point3::new(0.0, 0.3, 0.1)), VoxelState::Free);
     assert_eq!(m.state_at(&Point3::new(0.0, 0.62, 0.05)), VoxelState::Unknown);
-}
-
-#[test]
-fn snapshots_restore_bit_identically() {
-    let scene = [board(1.2, 1.2), block(0.0, 0.5, 0.1, 0.1, 0.2, [255, 0, 0])];
-    let mut m = model(0.01);
-    observe(&mut m, &scene, &eye());
-    let bytes = encode(&world_snapshot(&m), Encoding::Bincode).unwrap();
-    let restored = world_from_snapshot(&decode_wire(&bytes, Encoding::Bincode).unwrap()).unwrap();
-    assert_eq!(restored.counts(), m.counts());
-    assert_eq!(
-        encode(&world_snapshot(&restored), Encoding::Bincode).unwrap(),
-        bytes
-    );
-    let dims = m.dims();
-    for z in (0..dims[2]).step_by(3) {
-        for y in (0..dims[1]).step_by(3) {
-            for x in 0..dims[0] {
-                assert_eq!(m.state([x, y, z]), restored.state([x, y, z]));
-            }
-        }
-    }
-    let mut broken = world_snapshot(&m);
-    broken.slots.pop();
-    assert!(world_from_snapshot(&broken).is_err());
-    broken = world_snapshot(&m);
-    broken.version = 99;
-    assert!(world_from_snapshot(&broken).is_err());
 }
 
 #[test]

@@ -160,24 +160,24 @@ fn bad_clouds_are_typed_errors() {
     let good = render(&scene, &pose, 64, 48, false, 1);
     let config = PerceptionConfig::default();
 
-    let mut short = good.clone();
-    short.data.truncate(100);
+    let mut short = good.raw();
+    short.data = &good.data[..100];
     assert!(matches!(
-        perceive(&short, &config),
+        perceive(short, &config),
         Err(PerceptionError::MalformedCloud(_))
     ));
 
-    let mut no_z = good.clone();
+    let mut no_z = good.raw();
     no_z.fields.retain(|f| f.name != "z");
     assert!(matches!(
-        perceive(&no_z, &config),
+        perceive(no_z, &config),
         Err(PerceptionError::BadField { field: "z", .. })
     ));
 
-    let mut bad_offset = good.clone();
+    let mut bad_offset = good.raw();
     bad_offset.fields[2].offset = 100;
     assert!(matches!(
-        perceive(&bad_offset, &config),
+        perceive(bad_offset, &config),
         Err(PerceptionError::MalformedCloud(_))
     ));
 
@@ -234,7 +234,6 @@ fn unorganized_clouds_cluster_through_the_voxel_grid() {
     // Flatten it: same points, no pixel grid.
     cloud.width *= cloud.height;
     cloud.height = 1;
-    cloud.row_step = cloud.width * cloud.point_step;
     let p = perceive(&cloud, &config_with_pose(&pose)).unwrap();
     assert_eq!(p.objects.len(), 2, "{:#?}", p.objects);
     assert!(p.objects[0].center.x < p.objects[1].center.x);

@@ -1,9 +1,8 @@
-//! Decoding a PointCloud2 (the wire layout) into camera-frame points, checking every size
-//! and offset so that bad input is an error, never a panic.
-
-use rummage_schemas::cloud::{PointCloud2, PointField, datatype};
+//! Decoding a raw cloud (the PointCloud2 layout) into camera-frame points, checking every
+//! size and offset so that bad input is an error, never a panic.
 
 use super::error::PerceptionError;
+use super::raw::{RawCloud, RawField, datatype};
 use crate::math::Point3;
 
 /// Points in the camera frame, one per pixel for an organized cloud; invalid ones NaN.
@@ -49,7 +48,7 @@ struct FloatField {
 }
 
 impl FloatField {
-    fn new(cloud: &PointCloud2, name: &'static str) -> Result<Self, PerceptionError> {
+    fn new(cloud: &RawCloud<'_>, name: &'static str) -> Result<Self, PerceptionError> {
         let field = cloud.field(name).ok_or(PerceptionError::BadField {
             field: name,
             problem: "missing".into(),
@@ -100,7 +99,7 @@ impl FloatField {
     }
 }
 
-fn check_fits(cloud: &PointCloud2, field: &PointField, size: u32) -> Result<(), PerceptionError> {
+fn check_fits(cloud: &RawCloud<'_>, field: &RawField<'_>, size: u32) -> Result<(), PerceptionError> {
     if u64::from(field.offset) + u64::from(size) > u64::from(cloud.point_step) {
         return Err(malformed(format!(
             "field `{}` at offset {} does not fit in a point of {} bytes",
@@ -111,7 +110,8 @@ fn check_fits(cloud: &PointCloud2, field: &PointField, size: u32) -> Result<(), 
 }
 
 /// Decodes `cloud`, refusing more than `max_points` points.
-pub fn decode(cloud: &PointCloud2, max_points: usize) -> Result<CameraCloud, PerceptionError> {
+pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<CameraCloud, PerceptionError> {
+    let cloud = &cloud.into();
     let (width, height) = (cloud.width as usize, cloud.height as usize);
     let total = width
         .checked_mul(height)

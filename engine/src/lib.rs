@@ -1,0 +1,14 @@
+//! Rummage's engine: clouds into a world model of free, occupied and unknown voxels, and
+//! the moves that reveal the most of what it hides.
+//!
+//! `perception` turns a camera cloud into a support frame and object boxes, `world` keeps
+//! the voxels, `planner` searches the moves; `scene` will be the one front door that
+//! observes and plans. The engine does no I/O and knows nothing of Zenoh, tokio or serde:
+//! the service converts its wire types at the boundary.
+
+pub mod math;
+pub mod perception;
+pub mod planner;
+pub mod seed;
+pub mod testing;
+pub mod world;

@@ -1,3 +1,0 @@
-//! Helpers for the engine's unit tests.
-
-pub mod scene;
