@@ -66,6 +66,34 @@ impl WorldModel {
         })
     }
 
+    /// An all-unknown model of exactly `dims` voxels (multiples of 8) from `origin`: how a
+    /// snapshot is restored, without recomputing the grid from bounds (which float rounding
+    /// could move by a voxel).
+    pub(super) fn with_dims(origin: Point3, dims: [u32; 3], resolution: f32) -> Result<Self, WorldError> {
+        if !(resolution.is_finite() && resolution > 0.0) {
+            return Err(WorldError::BadResolution(resolution));
+        }
+        if !origin.iter().all(|c| c.is_finite()) || dims.iter().any(|&d| d == 0 || d % BRICK != 0) {
+            return Err(WorldError::BadSnapshot(format!(
+                "dims {dims:?} are not whole bricks or origin {:?} is not finite",
+                origin.coords
+            )));
+        }
+        let voxels = dims.iter().fold(1u64, |v, &d| v.saturating_mul(u64::from(d)));
+        if voxels > MAX_VOXELS {
+            return Err(WorldError::TooLarge {
+                voxels,
+                cap: MAX_VOXELS,
+            });
+        }
+        Ok(Self {
+            resolution,
+            origin,
+            dims,
+            grid: BrickGrid::new([dims[0] / BRICK, dims[1] / BRICK, dims[2] / BRICK]),
+        })
+    }
+
     /// Voxel edge, metres.
     pub fn resolution(&self) -> f32 {
         self.resolution

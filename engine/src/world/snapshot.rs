@@ -51,18 +51,7 @@ impl WorldModel {
     /// Rebuilds a model from parts, checking that they agree.
     pub fn from_parts(parts: &WorldParts) -> Result<Self, WorldError> {
         let bad = |m: String| WorldError::BadSnapshot(m);
-        let origin = Point3::from(parts.origin);
-        let mut model = WorldModel::new(
-            origin,
-            origin + nalgebra::Vector3::from(parts.dims.map(|d| d as f32)) * parts.resolution,
-            parts.resolution,
-        )?;
-        if model.dims != parts.dims || model.origin != origin {
-            return Err(bad(format!(
-                "dims {:?} or origin {:?} are not brick-aligned",
-                parts.dims, parts.origin
-            )));
-        }
+        let mut model = WorldModel::with_dims(Point3::from(parts.origin), parts.dims, parts.resolution)?;
         if parts.slots.len() != model.grid.slots.len() {
             return Err(bad(format!(
                 "{} slots for {} bricks",

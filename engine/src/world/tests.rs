@@ -209,3 +209,29 @@ fn visibility_follows_the_occupied_voxels() {
     assert!(view.visible(&Point3::new(0.3, 0.62, 0.05)), "beside it");
     assert!(!view.visible(&Point3::new(3.0, 0.5, 0.05)), "outside the image");
 }
+
+/// A snapshot restores whatever its origin: the grid is taken as stored, not recomputed
+/// from bounds, which float rounding moved by a voxel for some origins (issue 15: an engine
+/// panic's recovery found a scene whose stored record would not load).
+#[test]
+fn issue_15_every_snapshot_origin_restores() {
+    let mut moved_by_recomputing = 0;
+    for i in 0..400 {
+        let min = Point3::new(-0.4 - i as f32 * 0.0037, -0.02 - i as f32 * 0.0011, -0.03);
+        let m = WorldModel::new(min, Point3::new(0.6, 1.0, 0.4), 0.01).unwrap();
+        let parts = m.to_parts();
+        let back =
+            WorldModel::from_parts(&parts).unwrap_or_else(|e| panic!("origin {:?}: {e}", parts.origin));
+        assert_eq!(back.to_parts(), parts);
+        let origin = Point3::from(parts.origin);
+        let size = nalgebra::Vector3::from(parts.dims.map(|d| d as f32)) * parts.resolution;
+        let again = WorldModel::new(origin, origin + size, parts.resolution).unwrap();
+        if again.dims() != parts.dims || again.origin() != origin {
+            moved_by_recomputing += 1;
+        }
+    }
+    assert!(
+        moved_by_recomputing > 0,
+        "the sweep has origins that recomputing the grid moves"
+    );
+}
