@@ -53,6 +53,9 @@ pub struct SceneContext {
     /// runs at most this many at once, so parallel scenes share the cores instead of
     /// oversubscribing them (and each blocking thread's allocations stay bounded).
     pub cpu: Arc<tokio::sync::Semaphore>,
+    /// Runs on the engine thread before each observation is integrated: a seam for tests
+    /// (one that panics shows that an engine panic loses nothing). `None` in the daemon.
+    pub observe_hook: Option<fn(&ObservationPut)>,
 }
 
 /// Milliseconds since the Unix epoch.
@@ -65,6 +68,9 @@ pub fn now_ms() -> u64 {
 
 struct Actor {
     scene: Scene,
+    /// Set when the scene could not be restored after an engine panic: every request is
+    /// then refused and nothing is stored, so the stored record stays as it was.
+    poisoned: bool,
     cx: SceneContext,
     sequence: watch::Sender<Option<u64>>,
     brief: Arc<Mutex<SceneBrief>>,
@@ -119,13 +125,20 @@ impl Actor {
         let id = self.scene.id().to_string();
         let mut scene = std::mem::replace(&mut self.scene, Scene::new(&id));
         let permit = self.cx.cpu.clone().acquire_owned().await;
+        let hook = self.cx.observe_hook;
         let joined = tokio::task::spawn_blocking(move || {
             let _permit = permit;
+            if let Some(hook) = hook {
+                hook(&put);
+            }
             let r = scene.observe(&put, &limits);
             (scene, r)
         })
         .await;
-        let (scene, result) = joined.map_err(|e| RequestError::Internal(e.to_string()))?;
+        let (scene, result) = match joined {
+            Ok(done) => done,
+            Err(e) => return Err(self.recover(e).await),
+        };
         self.scene = scene;
         let done = result?;
         self.persist().await?;
@@ -137,6 +150,38 @@ impl Actor {
             changed_voxels: done.changed,
         });
         Ok(done)
+    }
+
+    /// After the engine panicked on a scene it held: the scene as it was stored before this
+    /// request (every acknowledged change is stored), and the `internal` error to answer.
+    async fn recover(&mut self, panic: tokio::task::JoinError) -> RequestError {
+        let id = self.scene.id().to_string();
+        tracing::error!(
+            scene = id.as_str(),
+            "the engine failed on an observation: {panic}"
+        );
+        let store = self.cx.store.clone();
+        let key = id.clone();
+        let stored = tokio::task::spawn_blocking(move || store.get(&key)).await;
+        let restored = match stored {
+            Ok(Ok(Some(record))) => Scene::from_record(&record).map_err(|e| e.to_string()),
+            Ok(Ok(None)) => Ok(Scene::new(&id)),
+            Ok(Err(e)) => Err(e.to_string()),
+            Err(e) => Err(e.to_string()),
+        };
+        match restored {
+            Ok(scene) => self.scene = scene,
+            Err(e) => {
+                tracing::error!(
+                    scene = id.as_str(),
+                    "the scene cannot be restored ({e}): it refuses every request until a restart"
+                );
+                self.poisoned = true;
+            }
+        }
+        RequestError::Internal(format!(
+            "the engine failed on this observation ({panic}); the scene is as it was before it"
+        ))
     }
 
     async fn plan(&mut self, mut request: PlanRequest) -> Result<PlanReply, RequestError> {
@@ -248,6 +293,16 @@ impl Actor {
     }
 
     async fn handle(&mut self, command: Command) {
+        if self.poisoned {
+            let why = || {
+                RequestError::Internal(
+                    "the scene could not be restored after an engine failure; restart the daemon".into(),
+                )
+            };
+            let _ = self.refused(why());
+            refuse(command, why);
+            return;
+        }
         self.dispatch(command).await;
         self.update_brief();
     }
@@ -281,6 +336,21 @@ impl Actor {
     }
 }
 
+/// Answers `command` with the error `why` makes, without running it.
+fn refuse(command: Command, why: impl Fn() -> RequestError) {
+    fn send<T>(reply: Reply<T>, e: RequestError) {
+        let _ = reply.send(Err(e));
+    }
+    match command {
+        Command::Observe(_, Some(r)) => send(r, why()),
+        Command::Plan(_, r) => send(r, why()),
+        Command::World(_, r) => send(r, why()),
+        Command::Executed(_, Some(r)) => send(r, why()),
+        Command::Reset(r) => send(r, why()),
+        Command::Observe(_, None) | Command::Executed(_, None) => {}
+    }
+}
+
 /// The sending side of a scene's mailbox.
 #[derive(Debug, Clone)]
 pub struct SceneHandle {
@@ -301,6 +371,7 @@ impl SceneHandle {
         let (sequence, sequence_rx) = watch::channel(scene.last_sequence());
         let mut actor = Actor {
             scene,
+            poisoned: false,
             cx,
             sequence,
             brief,
@@ -317,17 +388,7 @@ impl SceneHandle {
             // Refuse whatever is still queued, so no asker waits for nothing.
             rx.close();
             while let Ok(command) = rx.try_recv() {
-                fn refuse<T>(reply: Reply<T>) {
-                    let _ = reply.send(Err(RequestError::ShuttingDown));
-                }
-                match command {
-                    Command::Observe(_, Some(r)) => refuse(r),
-                    Command::Plan(_, r) => refuse(r),
-                    Command::World(_, r) => refuse(r),
-                    Command::Executed(_, Some(r)) => refuse(r),
-                    Command::Reset(r) => refuse(r),
-                    Command::Observe(_, None) | Command::Executed(_, None) => {}
-                }
+                refuse(command, || RequestError::ShuttingDown);
             }
         });
         Self {

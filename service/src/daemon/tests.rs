@@ -181,3 +181,129 @@ fn issue_14_outcomes_for_another_plan_or_action_are_refused() {
     assert_eq!(centre(&scene, 0), [-0.1, 0.3]);
     assert_eq!(scene.executed(&report(1, vec![outcome(0)], Vec::new())), Ok(1));
 }
+
+mod engine_panic {
+    //! An engine panic during an observation (issue 15): the scene and its stored record
+    //! stay as they were, and the request is answered with the `internal` error.
+
+    use std::sync::Arc;
+    use std::time::Duration;
+
+    use rummage_engine::math::Point3;
+    use rummage_engine::perception::XyzRgbCloud;
+    use rummage_engine::testing::scene::{block, board, camera, render};
+    use rummage_schemas::bus::ObservationPut;
+    use rummage_schemas::cloud::{PointCloud2, PointField};
+    use rummage_schemas::keys::SceneId;
+    use tokio_util::sync::CancellationToken;
+    use tokio_util::task::TaskTracker;
+
+    use crate::daemon::actor::SceneContext;
+    use crate::daemon::scenes::ScenesConfig;
+    use crate::daemon::stats::Stats;
+    use crate::daemon::{ObservationLimits, RequestError, Scenes};
+    use crate::store::SceneStore;
+    use crate::wire::pose3;
+
+    /// The engine hook: a bug that strikes observation 666.
+    fn panic_on_666(put: &ObservationPut) {
+        assert_ne!(put.sequence, 666, "an engine bug");
+    }
+
+    /// A shelf board with two boxes, seen from above and in front.
+    fn observation(sequence: u64) -> ObservationPut {
+        let pose = camera(Point3::new(0.0, -0.5, 0.45), 30.0, 0.0);
+        let scene = [
+            board(1.2, 1.2),
+            block(-0.15, 0.3, 0.06, 0.06, 0.12, [255, 0, 0]),
+            block(0.15, 0.3, 0.06, 0.06, 0.12, [0, 255, 0]),
+        ];
+        let rendered = render(&scene, &pose, 160, 120, false, 1);
+        let cloud = PointCloud2 {
+            height: rendered.height,
+            width: rendered.width,
+            fields: XyzRgbCloud::FIELDS
+                .iter()
+                .map(|f| PointField {
+                    name: f.name.into(),
+                    offset: f.offset,
+                    datatype: f.datatype,
+                    count: 1,
+                })
+                .collect(),
+            is_bigendian: false,
+            point_step: XyzRgbCloud::POINT_STEP,
+            row_step: rendered.width * XyzRgbCloud::POINT_STEP,
+            data: rendered.data,
+            is_dense: false,
+        };
+        ObservationPut {
+            version: rummage_schemas::PROTOCOL_VERSION,
+            sequence,
+            stamp_ns: sequence,
+            cloud,
+            world_from_camera: Some(pose3(&pose)),
+            intrinsics: None,
+            workspace: None,
+        }
+    }
+
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn issue_15_an_engine_panic_during_an_observation_loses_nothing_stored() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Arc::new(SceneStore::open(dir.path()).unwrap());
+        let (events, _events) = tokio::sync::mpsc::channel(64);
+        let cx = SceneContext {
+            store: store.clone(),
+            stats: Arc::new(Stats::default()),
+            events,
+            limits: ObservationLimits {
+                max_points: 1_000_000,
+                resolution: 0.01,
+                margin: 0.01,
+                max_range: 1.5,
+            },
+            shutdown: CancellationToken::new(),
+            cpu: Arc::new(tokio::sync::Semaphore::new(2)),
+            observe_hook: Some(panic_on_666),
+        };
+        let config = ScenesConfig {
+            id: "test".into(),
+            mailbox: 8,
+            max_scenes: 4,
+            observation_wait: Duration::from_secs(30),
+        };
+        let scenes = Scenes::new(config, cx, TaskTracker::new(), Vec::new());
+        let id = SceneId::new("shelf").unwrap();
+
+        Scenes::outcome(scenes.observe(&id, observation(1)).unwrap())
+            .await
+            .unwrap();
+        let stored = store
+            .get("shelf")
+            .unwrap()
+            .expect("the first observation is stored");
+
+        let e = Scenes::outcome(scenes.observe(&id, observation(666)).unwrap())
+            .await
+            .unwrap_err();
+        assert!(matches!(e, RequestError::Internal(_)), "{e:?}");
+        assert_eq!(
+            store.get("shelf").unwrap().as_ref(),
+            Some(&stored),
+            "the stored record is untouched"
+        );
+        let world = scenes.world(&id, false).await.expect("the scene still answers");
+        assert_eq!(
+            (world.summary.observations, world.summary.last_sequence),
+            (1, Some(1))
+        );
+
+        // It goes on from where it was.
+        Scenes::outcome(scenes.observe(&id, observation(2)).unwrap())
+            .await
+            .unwrap();
+        let stored = store.get("shelf").unwrap().unwrap();
+        assert_eq!((stored.observations, stored.last_sequence), (2, Some(2)));
+    }
+}

@@ -105,6 +105,16 @@ impl SceneStore {
         Ok(existed)
     }
 
+    /// One scene's stored record, if it has one.
+    pub fn get(&self, scene: &str) -> Result<Option<SceneRecord>, StoreError> {
+        let txn = self.db.begin_read().map_err(db_error)?;
+        let table = txn.open_table(SCENES).map_err(db_error)?;
+        let Some(value) = table.get(scene).map_err(db_error)? else {
+            return Ok(None);
+        };
+        Ok(Some(decode_record(value.value())?))
+    }
+
     /// Every stored record; records that no longer decode are returned as errors, by scene.
     pub fn load_all(&self) -> Result<Vec<Result<SceneRecord, Unreadable>>, StoreError> {
         let txn = self.db.begin_read().map_err(db_error)?;
