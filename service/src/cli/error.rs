@@ -59,6 +59,9 @@ pub enum CliError {
     /// The scene could not be mapped.
     #[error("{0}")]
     Map(#[from] MapError),
+    /// The engine's scene refused the cloud.
+    #[error("{0}")]
+    Scene(#[from] rummage_engine::scene::SceneError),
     /// The arguments disagree with each other.
     #[error("{0}")]
     Usage(String),
@@ -99,6 +102,7 @@ impl CliError {
             | CliError::Perception(_)
             | CliError::World(_)
             | CliError::Map(_)
+            | CliError::Scene(_)
             | CliError::Usage(_) => 2,
             CliError::Client(e) => match e {
                 rummage_client::ClientError::Daemon { .. } => 2,

@@ -1,5 +1,5 @@
-//! `rummage plan-offline`: one cloud file through perception, the world model and the
-//! shelf planner.
+//! `rummage plan-offline`: one cloud file through the engine's scene, as the daemon's first
+//! observation and plan.
 
 use std::io::Write;
 use std::time::Instant;
@@ -10,14 +10,12 @@ use super::args::PlanOfflineArgs;
 use super::error::CliError;
 use super::perceive::read_cloud;
 use super::report::{action_line, median};
-use crate::math::Isometry3;
 use crate::math::Vector3;
-use crate::perception::{Intrinsics, PerceptionConfig, decode, estimate_intrinsics, perceive_decoded};
 use crate::picture::plan_picture;
-use crate::planner::shelf::{ShelfParams, ShelfPlan, ShelfScene, TargetSpec, plan_shelf};
+use crate::planner::shelf::{ShelfParams, ShelfPlan, TargetSpec};
 use crate::planner::{SearchLimits, Strategy};
 use crate::wire::{millis, plan_report, raw_cloud};
-use crate::world::{SensorModel, frame_of, map_clouds};
+use rummage_engine::scene::{Observation, ObservationLimits, PlanSettings, Scene};
 
 /// Runs `rummage plan-offline`.
 pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> {
@@ -28,10 +26,17 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
         )));
     }
     let file = read_cloud(&args.file, 5_000_000)?;
-    let cloud = decode(raw_cloud(&file.cloud), 5_000_000)?;
-    let config = PerceptionConfig {
-        workspace: args.workspace.workspace(args.max_range),
-        ..PerceptionConfig::default()
+    let observation = Observation {
+        sequence: 1,
+        cloud: raw_cloud(&file.cloud),
+        world_from_camera: None,
+        intrinsics: None,
+        workspace: Some(args.workspace.workspace(args.max_range)),
+    };
+    let limits = ObservationLimits {
+        resolution: args.resolution,
+        margin: args.resolution,
+        ..ObservationLimits::default()
     };
     let params = ShelfParams {
         target_size: Vector3::from(args.target_size),
@@ -40,41 +45,35 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
         seed: args.seed,
         ..ShelfParams::default()
     };
-    let target = TargetSpec {
-        colour: args.target_colour,
-        ..TargetSpec::of_size(params.target_size)
+    let settings = PlanSettings {
+        target: TargetSpec {
+            colour: args.target_colour,
+            ..TargetSpec::of_size(params.target_size)
+        },
+        params,
+        strategy: Strategy::Adaptive {
+            initial: usize::from(args.horizon),
+            cap: Some(usize::from(args.max_horizon)),
+        },
+        limits: SearchLimits::default(),
     };
-    let strategy = Strategy::Adaptive {
-        initial: usize::from(args.horizon),
-        cap: Some(usize::from(args.max_horizon)),
-    };
-    let intrinsics = estimate_intrinsics(&cloud).unwrap_or(Intrinsics::KINECT);
     let mut times: [Vec<f64>; 5] = Default::default();
     let mut last: Option<ShelfPlan> = None;
     for _ in 0..args.repeat.max(1) {
+        // A fresh scene each time: every repeat perceives, maps and plans from scratch.
         let t0 = Instant::now();
-        let perception = perceive_decoded(&cloud, &config)?;
-        let t_perceive = t0.elapsed();
-        let t1 = Instant::now();
-        let clouds = std::slice::from_ref(&cloud);
-        let frame = frame_of(
-            perception.clone(),
-            clouds,
-            &[Isometry3::identity()],
-            &config,
-            args.resolution,
-        )?;
-        let (world, _) = map_clouds(&frame, clouds, args.resolution, &SensorModel::default())?;
-        let t_map = t1.elapsed();
-        let scene = ShelfScene::new(&perception, &world, frame.model_from_camera[0], intrinsics);
-        let plan = plan_shelf(&scene, &params, &target, strategy, SearchLimits::default());
+        let mut scene = Scene::default();
+        let integrated = scene.observe(&observation, &limits)?;
+        let job = scene.plan_job(settings.clone())?;
+        let plan = job.run();
         let t_total = t0.elapsed();
         if let Some(path) = args.picture.as_ref().filter(|_| last.is_none()) {
-            plan_picture(path, &world, perception.extent, &scene.objects, &plan, None)?;
+            let shelf = job.scene();
+            plan_picture(path, shelf.world, shelf.extent, &shelf.objects, &plan, None)?;
         }
         for (k, ms) in [
-            millis(t_perceive),
-            millis(t_map),
+            millis(integrated.perceive_time),
+            millis(integrated.map_time),
             millis(plan.sample_time),
             millis(plan.plan_time),
             millis(t_total),

@@ -12,11 +12,13 @@ use rummage_schemas::bus::{
 use tokio::sync::{mpsc, oneshot, watch};
 use tokio_util::sync::CancellationToken;
 
+use super::check_plan;
 use super::error::RequestError;
-use super::params::{ObservationLimits, check_plan};
-use super::scene::{Integrated, Scene};
+use super::scene::Scene;
 use super::stats::{Counter, Stats};
 use crate::store::SceneStore;
+use rummage_engine::scene::Integrated;
+use rummage_engine::scene::ObservationLimits;
 
 /// Where a reply goes.
 pub type Reply<T> = oneshot::Sender<Result<T, RequestError>>;

@@ -1,57 +1,8 @@
-//! Request parameters checked against their ranges, and turned into engine settings.
+//! Plan request parameters checked against the ranges the daemon allows.
 
-use rummage_schemas::bus::{ObservationPut, PlanRequest};
+use rummage_schemas::bus::PlanRequest;
 
 use super::error::RequestError;
-use crate::math::{Isometry3, Point3};
-use crate::perception::{PerceptionConfig, Workspace};
-
-/// What every observation of the daemon is held to.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ObservationLimits {
-    /// Most points in one cloud.
-    pub max_points: usize,
-    /// World model voxel edge, metres.
-    pub resolution: f32,
-    /// Margin of the model bounds around the first cloud's workspace, metres.
-    pub margin: f32,
-    /// Range of the automatic workspace, metres.
-    pub max_range: f32,
-}
-
-/// The perception settings of one observation.
-pub fn perception_config(
-    put: &ObservationPut,
-    world_from_camera: Option<Isometry3>,
-    limits: &ObservationLimits,
-) -> Result<PerceptionConfig, RequestError> {
-    let workspace = match &put.workspace {
-        None => Workspace::Auto {
-            max_range: limits.max_range,
-        },
-        Some(w) => {
-            let ok = w.min.iter().chain(&w.max).all(|v| v.is_finite())
-                && w.min.iter().zip(&w.max).all(|(a, b)| a < b)
-                && w.min.iter().zip(&w.max).all(|(a, b)| b - a <= 20.0);
-            if !ok {
-                return Err(RequestError::InvalidParameter(format!(
-                    "workspace {:?}..{:?} is not a finite box (min below max, under 20 m a side)",
-                    w.min, w.max
-                )));
-            }
-            Workspace::Box {
-                min: Point3::from(w.min),
-                max: Point3::from(w.max),
-            }
-        }
-    };
-    Ok(PerceptionConfig {
-        max_points: limits.max_points,
-        workspace,
-        world_from_camera,
-        ..PerceptionConfig::default()
-    })
-}
 
 /// The largest horizon a request may ask for (the search grows exponentially with it).
 pub const MAX_HORIZON: u8 = 4;

@@ -11,12 +11,12 @@ use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
 
 use super::actor::SceneContext;
-use super::params::ObservationLimits;
 use super::scene::Scene;
 use super::scenes::{Scenes, ScenesConfig};
 use super::stats::Stats;
 use crate::bus::{BusError, open_session, serve};
 use crate::store::{SceneStore, StoreError};
+use rummage_engine::scene::ObservationLimits;
 
 /// Why the daemon could not start (or stop cleanly).
 #[derive(Debug, thiserror::Error)]

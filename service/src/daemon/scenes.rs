@@ -15,8 +15,9 @@ use tokio_util::task::TaskTracker;
 
 use super::actor::{Command, SceneContext, SceneHandle};
 use super::error::RequestError;
-use super::scene::{Integrated, Scene};
+use super::scene::Scene;
 use super::stats::Counter;
+use rummage_engine::scene::Integrated;
 
 /// The scenes and what they share.
 #[derive(Debug)]

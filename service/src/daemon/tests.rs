@@ -307,3 +307,25 @@ mod engine_panic {
         assert_eq!((stored.observations, stored.last_sequence), (2, Some(2)));
     }
 }
+
+/// The daemon's default observation limits are the engine's (the simulator and
+/// `plan-offline` use the engine's), so the studies measure what the daemon does.
+#[test]
+fn issue_15_the_daemons_default_limits_are_the_engines() {
+    let config = rummage_schemas::config::DaemonConfig::default();
+    let engine = rummage_engine::scene::ObservationLimits::default();
+    assert_eq!(
+        (
+            config.limits.max_points,
+            config.world.resolution,
+            config.world.margin,
+            config.world.max_range
+        ),
+        (
+            engine.max_points,
+            engine.resolution,
+            engine.margin,
+            engine.max_range
+        )
+    );
+}

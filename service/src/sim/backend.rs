@@ -33,12 +33,7 @@ impl InProcessPlanner {
     pub fn like_the_daemon() -> Self {
         Self {
             scene: Scene::new("sim"),
-            limits: ObservationLimits {
-                max_points: 5_000_000,
-                resolution: 0.01,
-                margin: 0.01,
-                max_range: 1.5,
-            },
+            limits: ObservationLimits::default(),
             strategy: None,
         }
     }

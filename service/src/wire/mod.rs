@@ -1,6 +1,7 @@
 //! The boundary between engine types and wire types: conversions only.
 
 mod cloud;
+mod observation;
 mod perception;
 mod plan;
 mod scene;
@@ -9,6 +10,7 @@ mod tests;
 mod world;
 
 pub use cloud::raw_cloud;
+pub use observation::{ObservationError, observation};
 pub use perception::{millis, object_info, perception_report, timings};
 pub use plan::{
     failed_move, failed_move_from_record, failed_move_record, plan_report, planned_action, status_name,

@@ -1,0 +1,63 @@
+//! One observation: the camera cloud with what is known of the camera, the limits every
+//! observation is held to, and what integrating it did.
+
+use std::time::Duration;
+
+use crate::math::Isometry3;
+use crate::perception::{Intrinsics, RawCloud, Workspace};
+
+/// A cloud from the scene's camera.
+#[derive(Debug, Clone)]
+pub struct Observation<'a> {
+    /// Increases per scene.
+    pub sequence: u64,
+    /// The points, camera frame (x right, y down, z forward).
+    pub cloud: RawCloud<'a>,
+    /// The camera in a world frame whose +z is up; `None`: a fixed camera whose "up" is its
+    /// -y.
+    pub world_from_camera: Option<Isometry3>,
+    /// The camera's pinhole; `None`: estimated from an organized cloud, else a Kinect's.
+    pub intrinsics: Option<Intrinsics>,
+    /// What of the cloud to keep (`None`: every point within the limits' range).
+    pub workspace: Option<Workspace>,
+}
+
+/// What every observation of a scene is held to.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObservationLimits {
+    /// Most points in one cloud.
+    pub max_points: usize,
+    /// World model voxel edge, metres.
+    pub resolution: f32,
+    /// Margin of the model bounds around the first cloud's workspace, metres.
+    pub margin: f32,
+    /// Range of the automatic workspace, metres.
+    pub max_range: f32,
+}
+
+impl Default for ObservationLimits {
+    /// 5 million points, 1 cm voxels, a 1 cm margin, 1.5 m of range.
+    fn default() -> Self {
+        Self {
+            max_points: 5_000_000,
+            resolution: 0.01,
+            margin: 0.01,
+            max_range: 1.5,
+        }
+    }
+}
+
+/// What an integrated observation did.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Integrated {
+    /// Its sequence number.
+    pub sequence: u64,
+    /// Objects perceived.
+    pub objects: u32,
+    /// Voxels changed.
+    pub changed: u64,
+    /// Decoding the cloud and perceiving it.
+    pub perceive_time: Duration,
+    /// Framing the cloud and integrating it into the world model.
+    pub map_time: Duration,
+}

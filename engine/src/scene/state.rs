@@ -1,0 +1,237 @@
+//! A scene's state: what it has seen (the model frame, the camera, the objects, the world
+//! model, the moves that failed) and how each observation and each move changes it.
+
+use std::sync::Arc;
+use std::time::Instant;
+
+use super::error::SceneError;
+use super::job::{PlanJob, PlanSettings};
+use super::observe::{Integrated, Observation, ObservationLimits};
+use crate::math::{Isometry3, Point2, Point3, Vector3};
+use crate::perception::{
+    Intrinsics, ObjectBox, PerceptionConfig, Workspace, decode, estimate_intrinsics, perceive_decoded,
+};
+use crate::planner::shelf::FailedMove;
+use crate::world::{SensorModel, UprightBox, WorldModel, frame_of, integrate};
+
+/// Failed moves a scene remembers (the oldest are forgotten first).
+pub const MAX_FAILED_MOVES: usize = 64;
+
+/// What a scene has seen, once it has an observation; every pose in the model (support)
+/// frame of its first cloud.
+#[derive(Debug, Clone)]
+pub struct Mapped {
+    /// The model frame from the observations' world frame.
+    pub model_from_world: Isometry3,
+    /// The latest camera.
+    pub model_from_camera: Isometry3,
+    /// The latest camera's pinhole.
+    pub intrinsics: Intrinsics,
+    /// The support's extent (min and max corner).
+    pub extent: (Point2, Point2),
+    /// The objects of the latest observation, with moves applied since.
+    pub objects: Vec<ObjectBox>,
+    /// The voxels (shared with plans in flight; copied on write).
+    pub world: Arc<WorldModel>,
+    /// Moves that failed, oldest first, at most [`MAX_FAILED_MOVES`].
+    pub failed: Vec<FailedMove>,
+}
+
+/// Where an object now stands: a planned move done, a push stopped short, or a person's.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ObjectMove {
+    /// The object's id in the scene.
+    pub object: u32,
+    /// Its footprint centre, model frame.
+    pub to: Point2,
+    /// Its yaw about z, radians.
+    pub yaw: f32,
+}
+
+/// One scene of the engine.
+#[derive(Debug, Clone, Default)]
+pub struct Scene {
+    mapped: Option<Mapped>,
+    observations: u64,
+    last_sequence: Option<u64>,
+}
+
+/// `support_from_camera` of a later cloud re-expressed in the model frame: the objects'
+/// boxes stay upright (the support normals of two clouds of one shelf agree), their yaw
+/// turns by the frames' rotation about z.
+fn rebase(objects: &mut [ObjectBox], extent: &mut (Point2, Point2), model_from_support: &Isometry3) {
+    let x = model_from_support.rotation * Vector3::x();
+    let turn = x.y.atan2(x.x);
+    for o in objects {
+        o.center = model_from_support * o.center;
+        o.yaw += turn;
+    }
+    let corners = [
+        (extent.0.x, extent.0.y),
+        (extent.1.x, extent.0.y),
+        (extent.0.x, extent.1.y),
+        (extent.1.x, extent.1.y),
+    ]
+    .map(|(x, y)| (model_from_support * Point3::new(x, y, 0.0)).xy());
+    let (mut min, mut max) = (corners[0], corners[0]);
+    for c in &corners[1..] {
+        min = min.inf(c);
+        max = max.sup(c);
+    }
+    *extent = (min, max);
+}
+
+impl Scene {
+    /// A scene as it was: what it had seen, how many observations, the latest one's
+    /// sequence number.
+    pub fn from_parts(mapped: Option<Mapped>, observations: u64, last_sequence: Option<u64>) -> Self {
+        Self {
+            mapped,
+            observations,
+            last_sequence,
+        }
+    }
+
+    /// What it has seen, once it has.
+    pub fn mapped(&self) -> Option<&Mapped> {
+        self.mapped.as_ref()
+    }
+
+    /// Observations integrated.
+    pub fn observations(&self) -> u64 {
+        self.observations
+    }
+
+    /// The latest observation integrated.
+    pub fn last_sequence(&self) -> Option<u64> {
+        self.last_sequence
+    }
+
+    /// Refuses a sequence number that is not after the latest one's.
+    pub fn check_sequence(&self, sequence: u64) -> Result<(), SceneError> {
+        match self.last_sequence {
+            Some(latest) if sequence <= latest => Err(SceneError::OldSequence { sequence, latest }),
+            _ => Ok(()),
+        }
+    }
+
+    /// Integrates one observation: the first fixes the model frame and bounds, later ones
+    /// are placed by their camera pose. A refused observation changes nothing.
+    pub fn observe(
+        &mut self,
+        obs: &Observation<'_>,
+        limits: &ObservationLimits,
+    ) -> Result<Integrated, SceneError> {
+        self.check_sequence(obs.sequence)?;
+        let config = PerceptionConfig {
+            max_points: limits.max_points,
+            workspace: obs.workspace.unwrap_or(Workspace::Auto {
+                max_range: limits.max_range,
+            }),
+            world_from_camera: obs.world_from_camera,
+            ..PerceptionConfig::default()
+        };
+        let perceive_started = Instant::now();
+        let cloud = decode(obs.cloud.clone(), limits.max_points)?;
+        let perception = perceive_decoded(&cloud, &config)?;
+        let perceive_time = perceive_started.elapsed();
+        let map_started = Instant::now();
+        let k = obs
+            .intrinsics
+            .or_else(|| estimate_intrinsics(&cloud))
+            .unwrap_or(Intrinsics::KINECT);
+        let pose = obs.world_from_camera.unwrap_or_else(Isometry3::identity);
+        let objects = perception.objects.len() as u32;
+        let sensor = SensorModel::default();
+        let changed = match &mut self.mapped {
+            None => {
+                let frame = frame_of(
+                    perception.clone(),
+                    std::slice::from_ref(&cloud),
+                    &[pose],
+                    &config,
+                    limits.margin,
+                )?;
+                let mut world = WorldModel::new(frame.min, frame.max, limits.resolution)?;
+                let model_from_camera = frame.model_from_camera[0];
+                let changed = integrate(&mut world, &cloud, &model_from_camera, Some(&k), &sensor).changed();
+                self.mapped = Some(Mapped {
+                    model_from_world: model_from_camera * pose.inverse(),
+                    model_from_camera,
+                    intrinsics: k,
+                    extent: perception.extent,
+                    objects: perception.objects,
+                    world: Arc::new(world),
+                    failed: Vec::new(),
+                });
+                changed
+            }
+            Some(m) => {
+                let model_from_camera = m.model_from_world * pose;
+                let model_from_support = model_from_camera * perception.frame.support_from_camera.inverse();
+                let mut boxes = perception.objects;
+                let mut extent = perception.extent;
+                rebase(&mut boxes, &mut extent, &model_from_support);
+                let world = Arc::make_mut(&mut m.world);
+                let changed = integrate(world, &cloud, &model_from_camera, Some(&k), &sensor).changed();
+                m.model_from_camera = model_from_camera;
+                m.intrinsics = k;
+                m.objects = boxes;
+                m.extent = extent;
+                changed
+            }
+        };
+        self.observations += 1;
+        self.last_sequence = Some(obs.sequence);
+        Ok(Integrated {
+            sequence: obs.sequence,
+            objects,
+            changed,
+            perceive_time,
+            map_time: map_started.elapsed(),
+        })
+    }
+
+    /// The job that plans with `settings` on the scene as it is now.
+    pub fn plan_job(&self, settings: PlanSettings) -> Result<PlanJob, SceneError> {
+        let mapped = self.mapped.clone().ok_or(SceneError::NotObserved)?;
+        Ok(PlanJob { mapped, settings })
+    }
+
+    /// Applies moves the robot (or a person) made, and remembers the moves that failed
+    /// (the oldest forgotten beyond [`MAX_FAILED_MOVES`]). Every object must exist, else
+    /// nothing changes. Each move frees the object's old box and occupies its new one in
+    /// the world model, until an observation shows the truth. Returns the moves applied.
+    pub fn apply_moves(&mut self, moves: &[ObjectMove], failed: Vec<FailedMove>) -> Result<u32, SceneError> {
+        let mapped = self.mapped.as_mut().ok_or(SceneError::NotObserved)?;
+        if let Some(m) = moves
+            .iter()
+            .find(|m| !mapped.objects.iter().any(|o| o.id == m.object))
+        {
+            return Err(SceneError::NoSuchObject(m.object));
+        }
+        mapped.failed.extend(failed);
+        let excess = mapped.failed.len().saturating_sub(MAX_FAILED_MOVES);
+        mapped.failed.drain(..excess);
+        let world = Arc::make_mut(&mut mapped.world);
+        for m in moves {
+            let Some(o) = mapped.objects.iter_mut().find(|o| o.id == m.object) else {
+                continue;
+            };
+            let from = UprightBox {
+                center: o.center,
+                size: o.size,
+                yaw: o.yaw,
+            };
+            o.center = Point3::new(m.to.x, m.to.y, o.center.z);
+            o.yaw = m.yaw;
+            let moved = UprightBox {
+                center: o.center,
+                yaw: o.yaw,
+                ..from
+            };
+            world.apply_move(&from, &moved);
+        }
+        Ok(moves.len() as u32)
+    }
+}
