@@ -85,6 +85,9 @@ pub enum CliError {
     /// The daemon refused, or could not be reached.
     #[error("{0}")]
     Client(#[from] rummage_client::ClientError),
+    /// A report could not be encoded as JSON.
+    #[error("cannot encode the report as JSON: {0}")]
+    Json(serde_json::Error),
     /// Standard output could not be written.
     #[error("cannot write output: {0}")]
     Output(#[from] std::io::Error),
@@ -111,6 +114,7 @@ impl CliError {
             CliError::Plot(_)
             | CliError::Picture(_)
             | CliError::Output(_)
+            | CliError::Json(_)
             | CliError::Unwritable { .. }
             | CliError::Octomap(_) => 1,
         }

@@ -8,6 +8,7 @@ use rummage_schemas::study::GridSummaryLine;
 use super::args::{GridStudyArgs, PlannerKind};
 use super::error::CliError;
 use super::progress::Progress;
+use super::report::json_line;
 use crate::planner::grid::Board;
 use crate::planner::{ExploreConfig, SearchLimits, Strategy};
 use crate::study::grid::{GridStudy, Placements};
@@ -77,10 +78,10 @@ pub fn run(args: &GridStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
         for (count, line) in counts.iter().zip(&lines) {
             if args.per_placement {
                 for run in &count.runs {
-                    writeln!(out, "{}", json(&run.to_line()))?;
+                    json_line(out, &run.to_line())?;
                 }
             }
-            writeln!(out, "{}", json(line))?;
+            json_line(out, line)?;
         }
     } else {
         write_table(out, &lines)?;
@@ -91,11 +92,6 @@ pub fn run(args: &GridStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
         report_paths(out, args.json, &paths)?;
     }
     Ok(())
-}
-
-fn json<T: serde::Serialize>(value: &T) -> String {
-    // The study lines are plain data: serialising them cannot fail.
-    serde_json::to_string(value).unwrap_or_default()
 }
 
 fn report_paths(out: &mut dyn Write, json: bool, paths: &[PathBuf]) -> Result<(), CliError> {
@@ -195,7 +191,7 @@ fn paper_figures(args: &GridStudyArgs, out: &mut dyn Write) -> Result<(), CliErr
     for figure in [&fig2, &fig3, &fig4, &fig5] {
         if args.json {
             for line in &figure.lines {
-                writeln!(out, "{}", json(line))?;
+                json_line(out, line)?;
             }
         } else {
             writeln!(out, "{}", figure.figure.stem)?;

@@ -10,6 +10,7 @@ use rummage_schemas::{Encoding, encode};
 use super::args::MapArgs;
 use super::error::CliError;
 use super::perceive::read_cloud;
+use super::report::json_line;
 use crate::math::Isometry3;
 use crate::perception::{CameraCloud, PerceptionConfig, decode};
 use crate::wire::{millis, raw_cloud, voxel_counts, world_snapshot};
@@ -95,7 +96,7 @@ pub fn run(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
         write_file(path, &bytes)?;
     }
     if args.json {
-        writeln!(out, "{}", serde_json::to_string(&report).unwrap_or_default())?;
+        json_line(out, &report)?;
     } else {
         let v = &report.voxels;
         writeln!(

@@ -8,6 +8,7 @@ use rummage_schemas::perception::{PerceptionReport, PerceptionTimings};
 
 use super::args::PerceiveArgs;
 use super::error::CliError;
+use super::report::json_line;
 use crate::perception::{Perception, PerceptionConfig, StageTimings, decode, perceive};
 use crate::picture::perception_picture;
 use crate::wire::{perception_report, raw_cloud};
@@ -61,7 +62,7 @@ pub fn run(args: &PerceiveArgs, out: &mut dyn Write) -> Result<(), CliError> {
         perception_picture(path, &decoded, &perception)?;
     }
     if args.json {
-        writeln!(out, "{}", serde_json::to_string(&report).unwrap_or_default())?;
+        json_line(out, &report)?;
     } else {
         write_table(out, &report)?;
         if let Some(path) = &args.picture {

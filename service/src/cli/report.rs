@@ -1,7 +1,19 @@
-//! Pieces every command's human-readable report shares: medians over `--repeat` runs and
-//! the line that describes one planned action.
+//! Pieces every command's report shares: medians over `--repeat` runs, the line that
+//! describes one planned action, and a JSON line.
+
+use std::io::Write;
 
 use rummage_schemas::plan::PlannedAction;
+
+use super::error::CliError;
+
+/// Writes `value` as one line of JSON; a value that does not encode is an error, not an
+/// empty line.
+pub fn json_line(out: &mut dyn Write, value: &impl serde::Serialize) -> Result<(), CliError> {
+    let line = serde_json::to_string(value).map_err(CliError::Json)?;
+    writeln!(out, "{line}")?;
+    Ok(())
+}
 
 /// The median (upper middle) of `values`; 0 when there are none.
 pub fn median(values: &[f64]) -> f64 {

@@ -10,6 +10,7 @@ use rummage_schemas::study::{SimEpisodeLine, SimSummaryLine, VersusAdaptive};
 use super::demo::loop_request;
 use super::error::CliError;
 use super::progress::Progress;
+use super::report::json_line;
 use super::sim_args::{SimPlanner, SimStudyArgs};
 use crate::planner::Strategy;
 use crate::sim::{Episode, EpisodeConfig, EpisodeEnd, InProcessPlanner, hidden_scene};
@@ -146,7 +147,7 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 target_pixels: end.target_pixels,
             };
             if args.json {
-                writeln!(out, "{}", serde_json::to_string(&line).unwrap_or_default())?;
+                json_line(out, &line)?;
             } else {
                 writeln!(
                     out,
@@ -212,7 +213,7 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
     }
     for line in &lines {
         if args.json {
-            writeln!(out, "{}", serde_json::to_string(line).unwrap_or_default())?;
+            json_line(out, line)?;
         } else {
             writeln!(
                 out,
