@@ -1,8 +1,10 @@
 //! Rummage's service: `rummaged` (daemon, bus, store), the `rummage` command line, the
 //! simulator and the studies, around the engine (`rummage-engine`).
 //!
-//! `wire` converts between the wire types of `rummage-schemas` and the engine's; `bus` is
-//! the only code that touches Zenoh; `cli` holds the `rummage` command line, whose binary
+//! `wire` converts between the wire types of `rummage-schemas` and the engine's; `daemon`
+//! holds the scenes and answers requests; `bus` is the only code that touches Zenoh and
+//! hands requests to the daemon; `rummaged` is the composition root above both that runs
+//! the service ([`rummaged::run`]); `cli` holds the `rummage` command line, whose binary
 //! only parses arguments and calls [`cli::run`].
 
 pub mod bus;
@@ -10,6 +12,7 @@ pub mod cli;
 pub mod daemon;
 mod logging;
 pub mod picture;
+pub mod rummaged;
 pub mod sim;
 pub mod store;
 pub mod study;

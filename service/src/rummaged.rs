@@ -1,4 +1,6 @@
-//! `run(config, shutdown)`: the whole daemon, as `rummaged` and the tests start it.
+//! The composition root of the service: `run(config, shutdown)` opens the store, restores
+//! the scenes, serves them on the bus and tears down in bounded time, as `rummaged` and the
+//! tests start it. It sits above `daemon` and `bus`, so `bus` depends on `daemon` only.
 
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -10,11 +12,8 @@ use tokio::sync::mpsc;
 use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
 
-use super::actor::SceneContext;
-use super::scene::Scene;
-use super::scenes::{Scenes, ScenesConfig};
-use super::stats::Stats;
 use crate::bus::{BusError, open_session, serve};
+use crate::daemon::{Scene, SceneContext, Scenes, ScenesConfig, Stats};
 use crate::store::{SceneStore, StoreError};
 use rummage_engine::scene::ObservationLimits;
 

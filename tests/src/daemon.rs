@@ -70,7 +70,7 @@ impl InProcess {
         let shutdown = CancellationToken::new();
         let token = shutdown.clone();
         let task = tokio::spawn(async move {
-            rummage_service::daemon::run(config, token)
+            rummage_service::rummaged::run(config, token)
                 .await
                 .map_err(|e| e.to_string())
         });

@@ -224,3 +224,33 @@ fn issue_15_the_engine_depends_on_no_io_crate() {
         );
     }
 }
+
+/// The module cycles issue 15 removed stay removed: each pair below may depend one way only.
+#[test]
+fn issue_15_no_module_cycles() {
+    let root = workspace_root();
+    // (files, what they must not name): the second depends on the first, never back.
+    let rules: [(&str, &str); 3] = [
+        ("service/src/daemon", "crate::bus"),
+        ("service/src/bus/ros2.rs", "server::"),
+        ("engine/src/perception/plane.rs", "frame::"),
+    ];
+    let mut offences = Vec::new();
+    for (place, word) in rules {
+        let path = root.join(place);
+        let files = if path.is_dir() {
+            rust_files(&path)
+        } else {
+            vec![path]
+        };
+        assert!(!files.is_empty(), "{place} has no files");
+        for file in files {
+            for (n, line) in code_lines(&file) {
+                if line.contains(word) {
+                    offences.push(format!("{}:{n}: {word}", file.display()));
+                }
+            }
+        }
+    }
+    assert!(offences.is_empty(), "a removed cycle is back: {offences:#?}");
+}

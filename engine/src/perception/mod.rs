@@ -12,6 +12,7 @@ mod objects;
 mod pipeline;
 mod plane;
 mod raw;
+mod support;
 mod voxel;
 
 pub use cloud::{CameraCloud, decode};

@@ -10,8 +10,9 @@ use super::crop::crop;
 use super::error::PerceptionError;
 use super::frame::SupportFrame;
 use super::objects::{ClusterShape, ObjectBox, fit_box, relate};
-use super::plane::{Plane, find_support, find_walls};
+use super::plane::Plane;
 use super::raw::RawCloud;
+use super::support::{find_support, find_walls};
 use super::voxel::voxel_grid;
 use crate::math::{Point2, Point3, Vector3};
 

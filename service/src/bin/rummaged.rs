@@ -4,7 +4,8 @@
 use std::process::ExitCode;
 
 use clap::Parser;
-use rummage_service::daemon::{DaemonArgs, config_toml, run};
+use rummage_service::daemon::{DaemonArgs, config_toml};
+use rummage_service::rummaged::run;
 use tokio_util::sync::CancellationToken;
 use tracing_subscriber::EnvFilter;
 

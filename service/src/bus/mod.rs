@@ -2,6 +2,7 @@
 //! the daemon's key expressions, decodes requests, hands them to the scenes and encodes
 //! the replies.
 
+mod events;
 mod payload;
 mod ros2;
 mod server;

@@ -18,7 +18,7 @@ use tokio_util::task::TaskTracker;
 use zenoh::Session;
 use zenoh::sample::Sample;
 
-use super::server::{count_refusal, publish_refusal};
+use super::events::{count_refusal, publish_refusal};
 use super::session::BusError;
 use crate::daemon::{RequestError, Scenes};
 

@@ -3,9 +3,9 @@
 
 use std::sync::Arc;
 
-use rummage_schemas::bus::{Event, EventKind, ExecutedPut, ObservationPut, PlanRequest, WorldRequest};
+use rummage_schemas::bus::{Event, ExecutedPut, ObservationPut, PlanRequest, WorldRequest};
 use rummage_schemas::keys::{self, SceneId, SceneKey};
-use rummage_schemas::{Encoding, PROTOCOL_VERSION, encode};
+use rummage_schemas::Encoding;
 use tokio::sync::mpsc;
 use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
@@ -13,9 +13,10 @@ use zenoh::Session;
 use zenoh::query::Query;
 use zenoh::sample::Sample;
 
+use super::events::{count_refusal, publish, publish_refusal};
 use super::payload::{decode_request, encode_reply, encoding_of, error_payload, zenoh_encoding};
 use super::session::BusError;
-use crate::daemon::{Pending, RequestError, Scenes, now_ms};
+use crate::daemon::{RequestError, Scenes};
 
 /// What the daemon serves besides its own protocol's defaults: the scenes it owns, the
 /// scenes fed from ROS 2 topics, and the largest CDR payload accepted.
@@ -171,24 +172,6 @@ pub async fn serve(
     })
 }
 
-async fn publish(session: &Session, event: &Event) {
-    let Ok(id) = SceneId::new(event.scene.as_str()) else {
-        return;
-    };
-    // Events are JSON: small, and readable by every dashboard.
-    let Ok(bytes) = encode(event, Encoding::Json) else {
-        return;
-    };
-    let key = SceneKey::Events.of(&id);
-    if let Err(e) = session
-        .put(&key, bytes)
-        .encoding(zenoh_encoding(Encoding::Json))
-        .await
-    {
-        tracing::warn!("publishing on {key}: {e}");
-    }
-}
-
 async fn on_put(
     scenes: &Arc<Scenes>,
     session: &Session,
@@ -221,35 +204,6 @@ async fn on_put(
         tracing::debug!("put on {key} refused: {e}");
         publish_refusal(session, scenes, &scene, &e).await;
     }
-}
-
-/// Awaits a queued put's outcome aside, counting it if the scene refused it.
-pub(super) fn count_refusal<T: Send + 'static>(
-    scenes: &Arc<Scenes>,
-    tasks: &TaskTracker,
-    pending: Pending<T>,
-) {
-    let scenes = scenes.clone();
-    tasks.spawn(async move {
-        if Scenes::outcome(pending).await.is_err() {
-            scenes.refused();
-        }
-    });
-}
-
-/// Counts a put refused before it reached its scene and says so as an error event.
-pub(super) async fn publish_refusal(session: &Session, scenes: &Scenes, scene: &SceneId, e: &RequestError) {
-    scenes.refused();
-    let event = Event {
-        version: PROTOCOL_VERSION,
-        scene: scene.to_string(),
-        stamp_ms: now_ms(),
-        event: EventKind::Error {
-            code: e.code(),
-            message: e.to_string(),
-        },
-    };
-    publish(session, &event).await;
 }
 
 async fn on_query(scenes: &Scenes, query: Query) {

@@ -107,8 +107,11 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
         config.zenoh.gossip = false;
         let shutdown = CancellationToken::new();
         let token = shutdown.clone();
-        let task =
-            runtime.spawn(async move { crate::daemon::run(config, token).await.map_err(|e| e.to_string()) });
+        let task = runtime.spawn(async move {
+            crate::rummaged::run(config, token)
+                .await
+                .map_err(|e| e.to_string())
+        });
         let client = ClientConfig {
             timeout: Duration::from_millis(bus.timeout_ms),
             ..ClientConfig::connect_to(&endpoint)

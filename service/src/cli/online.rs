@@ -17,7 +17,7 @@ use super::args::{
 };
 use super::error::CliError;
 use super::perceive::read_cloud;
-use super::report::action_line;
+use super::report::{action_line, json_line};
 use crate::wire::pose3;
 
 fn runtime() -> Result<tokio::runtime::Runtime, CliError> {
@@ -74,11 +74,6 @@ fn observation_of(file: &std::path::Path, args: &ObservationArgs) -> Result<Obse
         });
     }
     Ok(put)
-}
-
-fn json_line(out: &mut dyn Write, value: &impl serde::Serialize) -> Result<(), CliError> {
-    writeln!(out, "{}", serde_json::to_string(value).unwrap_or_default())?;
-    Ok(())
 }
 
 /// A one-line account of an event.

@@ -9,7 +9,7 @@ use rummage_schemas::plan::PlanTimings;
 use super::args::PlanOfflineArgs;
 use super::error::CliError;
 use super::perceive::read_cloud;
-use super::report::{action_line, median};
+use super::report::{action_line, json_line, median};
 use crate::math::Vector3;
 use crate::picture::plan_picture;
 use crate::planner::shelf::{ShelfParams, ShelfPlan, TargetSpec};
@@ -100,7 +100,7 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
         },
     );
     if args.json {
-        writeln!(out, "{}", serde_json::to_string(&report).unwrap_or_default())?;
+        json_line(out, &report)?;
         return Ok(());
     }
     writeln!(

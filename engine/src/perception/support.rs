@@ -1,0 +1,183 @@
+//! Step 2, continued: the choice of the support among the planes RANSAC finds, the largest
+//! plane roughly facing up with objects standing on it, and the vertical planes spanning it
+//! (a shelf's back and side walls), found the same way so that they are not taken for
+//! objects.
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use super::config::PerceptionConfig;
+use super::error::PerceptionError;
+use super::frame::SupportFrame;
+use super::plane::{FoundPlane, ransac};
+use crate::math::{Point2, Point3, Vector3};
+
+/// The support plane, its frame, and the points standing on it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Support {
+    /// The plane and its inliers.
+    pub found: FoundPlane,
+    /// The support frame.
+    pub frame: SupportFrame,
+    /// The inliers' bounds in the support frame (min, max of x and y).
+    pub extent: (Point2, Point2),
+    /// Points above the support, between the object heights, over its extent.
+    pub above: Vec<u32>,
+}
+
+/// The frame, extent and standing points of `found`.
+fn support_of(
+    points: &[Point3],
+    candidates: &[u32],
+    found: FoundPlane,
+    config: &PerceptionConfig,
+) -> Support {
+    let frame = SupportFrame::new(&found.plane);
+    // Every other inlier bounds the support as well as all of them (they are dense).
+    let extent = found.inliers.iter().step_by(2).fold(
+        (
+            Point2::new(f32::INFINITY, f32::INFINITY),
+            Point2::new(f32::NEG_INFINITY, f32::NEG_INFINITY),
+        ),
+        |(lo, hi), &i| {
+            let p = frame.to_support(&points[i as usize]);
+            (
+                Point2::new(lo.x.min(p.x), lo.y.min(p.y)),
+                Point2::new(hi.x.max(p.x), hi.y.max(p.y)),
+            )
+        },
+    );
+    let above = candidates
+        .iter()
+        .copied()
+        .filter(|&i| {
+            // The height first (one dot product): most points lie on the support.
+            let h = found.plane.distance(&points[i as usize]);
+            if h <= config.min_object_height || h >= config.max_object_height {
+                return false;
+            }
+            let p = frame.to_support(&points[i as usize]);
+            p.z > config.min_object_height
+                && p.z < config.max_object_height
+                && (extent.0.x..=extent.1.x).contains(&p.x)
+                && (extent.0.y..=extent.1.y).contains(&p.y)
+        })
+        .collect();
+    Support {
+        found,
+        frame,
+        extent,
+        above,
+    }
+}
+
+/// Finds the support: the largest up-facing plane that has objects standing on it, trying
+/// up to `candidates` planes (each found after removing the previous one's inliers, which
+/// then count as objects on none); the largest plane if none has.
+pub fn find_support(
+    points: &[Point3],
+    candidates: &[u32],
+    up: &Vector3,
+    config: &PerceptionConfig,
+) -> Result<Support, PerceptionError> {
+    let plane_config = &config.plane;
+    let max_tilt_deg = if config.world_from_camera.is_some() {
+        plane_config.max_tilt_known_up_deg.min(plane_config.max_tilt_deg)
+    } else {
+        plane_config.max_tilt_deg
+    };
+    let cos_tilt = max_tilt_deg.to_radians().cos();
+    // With the camera pose, up is known: the support is level, only its height is sought.
+    let level = config.world_from_camera.is_some().then_some(up);
+    let accept = |n: &Vector3| n.dot(up) >= cos_tilt;
+    let mut rng = ChaCha8Rng::seed_from_u64(plane_config.seed);
+    let mut remaining = candidates.to_vec();
+    let mut largest: Option<Support> = None;
+    // Planes come largest first, so the first one with objects on it is the support.
+    for _ in 0..plane_config.candidates.max(1) {
+        let Some(plane) = ransac(points, &remaining, &accept, plane_config, &mut rng, level) else {
+            break;
+        };
+        if plane.inliers.len() < plane_config.min_inliers {
+            break;
+        }
+        // Points of larger planes found before are not objects standing on this one.
+        let support = support_of(points, &remaining, plane, config);
+        if support.above.len() >= config.min_cluster_points {
+            return Ok(support);
+        }
+        let mut taken = support.found.inliers.clone();
+        taken.sort_unstable();
+        remaining.retain(|i| taken.binary_search(i).is_err());
+        if largest
+            .as_ref()
+            .is_none_or(|l| support.found.inliers.len() > l.found.inliers.len())
+        {
+            largest = Some(support);
+        }
+    }
+    largest.ok_or(PerceptionError::NoSupportPlane {
+        max_tilt_deg,
+        min_inliers: plane_config.min_inliers,
+    })
+}
+
+/// Finds up to three walls: vertical planes (within 20°) standing on the edges of the
+/// support. Only the points over the support within `wall_band` of its left, right or back
+/// edge are searched, so objects in the middle never look like walls; a plane there is a
+/// wall when it has at least `wall_min_points` inliers and under 5% of the support lies
+/// behind it. Each wall takes every point of `above` within twice the inlier threshold.
+pub fn find_walls(
+    points: &[Point3],
+    above: &[u32],
+    support: &Support,
+    config: &PerceptionConfig,
+) -> Vec<FoundPlane> {
+    let (lo, hi) = support.extent;
+    let band = config.wall_band;
+    let near_edge: Vec<u32> = above
+        .iter()
+        .copied()
+        .filter(|&i| {
+            let p = support.frame.to_support(&points[i as usize]);
+            p.x < lo.x + band || p.x > hi.x - band || p.y > hi.y - band
+        })
+        .collect();
+    let up = support.found.plane.normal;
+    let accept = |n: &Vector3| n.dot(&up).abs() < 20f32.to_radians().sin();
+    let mut rng = ChaCha8Rng::seed_from_u64(config.plane.seed ^ 0x5741_4C4C);
+    let mut remaining = near_edge;
+    let mut walls = Vec::new();
+    for _ in 0..6 {
+        if remaining.len() < config.wall_min_points || walls.len() == 3 {
+            break;
+        }
+        let Some(wall) = ransac(points, &remaining, &accept, &config.plane, &mut rng, None) else {
+            break;
+        };
+        let behind = support
+            .found
+            .inliers
+            .iter()
+            .filter(|&&i| wall.plane.distance(&points[i as usize]) < -config.plane.threshold)
+            .count();
+        let mut taken = wall.inliers.clone();
+        taken.sort_unstable();
+        remaining.retain(|i| taken.binary_search(i).is_err());
+        if wall.inliers.len() >= config.wall_min_points && behind * 20 <= support.found.inliers.len() {
+            walls.push(wall.plane);
+        }
+    }
+    let reach = 2.0 * config.plane.threshold;
+    walls
+        .into_iter()
+        .map(|plane| FoundPlane {
+            plane,
+            inliers: above
+                .iter()
+                .copied()
+                .filter(|&i| plane.distance(&points[i as usize]).abs() < reach)
+                .collect(),
+        })
+        .collect()
+}
