@@ -11,5 +11,6 @@ pub mod perception;
 pub mod planner;
 pub mod scene;
 pub mod seed;
+#[cfg(any(test, feature = "testing"))]
 pub mod testing;
 pub mod world;

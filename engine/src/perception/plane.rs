@@ -2,8 +2,8 @@
 //! the support and the walls among them.
 
 use nalgebra::SymmetricEigen;
-use rand::seq::index::sample;
 use rand::Rng;
+use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
 
 use crate::math::{Point3, Vector3};

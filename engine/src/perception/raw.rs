@@ -60,7 +60,7 @@ impl RawCloud<'_> {
 }
 
 /// An owned cloud of x, y, z (float32) and a packed `rgb` (uint32) per point, little-endian:
-/// what the engine's own renderer ([`crate::testing`]) makes.
+/// what the engine's test renderer (`testing`, behind the `testing` feature) makes.
 #[derive(Debug, Clone, PartialEq)]
 pub struct XyzRgbCloud {
     /// Rows (1 when unorganized).

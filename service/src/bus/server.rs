@@ -3,9 +3,9 @@
 
 use std::sync::Arc;
 
+use rummage_schemas::Encoding;
 use rummage_schemas::bus::{Event, ExecutedPut, ObservationPut, PlanRequest, WorldRequest};
 use rummage_schemas::keys::{self, SceneId, SceneKey};
-use rummage_schemas::Encoding;
 use tokio::sync::mpsc;
 use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
