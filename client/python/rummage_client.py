@@ -15,7 +15,7 @@ import time
 import numpy as np
 import zenoh
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2
 JSON = zenoh.Encoding.APPLICATION_JSON
 
 _PCD_TYPES = {("F", 4): (7, "<f4"), ("F", 8): (8, "<f8"), ("U", 1): (2, "u1"), ("U", 2): (4, "<u2"),

@@ -1,5 +1,5 @@
-//! Plans: what the robot should do next, as `rummage plan-offline` prints it and (later)
-//! the daemon replies. Poses are in the support frame of the observation.
+//! Plans: what the robot should do next, as `rummage plan-offline` prints it and the daemon
+//! replies. Poses are in the support frame of the observation.
 
 use serde::{Deserialize, Serialize};
 
@@ -23,13 +23,98 @@ pub struct PlanarPose {
     pub yaw: f32,
 }
 
+/// How a plan ended. In bincode, the variant index in this order.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanStatus {
+    /// A cluster matches the target: it is in view.
+    TargetVisible,
+    /// No hidden target sample is left.
+    Explored,
+    /// Actions follow.
+    Planned,
+    /// No valid move, or none that any sequence could turn into information.
+    NoMovesLeft,
+    /// Nothing up to the horizon cap reveals anything.
+    NoInformativePlan,
+}
+
+impl PlanStatus {
+    /// Its name on the wire (`target_visible`, ...).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::TargetVisible => "target_visible",
+            Self::Explored => "explored",
+            Self::Planned => "planned",
+            Self::NoMovesLeft => "no_moves_left",
+            Self::NoInformativePlan => "no_informative_plan",
+        }
+    }
+
+    /// The status named `name`, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [
+            Self::TargetVisible,
+            Self::Explored,
+            Self::Planned,
+            Self::NoMovesLeft,
+            Self::NoInformativePlan,
+        ]
+        .into_iter()
+        .find(|s| s.as_str() == name)
+    }
+}
+
+impl std::fmt::Display for PlanStatus {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
+    }
+}
+
+/// What kind of manipulation. In bincode, the variant index in this order.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum MoveKind {
+    /// Grasp, lift, place elsewhere.
+    PickAndPlace,
+    /// Slide along the support.
+    Push,
+}
+
+impl MoveKind {
+    /// Its name on the wire (`pick_and_place` or `push`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::PickAndPlace => "pick_and_place",
+            Self::Push => "push",
+        }
+    }
+
+    /// The kind named `name`, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Self::PickAndPlace, Self::Push]
+            .into_iter()
+            .find(|k| k.as_str() == name)
+    }
+}
+
+impl std::fmt::Display for MoveKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
+    }
+}
+
 /// One planned manipulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PlannedAction {
     /// The object id perception reports for the same cloud.
     pub object: u32,
-    /// `pick_and_place` or `push`.
-    pub kind: String,
+    /// Pick-and-place or push.
+    pub kind: MoveKind,
     /// The object's box before the move.
     #[serde(rename = "box")]
     pub shape: BoxPose,
@@ -73,8 +158,8 @@ pub struct PlanTimings {
 /// The report of `rummage plan-offline --json`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PlanReport {
-    /// `target_visible`, `explored`, `planned`, `no_moves_left` or `no_informative_plan`.
-    pub status: String,
+    /// How the plan ended.
+    pub status: PlanStatus,
     /// The id of the object matching the target, when visible.
     pub target_object: Option<u32>,
     /// The moves, in order.

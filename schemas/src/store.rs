@@ -5,7 +5,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::bus::{CameraIntrinsics, Pose3};
 use crate::perception::ObjectInfo;
-use crate::plan::{PlanReport, PlanarPose};
+use crate::plan::{
+    BoxPose, MoveKind, PlanReport, PlanStatus, PlanTimings, PlanarPose, PlannedAction, SampleCounts,
+};
 use crate::world::WorldSnapshot;
 
 /// One scene's durable state.
@@ -84,8 +86,8 @@ pub struct SceneRecordV2 {
     pub observations: u64,
     /// [`SceneRecord::last_sequence`].
     pub last_sequence: Option<u64>,
-    /// [`SceneRecord::last_plan`].
-    pub last_plan: Option<PlanReport>,
+    /// [`SceneRecord::last_plan`], with its status and kinds as names.
+    pub last_plan: Option<PlanReportV1>,
     /// [`SceneRecord::executed_iteration`].
     pub executed_iteration: Option<u64>,
     /// [`SceneRecord::failed_moves`].
@@ -112,7 +114,7 @@ impl From<SceneRecordV2> for SceneRecord {
             iteration: r.iteration,
             observations: r.observations,
             last_sequence: r.last_sequence,
-            last_plan: r.last_plan,
+            last_plan: r.last_plan.and_then(PlanReportV1::into_current),
             executed_iteration: r.executed_iteration,
             failed_moves: r.failed_moves,
             executed_actions,
@@ -145,8 +147,8 @@ pub struct SceneRecordV1 {
     pub observations: u64,
     /// [`SceneRecord::last_sequence`].
     pub last_sequence: Option<u64>,
-    /// [`SceneRecord::last_plan`].
-    pub last_plan: Option<PlanReport>,
+    /// [`SceneRecord::last_plan`], with its status and kinds as names.
+    pub last_plan: Option<PlanReportV1>,
     /// [`SceneRecord::executed_iteration`].
     pub executed_iteration: Option<u64>,
 }
@@ -169,5 +171,80 @@ impl From<SceneRecordV1> for SceneRecordV2 {
             executed_iteration: r.executed_iteration,
             failed_moves: Vec::new(),
         }
+    }
+}
+
+/// [`PlanReport`] as records kept it before its status and kinds were enums (read back,
+/// never written).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanReportV1 {
+    /// [`PlanStatus::as_str`] of the status.
+    pub status: String,
+    /// [`PlanReport::target_object`].
+    pub target_object: Option<u32>,
+    /// [`PlanReport::actions`].
+    pub actions: Vec<PlannedActionV1>,
+    /// [`PlanReport::info_gain`].
+    pub info_gain: f64,
+    /// [`PlanReport::horizon_used`].
+    pub horizon_used: usize,
+    /// [`PlanReport::samples`].
+    pub samples: SampleCounts,
+    /// [`PlanReport::moves_considered`].
+    pub moves_considered: usize,
+    /// [`PlanReport::timings_ms`].
+    pub timings_ms: PlanTimings,
+}
+
+/// [`PlannedAction`] as [`PlanReportV1`] kept it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannedActionV1 {
+    /// [`PlannedAction::object`].
+    pub object: u32,
+    /// [`MoveKind::as_str`] of the kind.
+    pub kind: String,
+    /// [`PlannedAction::shape`].
+    pub shape: BoxPose,
+    /// [`PlannedAction::from`].
+    pub from: PlanarPose,
+    /// [`PlannedAction::to`].
+    pub to: PlanarPose,
+    /// [`PlannedAction::arm`].
+    pub arm: String,
+    /// [`PlannedAction::waypoints`].
+    pub waypoints: Vec<[f32; 3]>,
+    /// [`PlannedAction::gain`].
+    pub gain: f64,
+}
+
+impl PlanReportV1 {
+    /// The plan in the current layout; `None` if a name is none of the current ones.
+    pub fn into_current(self) -> Option<PlanReport> {
+        let actions = self
+            .actions
+            .into_iter()
+            .map(|a| {
+                Some(PlannedAction {
+                    object: a.object,
+                    kind: MoveKind::from_name(&a.kind)?,
+                    shape: a.shape,
+                    from: a.from,
+                    to: a.to,
+                    arm: a.arm,
+                    waypoints: a.waypoints,
+                    gain: a.gain,
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(PlanReport {
+            status: PlanStatus::from_name(&self.status)?,
+            target_object: self.target_object,
+            actions,
+            info_gain: self.info_gain,
+            horizon_used: self.horizon_used,
+            samples: self.samples,
+            moves_considered: self.moves_considered,
+            timings_ms: self.timings_ms,
+        })
     }
 }

@@ -11,6 +11,7 @@
 use std::time::{Duration, Instant};
 
 use rummage_client::schemas::bus::PlanRequest;
+use rummage_client::schemas::plan::PlanStatus;
 use rummage_client::{Client, SceneId};
 use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port};
 
@@ -54,7 +55,7 @@ fn main() {
                     sequence += 1;
                     let started = Instant::now();
                     match client.observe_and_plan(&scene, observation, request.clone()).await {
-                        Ok(reply) if reply.plan.status == "planned" => {
+                        Ok(reply) if reply.plan.status == PlanStatus::Planned => {
                             times.push(started.elapsed().as_secs_f64() * 1e3);
                         }
                         Ok(reply) => errors.push(format!("status {}", reply.plan.status)),

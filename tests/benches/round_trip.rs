@@ -7,6 +7,7 @@ use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rummage_client::schemas::bus::PlanRequest;
+use rummage_client::schemas::plan::PlanStatus;
 use rummage_client::{Client, SceneId};
 use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port};
 
@@ -41,7 +42,7 @@ fn round_trip(c: &mut Criterion) {
             let reply = runtime
                 .block_on(client.observe_and_plan(&scene, observation, request.clone()))
                 .unwrap_or_else(|e| panic!("plan: {e}"));
-            assert_eq!(reply.plan.status, "planned");
+            assert_eq!(reply.plan.status, PlanStatus::Planned);
         });
     });
     group.finish();

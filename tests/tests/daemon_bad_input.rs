@@ -105,7 +105,7 @@ async fn issue_6_bad_input_is_refused_with_typed_errors_and_the_daemon_keeps_run
     .await;
     assert_eq!(e.code, ErrorCode::UnknownScene, "{e:?}");
     let world = rummage_client::schemas::bus::WorldRequest {
-        version: 1,
+        version: rummage_client::schemas::PROTOCOL_VERSION,
         snapshot: false,
     };
     let e = refused(

@@ -5,6 +5,7 @@
 use std::time::Duration;
 
 use rummage_client::schemas::bus::{ErrorCode, EventKind};
+use rummage_client::schemas::plan::{MoveKind, PlanStatus};
 use rummage_client::{Client, SceneId};
 use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port, small_plan};
 
@@ -34,10 +35,10 @@ async fn issue_6_observe_then_plan_round_trip() {
         .unwrap();
     assert_eq!(reply.iteration, 1);
     assert_eq!(reply.observation_sequence, 7);
-    assert_eq!(reply.plan.status, "planned");
+    assert_eq!(reply.plan.status, PlanStatus::Planned);
     assert!(reply.plan.info_gain > 0.0);
     let laptop = &reply.plan.actions[0];
-    assert_eq!(laptop.kind, "push", "the laptop is only pushed");
+    assert_eq!(laptop.kind, MoveKind::Push, "the laptop is only pushed");
 
     let first = tokio::time::timeout(Duration::from_secs(10), events.next())
         .await
@@ -83,12 +84,12 @@ async fn issue_6_observe_and_plan_in_one_query_then_report_and_reset() {
         .await
         .unwrap();
     assert_eq!((reply.iteration, reply.observation_sequence), (1, 1));
-    assert_eq!(reply.plan.status, "planned");
+    assert_eq!(reply.plan.status, PlanStatus::Planned);
 
     // The robot did the first action: the model moves the object.
     let action = reply.plan.actions[0].clone();
     let report = rummage_client::schemas::bus::ExecutedPut {
-        version: 1,
+        version: rummage_client::schemas::PROTOCOL_VERSION,
         iteration: reply.iteration,
         outcomes: vec![rummage_client::schemas::bus::ActionOutcome {
             index: 0,
@@ -156,8 +157,8 @@ async fn issue_6_two_scenes_in_parallel_from_two_clients() {
     assert_eq!(
         results,
         vec![
-            ("left-fridge".to_string(), 1, "planned".to_string()),
-            ("right-fridge".to_string(), 1, "planned".to_string())
+            ("left-fridge".to_string(), 1, PlanStatus::Planned),
+            ("right-fridge".to_string(), 1, PlanStatus::Planned)
         ]
     );
     daemon.stop().await;

@@ -39,7 +39,7 @@ async fn issue_14_the_daemon_does_what_the_protocol_doc_says() {
     let json = ZEncoding::APPLICATION_JSON;
 
     // 2. A JSON syntax error is `decode`, not `version`.
-    let truncated = br#"{"version":1,"horizon":"#.to_vec();
+    let truncated = br#"{"version":2,"horizon":"#.to_vec();
     let e = raw_query(&raw, &SceneKey::Plan.of(&scene), truncated, json.clone())
         .await
         .unwrap_err();
@@ -58,7 +58,7 @@ async fn issue_14_the_daemon_does_what_the_protocol_doc_says() {
     // 5. Snapshot words are a base64 string in JSON, and read back exactly the words of
     // the bincode form.
     let request = WorldRequest {
-        version: 1,
+        version: rummage_client::schemas::PROTOCOL_VERSION,
         snapshot: true,
     };
     let text = raw_query(

@@ -6,6 +6,7 @@
 
 use std::time::{Duration, Instant};
 
+use rummage_client::schemas::plan::PlanStatus;
 use rummage_client::{Client, ClientError, SceneId};
 use rummage_tests::daemon::{Process, client_config, endpoint, fixture_observation, free_port, small_plan};
 
@@ -68,7 +69,12 @@ async fn issue_8_two_daemons_behind_a_router_own_their_scenes_by_key() {
             .await
             .unwrap();
         assert_eq!(reply.scene, scene.as_str());
-        assert_eq!(reply.plan.status, "planned", "{scene}: {:?}", reply.plan);
+        assert_eq!(
+            reply.plan.status,
+            PlanStatus::Planned,
+            "{scene}: {:?}",
+            reply.plan
+        );
     }
     // Neither daemon serves the other's scenes: a scene no glob matches has no daemon.
     let nobody = SceneId::new("garage-rack").unwrap();

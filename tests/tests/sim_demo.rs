@@ -71,7 +71,7 @@ fn issue_7_a_target_behind_two_objects_in_a_line_is_found_through_the_daemon() {
     };
     let mut statuses = Vec::new();
     let end = episode
-        .run(&mut backend, |log| statuses.push(log.reply.plan.status.clone()))
+        .run(&mut backend, |log| statuses.push(log.reply.plan.status))
         .unwrap();
     assert!(end.found, "statuses: {statuses:?}");
     assert!(end.actions >= 2, "both objects had to move: {statuses:?}");

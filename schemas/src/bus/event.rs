@@ -23,7 +23,7 @@ pub enum EventKind {
         /// Its iteration.
         iteration: u64,
         /// Its status.
-        status: String,
+        status: crate::plan::PlanStatus,
         /// Actions planned.
         actions: u32,
         /// Its information gain.

@@ -15,7 +15,7 @@ fn plan_request_json_golden() {
     let json = String::from_utf8(encode(&request(), Encoding::Json).unwrap()).unwrap();
     assert_eq!(
         json,
-        r#"{"version":1,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null}"#
+        r#"{"version":2,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null}"#
     );
     assert_eq!(
         decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap(),
@@ -27,7 +27,7 @@ fn plan_request_json_golden() {
 fn plan_request_bincode_golden() {
     let bytes = encode(&request(), Encoding::Bincode).unwrap();
     let f = |x: f32| x.to_le_bytes();
-    let mut expected = vec![1u8]; // version; then the size, an array: no length
+    let mut expected = vec![2u8]; // version; then the size, an array: no length
     for x in [0.04f32, 0.04, 0.1] {
         expected.extend(f(x));
     }
@@ -48,20 +48,20 @@ fn plan_request_bincode_golden() {
 #[test]
 fn error_reply_golden() {
     let reply = ErrorReply {
-        version: 1,
+        version: 2,
         code: ErrorCode::UnknownScene,
         message: "no".into(),
     };
     let json = String::from_utf8(encode(&reply, Encoding::Json).unwrap()).unwrap();
-    assert_eq!(json, r#"{"version":1,"code":"unknown_scene","message":"no"}"#);
+    assert_eq!(json, r#"{"version":2,"code":"unknown_scene","message":"no"}"#);
     let bytes = encode(&reply, Encoding::Bincode).unwrap();
-    assert_eq!(bytes, [1, 7, 2, b'n', b'o']);
+    assert_eq!(bytes, [2, 7, 2, b'n', b'o']);
 }
 
 #[test]
 fn event_json_names_its_kind() {
     let event = Event {
-        version: 1,
+        version: 2,
         scene: "s".into(),
         stamp_ms: 5,
         event: EventKind::TargetFound { object: Some(2) },
@@ -69,7 +69,7 @@ fn event_json_names_its_kind() {
     let json = String::from_utf8(encode(&event, Encoding::Json).unwrap()).unwrap();
     assert_eq!(
         json,
-        r#"{"version":1,"scene":"s","stamp_ms":5,"event":{"target_found":{"object":2}}}"#
+        r#"{"version":2,"scene":"s","stamp_ms":5,"event":{"target_found":{"object":2}}}"#
     );
     assert_eq!(decode::<Event>(json.as_bytes(), Encoding::Json).unwrap(), event);
     let bytes = encode(&event, Encoding::Bincode).unwrap();
@@ -79,25 +79,25 @@ fn event_json_names_its_kind() {
 #[test]
 fn world_request_golden() {
     let req = WorldRequest {
-        version: 1,
+        version: 2,
         snapshot: true,
     };
-    assert_eq!(encode(&req, Encoding::Bincode).unwrap(), [1, 1]);
+    assert_eq!(encode(&req, Encoding::Bincode).unwrap(), [2, 1]);
     assert_eq!(
         encode(&req, Encoding::Json).unwrap(),
-        br#"{"version":1,"snapshot":true}"#
+        br#"{"version":2,"snapshot":true}"#
     );
 }
 
 #[test]
 fn versions_are_read_before_the_rest() {
     let bytes = encode(&request(), Encoding::Bincode).unwrap();
-    assert_eq!(peek_version(&bytes, Encoding::Bincode), Some(1));
+    assert_eq!(peek_version(&bytes, Encoding::Bincode), Some(2));
     assert_eq!(check_version(&bytes, Encoding::Bincode), Ok(()));
     let future = br#"{"version":9,"whatever":[]}"#;
     assert_eq!(
         check_version(future, Encoding::Json),
-        Err(VersionError::Unsupported { got: 9, expected: 1 })
+        Err(VersionError::Unsupported { got: 9, expected: 2 })
     );
     assert_eq!(check_version(b"[]", Encoding::Json), Err(VersionError::Missing));
     assert_eq!(check_version(b"", Encoding::Bincode), Err(VersionError::Missing));
@@ -105,7 +105,7 @@ fn versions_are_read_before_the_rest() {
 
 #[test]
 fn issue_14_truncated_json_is_malformed_not_versionless() {
-    let truncated = br#"{"version":1,"horizon":"#;
+    let truncated = br#"{"version":2,"horizon":"#;
     assert!(matches!(
         check_version(truncated, Encoding::Json),
         Err(VersionError::Malformed { line: 1, .. })
@@ -137,4 +137,52 @@ fn mimes_name_encodings() {
     for e in [Encoding::Json, Encoding::Bincode] {
         assert_eq!(Encoding::from_mime(e.mime()), Some(e));
     }
+}
+
+/// Protocol 2: a plan's status and a move's kind are enums, names in JSON and variant
+/// indices in bincode (issue 15).
+#[test]
+fn issue_15_plan_status_and_move_kind_golden() {
+    use crate::plan::{MoveKind, PlanStatus};
+    assert_eq!(
+        encode(&PlanStatus::Planned, Encoding::Json).unwrap(),
+        br#""planned""#
+    );
+    assert_eq!(
+        encode(&PlanStatus::NoInformativePlan, Encoding::Json).unwrap(),
+        br#""no_informative_plan""#
+    );
+    assert_eq!(
+        encode(&MoveKind::PickAndPlace, Encoding::Json).unwrap(),
+        br#""pick_and_place""#
+    );
+    let indices: Vec<Vec<u8>> = [
+        PlanStatus::TargetVisible,
+        PlanStatus::Explored,
+        PlanStatus::Planned,
+        PlanStatus::NoMovesLeft,
+        PlanStatus::NoInformativePlan,
+    ]
+    .iter()
+    .map(|s| encode(s, Encoding::Bincode).unwrap())
+    .collect();
+    assert_eq!(indices, [[0], [1], [2], [3], [4]]);
+    assert_eq!(encode(&MoveKind::PickAndPlace, Encoding::Bincode).unwrap(), [0]);
+    assert_eq!(encode(&MoveKind::Push, Encoding::Bincode).unwrap(), [1]);
+    for s in [
+        "target_visible",
+        "explored",
+        "planned",
+        "no_moves_left",
+        "no_informative_plan",
+    ] {
+        let status = PlanStatus::from_name(s).unwrap();
+        assert_eq!(status.as_str(), s);
+        assert_eq!(
+            decode::<PlanStatus>(format!("\"{s}\"").as_bytes(), Encoding::Json).unwrap(),
+            status
+        );
+    }
+    assert_eq!(PlanStatus::from_name("done"), None);
+    assert_eq!(format!("{:<8}|", MoveKind::Push), "push    |");
 }

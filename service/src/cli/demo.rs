@@ -2,6 +2,7 @@
 //! over real Zenoh — embedded in this process (loopback, multicast off, a temporary state
 //! directory) unless `--connect` names a running one.
 
+use rummage_schemas::plan::PlanStatus;
 use std::io::Write;
 use std::time::{Duration, Instant};
 
@@ -37,7 +38,7 @@ pub fn iteration_line(log: &IterationLog) -> String {
         .iter()
         .map(|(kind, ok, why)| {
             if *ok {
-                kind.clone()
+                kind.to_string()
             } else {
                 format!("{kind} failed ({why})")
             }
@@ -57,7 +58,7 @@ pub fn iteration_line(log: &IterationLog) -> String {
             format!(": {}", moves.join(", "))
         },
         p.timings_ms.total,
-        if log.target_pixels > 0 && p.status != "target_visible" {
+        if log.target_pixels > 0 && p.status != PlanStatus::TargetVisible {
             format!("  (target: {} pixels in view)", log.target_pixels)
         } else {
             String::new()

@@ -2,6 +2,7 @@
 //! applied in order; planning runs on the blocking pool under the request's deadline; the
 //! state is stored before the reply that acknowledges it.
 
+use rummage_schemas::plan::PlanStatus;
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -235,11 +236,11 @@ impl Actor {
         self.cx.stats.plan_latency(total_ms);
         self.emit(EventKind::PlanMade {
             iteration,
-            status: report.status.clone(),
+            status: report.status,
             actions: report.actions.len() as u32,
             info_gain: report.info_gain,
         });
-        if report.status == "target_visible" {
+        if report.status == PlanStatus::TargetVisible {
             self.emit(EventKind::TargetFound {
                 object: report.target_object,
             });

@@ -4,7 +4,9 @@
 
 use rummage_schemas::bus::{ActionOutcome, ExecutedPut, ManualMove};
 use rummage_schemas::perception::ObjectInfo;
-use rummage_schemas::plan::{BoxPose, PlanReport, PlanTimings, PlanarPose, PlannedAction, SampleCounts};
+use rummage_schemas::plan::{
+    BoxPose, MoveKind, PlanReport, PlanStatus, PlanTimings, PlanarPose, PlannedAction, SampleCounts,
+};
 use rummage_schemas::store::SceneRecord;
 
 use super::Scene;
@@ -39,7 +41,7 @@ fn pose(x: f32, y: f32) -> PlanarPose {
 fn action(object: u32, from: PlanarPose, to: PlanarPose) -> PlannedAction {
     PlannedAction {
         object,
-        kind: "pick_and_place".into(),
+        kind: MoveKind::PickAndPlace,
         shape: BoxPose {
             center: [from.position[0], from.position[1], 0.05],
             size: [0.06, 0.06, 0.1],
@@ -58,7 +60,7 @@ fn action(object: u32, from: PlanarPose, to: PlanarPose) -> PlannedAction {
 fn planned_scene() -> Scene {
     let world = WorldModel::new(Point3::new(-0.4, 0.0, 0.0), Point3::new(0.4, 0.6, 0.3), 0.02).unwrap();
     let plan = PlanReport {
-        status: "planned".into(),
+        status: PlanStatus::Planned,
         target_object: None,
         actions: vec![
             action(0, pose(-0.1, 0.3), pose(-0.2, 0.2)),

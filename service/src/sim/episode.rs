@@ -6,6 +6,7 @@ use rummage_schemas::PROTOCOL_VERSION;
 use rummage_schemas::bus::{
     ActionOutcome, ExecutedPut, ObservationPut, PlanReply, PlanRequest, WorkspaceBox,
 };
+use rummage_schemas::plan::{MoveKind, PlanStatus};
 
 use super::camera::SimCamera;
 use super::robot::execute;
@@ -47,7 +48,7 @@ pub struct IterationLog {
     /// The plan.
     pub reply: PlanReply,
     /// How each executed action went: (kind, succeeded, message).
-    pub executed: Vec<(String, bool, String)>,
+    pub executed: Vec<(MoveKind, bool, String)>,
     /// Pixels of the rendered image showing the target (ground truth).
     pub target_pixels: usize,
     /// The frame the camera rendered.
@@ -93,7 +94,7 @@ impl EpisodeEnd {
             "found"
         } else if self.target_pixels >= RECOGNISABLE_PIXELS {
             "not_recognised"
-        } else if self.status == "planned" && self.iterations >= max_iterations {
+        } else if self.status == PlanStatus::Planned.as_str() && self.iterations >= max_iterations {
             "iterations"
         } else {
             &self.status
@@ -171,7 +172,7 @@ impl Episode {
             let reply = backend.observe_and_plan(observation.clone(), &self.config.request)?;
             end.iterations = iteration;
             end.plan_ms.push(reply.plan.timings_ms.total);
-            end.status = reply.plan.status.clone();
+            end.status = reply.plan.status.to_string();
             end.target_pixels = rendered.pixels_of(target);
             let mut log = IterationLog {
                 iteration,
@@ -184,12 +185,12 @@ impl Episode {
                 report: None,
                 target: self.shelf.objects[target].clone(),
             };
-            if reply.plan.status == "target_visible" {
+            if reply.plan.status == PlanStatus::TargetVisible {
                 end.found = true;
                 each(&log);
                 break;
             }
-            if reply.plan.status != "planned" {
+            if reply.plan.status != PlanStatus::Planned {
                 each(&log);
                 break;
             }
@@ -200,7 +201,7 @@ impl Episode {
                 let done = execute(&mut self.shelf, action, &world_from_support);
                 end.actions += 1;
                 log.executed
-                    .push((action.kind.clone(), done.succeeded, done.message.clone()));
+                    .push((action.kind, done.succeeded, done.message.clone()));
                 outcomes.push(ActionOutcome {
                     index: index as u32,
                     succeeded: done.succeeded,

@@ -2,6 +2,7 @@
 //! only where the object fits (something hidden there: it fails and stays); a push slides
 //! the object along the push until the end pose or the first contact.
 
+use rummage_schemas::plan::MoveKind;
 use rummage_schemas::plan::{PlanarPose, PlannedAction};
 
 use super::shelf::SimShelf;
@@ -51,7 +52,7 @@ pub fn execute(shelf: &mut SimShelf, action: &PlannedAction, world_from_support:
     let start = shelf.objects[i].position;
     let start_yaw = shelf.objects[i].yaw;
     let delta = to - from;
-    if action.kind == "pick_and_place" {
+    if action.kind == MoveKind::PickAndPlace {
         let (goal, goal_yaw) = (start + delta, start_yaw + dyaw);
         let blocker = shelf.blocker(i, goal, goal_yaw, 0.0);
         if blocker.is_none() {

@@ -3,6 +3,7 @@
 use super::*;
 use crate::math::{Isometry3, Matrix3, Point2, UnitQuaternion, Vector3};
 use crate::wire::raw_cloud;
+use rummage_schemas::plan::MoveKind;
 
 /// A camera `height` above (0, 10), the middle of a 20 m board, looking straight down
 /// (image x along world x).
@@ -200,9 +201,9 @@ fn a_pick_into_a_hidden_object_fails_and_a_push_stops_at_contact() {
             },
         ],
     };
-    let action = |kind: &str, to: [f32; 2]| PlannedAction {
+    let action = |kind: MoveKind, to: [f32; 2]| PlannedAction {
         object: 0,
-        kind: kind.into(),
+        kind,
         shape: BoxPose {
             center: [0.0, 0.1, 0.075],
             size: [0.06, 0.06, 0.15],
@@ -221,21 +222,25 @@ fn a_pick_into_a_hidden_object_fails_and_a_push_stops_at_contact() {
         gain: 0.0,
     };
     let identity = Isometry3::identity();
-    let failed = execute(&mut shelf, &action("pick_and_place", [0.2, 0.1]), &identity);
+    let failed = execute(&mut shelf, &action(MoveKind::PickAndPlace, [0.2, 0.1]), &identity);
     assert!(!failed.succeeded);
     assert_eq!(
         shelf.objects[0].position,
         Point2::new(0.0, 0.1),
         "a failed pick leaves it"
     );
-    let pushed = execute(&mut shelf, &action("push", [0.3, 0.1]), &identity);
+    let pushed = execute(&mut shelf, &action(MoveKind::Push, [0.3, 0.1]), &identity);
     assert!(!pushed.succeeded);
     let x = shelf.objects[0].position.x;
     // The box's side (x + 0.03) stops at the cylinder's (0.2 - 0.03), within one step.
     assert!(x > 0.135 && x <= 0.14, "stopped at {x}");
     let reached = pushed.reached.unwrap();
     assert!((reached.position[0] - x).abs() < 1e-5);
-    let free = execute(&mut shelf, &action("pick_and_place", [-0.2, 0.2]), &identity);
+    let free = execute(
+        &mut shelf,
+        &action(MoveKind::PickAndPlace, [-0.2, 0.2]),
+        &identity,
+    );
     assert_eq!(free.object, None, "nothing stands at the old place any more");
 }
 
@@ -391,7 +396,7 @@ fn issue_7_a_push_that_stopped_short_is_not_planned_again() {
     assert!(
         executed
             .get(1)
-            .is_some_and(|e| e.iter().any(|(kind, ok, _)| kind == "push" && !ok)),
+            .is_some_and(|e| e.iter().any(|(kind, ok, _)| *kind == MoveKind::Push && !ok)),
         "the scene still has the push that stops short: {executed:?}"
     );
     assert_eq!(end.failed_actions, 1, "{executed:?}");

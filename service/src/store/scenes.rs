@@ -139,8 +139,8 @@ mod tests {
     use crate::perception::Intrinsics;
     use crate::wire::{camera_intrinsics, pose3, world_snapshot};
     use crate::world::WorldModel;
-    use rummage_schemas::plan::PlanarPose;
-    use rummage_schemas::store::FailedMoveRecord;
+    use rummage_schemas::plan::{BoxPose, MoveKind, PlanStatus, PlanTimings, PlanarPose, SampleCounts};
+    use rummage_schemas::store::{FailedMoveRecord, PlanReportV1, PlannedActionV1};
 
     fn v1() -> SceneRecordV1 {
         let world = WorldModel::new(Point3::new(-0.1, 0.0, 0.0), Point3::new(0.1, 0.2, 0.1), 0.02)
@@ -188,5 +188,63 @@ mod tests {
         assert_eq!(decode_record(&bytes).expect("the new layout decodes"), new);
         let scene = crate::daemon::Scene::from_record(&new).expect("a valid record");
         assert_eq!(scene.record().expect("mapped").failed_moves, new.failed_moves);
+    }
+
+    /// A state directory written by protocol 1 (its plan's status and kinds as names, its
+    /// snapshot of version 1) still restores every scene, the plan as enums (issue 15).
+    #[test]
+    fn issue_15_a_protocol_1_record_with_a_plan_still_loads() {
+        let pose = |x: f32| PlanarPose {
+            position: [x, 0.1, 0.0],
+            yaw: 0.0,
+        };
+        let mut old = SceneRecordV2::from(v1());
+        old.version = 1;
+        old.world.version = 1;
+        old.executed_iteration = Some(3);
+        old.last_plan = Some(PlanReportV1 {
+            status: "planned".into(),
+            target_object: None,
+            actions: vec![PlannedActionV1 {
+                object: 0,
+                kind: "push".into(),
+                shape: BoxPose {
+                    center: [0.0, 0.1, 0.05],
+                    size: [0.05, 0.05, 0.1],
+                    yaw: 0.0,
+                },
+                from: pose(0.0),
+                to: pose(-0.05),
+                arm: "left".into(),
+                waypoints: Vec::new(),
+                gain: 0.2,
+            }],
+            info_gain: 0.2,
+            horizon_used: 1,
+            samples: SampleCounts {
+                target: 10,
+                hidden: 10,
+            },
+            moves_considered: 3,
+            timings_ms: PlanTimings {
+                perceive: 0.0,
+                map: 0.0,
+                sample: 0.0,
+                plan: 0.0,
+                total: 0.0,
+            },
+        });
+        let bytes = encode(&old, Encoding::Bincode).expect("encodes");
+        let read = decode_record(&bytes).expect("the protocol 1 layout decodes");
+        let plan = read.last_plan.as_ref().expect("the plan survives");
+        assert_eq!(plan.status, PlanStatus::Planned);
+        assert_eq!(plan.actions[0].kind, MoveKind::Push);
+        assert_eq!(
+            read.executed_actions,
+            vec![0],
+            "the old report applied every action"
+        );
+        let scene = crate::daemon::Scene::from_record(&read).expect("a version-1 snapshot restores");
+        assert_eq!(scene.iteration(), 3);
     }
 }

@@ -13,7 +13,8 @@ pub use cloud::raw_cloud;
 pub use observation::{ObservationError, observation};
 pub use perception::{millis, object_info, perception_report, timings};
 pub use plan::{
-    failed_move, failed_move_from_record, failed_move_record, plan_report, planned_action, status_name,
+    engine_kind, failed_move, failed_move_from_record, failed_move_record, plan_report, plan_status,
+    planned_action, wire_kind,
 };
 pub use scene::{camera_intrinsics, intrinsics, isometry, object_box, pose3};
 pub use world::{voxel_counts, world_from_snapshot, world_snapshot};

@@ -1,24 +1,28 @@
 //! Shelf plans into their wire form.
 
-use rummage_schemas::plan::{BoxPose, PlanReport, PlanTimings, PlanarPose, PlannedAction, SampleCounts};
+use rummage_schemas::plan::{
+    BoxPose, MoveKind as WireKind, PlanReport, PlanStatus, PlanTimings, PlanarPose, PlannedAction,
+    SampleCounts,
+};
 use rummage_schemas::store::FailedMoveRecord;
 
 use crate::math::{Point2, Vector2};
 use crate::perception::Rectangle;
 use crate::planner::shelf::{Arm, FailedMove, MoveKind, PlannedMove, ShelfPlan, ShelfStatus};
 
-fn kind_name(kind: MoveKind) -> &'static str {
+/// A move kind on the wire.
+pub fn wire_kind(kind: MoveKind) -> WireKind {
     match kind {
-        MoveKind::PickAndPlace => "pick_and_place",
-        MoveKind::Push => "push",
+        MoveKind::PickAndPlace => WireKind::PickAndPlace,
+        MoveKind::Push => WireKind::Push,
     }
 }
 
-fn kind_of(name: &str) -> Option<MoveKind> {
-    match name {
-        "pick_and_place" => Some(MoveKind::PickAndPlace),
-        "push" => Some(MoveKind::Push),
-        _ => None,
+/// A move kind from the wire.
+pub fn engine_kind(kind: WireKind) -> MoveKind {
+    match kind {
+        WireKind::PickAndPlace => MoveKind::PickAndPlace,
+        WireKind::Push => MoveKind::Push,
     }
 }
 
@@ -36,7 +40,7 @@ fn rectangle(pose: &PlanarPose, size: [f32; 2]) -> Option<Rectangle> {
 pub fn failed_move(action: &PlannedAction, reached: Option<&PlanarPose>) -> Option<FailedMove> {
     let size = [action.shape.size[0], action.shape.size[1]];
     Some(FailedMove {
-        kind: kind_of(&action.kind)?,
+        kind: engine_kind(action.kind),
         from: rectangle(reached.unwrap_or(&action.from), size)?,
         to: rectangle(&action.to, size)?,
     })
@@ -45,7 +49,7 @@ pub fn failed_move(action: &PlannedAction, reached: Option<&PlanarPose>) -> Opti
 /// A failed move's durable form.
 pub fn failed_move_record(f: &FailedMove) -> FailedMoveRecord {
     FailedMoveRecord {
-        kind: kind_name(f.kind).to_string(),
+        kind: wire_kind(f.kind).as_str().to_string(),
         size: [f.from.size.x, f.from.size.y],
         from: planar(&f.from),
         to: planar(&f.to),
@@ -55,7 +59,7 @@ pub fn failed_move_record(f: &FailedMove) -> FailedMoveRecord {
 /// A stored failed move (`None` if it does not parse).
 pub fn failed_move_from_record(r: &FailedMoveRecord) -> Option<FailedMove> {
     Some(FailedMove {
-        kind: kind_of(&r.kind)?,
+        kind: engine_kind(WireKind::from_name(&r.kind)?),
         from: rectangle(&r.from, r.size)?,
         to: rectangle(&r.to, r.size)?,
     })
@@ -72,7 +76,7 @@ fn planar(r: &Rectangle) -> PlanarPose {
 pub fn planned_action(m: &PlannedMove) -> PlannedAction {
     PlannedAction {
         object: m.object,
-        kind: kind_name(m.kind).to_string(),
+        kind: wire_kind(m.kind),
         shape: BoxPose {
             center: m.shape.center.coords.into(),
             size: m.shape.size.into(),
@@ -90,21 +94,21 @@ pub fn planned_action(m: &PlannedMove) -> PlannedAction {
     }
 }
 
-/// The status name.
-pub fn status_name(s: &ShelfStatus) -> &'static str {
+/// A plan's status on the wire.
+pub fn plan_status(s: &ShelfStatus) -> PlanStatus {
     match s {
-        ShelfStatus::TargetVisible { .. } => "target_visible",
-        ShelfStatus::Explored => "explored",
-        ShelfStatus::Planned => "planned",
-        ShelfStatus::NoMovesLeft => "no_moves_left",
-        ShelfStatus::NoInformativePlan => "no_informative_plan",
+        ShelfStatus::TargetVisible { .. } => PlanStatus::TargetVisible,
+        ShelfStatus::Explored => PlanStatus::Explored,
+        ShelfStatus::Planned => PlanStatus::Planned,
+        ShelfStatus::NoMovesLeft => PlanStatus::NoMovesLeft,
+        ShelfStatus::NoInformativePlan => PlanStatus::NoInformativePlan,
     }
 }
 
 /// The report of a plan, with the given stage times.
 pub fn plan_report(plan: &ShelfPlan, timings_ms: PlanTimings) -> PlanReport {
     PlanReport {
-        status: status_name(&plan.status).to_string(),
+        status: plan_status(&plan.status),
         target_object: match plan.status {
             ShelfStatus::TargetVisible { object } => Some(object),
             _ => None,

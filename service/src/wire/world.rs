@@ -18,11 +18,15 @@ pub fn world_snapshot(model: &WorldModel) -> WorldSnapshot {
     }
 }
 
+/// The oldest protocol version whose snapshots this build reads: a snapshot's layout has
+/// not changed since protocol 1.
+const OLDEST_SNAPSHOT_VERSION: u16 = 1;
+
 /// The model a snapshot holds.
 pub fn world_from_snapshot(snapshot: &WorldSnapshot) -> Result<WorldModel, WorldError> {
-    if snapshot.version != PROTOCOL_VERSION {
+    if !(OLDEST_SNAPSHOT_VERSION..=PROTOCOL_VERSION).contains(&snapshot.version) {
         return Err(WorldError::BadSnapshot(format!(
-            "protocol version {} (this build reads {PROTOCOL_VERSION})",
+            "protocol version {} (this build reads {OLDEST_SNAPSHOT_VERSION} to {PROTOCOL_VERSION})",
             snapshot.version
         )));
     }
