@@ -61,7 +61,13 @@ async fn issue_6_bad_input_is_refused_with_typed_errors_and_the_daemon_keeps_run
     let json = ZEncoding::APPLICATION_JSON;
     let bincode = ZEncoding::APPLICATION_OCTET_STREAM;
 
-    let e = refused(&raw, &plan_key, vec![1, 0xff, 0xff, 0xff], bincode.clone()).await;
+    // Our version, then bytes that are no plan request.
+    let garbage = |tail: &[u8]| {
+        let mut bytes = encode(&rummage_client::schemas::PROTOCOL_VERSION, Encoding::Bincode).unwrap();
+        bytes.extend(tail);
+        bytes
+    };
+    let e = refused(&raw, &plan_key, garbage(&[0xff, 0xff, 0xff]), bincode.clone()).await;
     assert_eq!(e.code, ErrorCode::Decode, "{e:?}");
     let e = refused(&raw, &plan_key, b"{}".to_vec(), ZEncoding::TEXT_PLAIN).await;
     assert_eq!(e.code, ErrorCode::Encoding, "{e:?}");
@@ -129,7 +135,7 @@ async fn issue_6_bad_input_is_refused_with_typed_errors_and_the_daemon_keeps_run
     huge.data.extend(huge.data.clone());
     huge.height *= 2; // 614,400 points, over the cap
     let cases = [
-        (vec![1, 0xfe, 0xfe], bincode.clone(), ErrorCode::Decode),
+        (garbage(&[0xfe, 0xfe]), bincode.clone(), ErrorCode::Decode),
         (b"garbage".to_vec(), bincode.clone(), ErrorCode::Version),
         (b"{}".to_vec(), ZEncoding::TEXT_PLAIN, ErrorCode::Encoding),
         (
