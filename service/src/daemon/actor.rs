@@ -13,11 +13,11 @@ use rummage_schemas::bus::{
 use tokio::sync::{mpsc, oneshot, watch};
 use tokio_util::sync::CancellationToken;
 
-use super::check_plan;
 use super::error::RequestError;
 use super::scene::Scene;
 use super::stats::{Counter, Stats};
 use crate::store::SceneStore;
+use crate::wire::check_plan;
 use rummage_engine::scene::Integrated;
 use rummage_engine::scene::ObservationLimits;
 
@@ -189,7 +189,7 @@ impl Actor {
 
     async fn plan(&mut self, mut request: PlanRequest) -> Result<PlanReply, RequestError> {
         let started = Instant::now();
-        check_plan(&request)?;
+        check_plan(&request).map_err(|e| RequestError::InvalidParameter(e.to_string()))?;
         let observed = match request.observation.take() {
             Some(put) => Some(self.observe(Box::new(put)).await?),
             None => None,

@@ -3,7 +3,6 @@
 mod actor;
 mod args;
 mod error;
-mod params;
 mod scene;
 mod scenes;
 mod stats;
@@ -14,7 +13,6 @@ pub(crate) use actor::SceneContext;
 pub use actor::now_ms;
 pub use args::{DaemonArgs, config_toml};
 pub use error::RequestError;
-pub use params::{MAX_HORIZON, check_plan};
 pub use rummage_engine::scene::{Integrated, ObservationLimits, PlanJob};
 pub use scene::Scene;
 pub(crate) use scenes::ScenesConfig;

@@ -8,9 +8,10 @@ use rummage_client::{Client, SceneId};
 use rummage_schemas::bus::{ExecutedPut, ObservationPut, PlanReply, PlanRequest};
 
 use super::episode::PlanBackend;
-use crate::daemon::{ObservationLimits, PlanJob, Scene, check_plan};
+use crate::daemon::{ObservationLimits, PlanJob, Scene};
 use crate::planner::Strategy;
 use crate::planner::shelf::ShelfPlan;
+use crate::wire::check_plan;
 
 /// The engine in process, with a chosen strategy.
 #[derive(Debug)]

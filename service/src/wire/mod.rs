@@ -4,6 +4,7 @@ mod cloud;
 mod observation;
 mod perception;
 mod plan;
+mod plan_request;
 mod scene;
 #[cfg(test)]
 mod tests;
@@ -15,6 +16,9 @@ pub use perception::{millis, object_info, perception_report, timings};
 pub use plan::{
     engine_kind, failed_move, failed_move_from_record, failed_move_record, plan_report, plan_status,
     planned_action, wire_kind,
+};
+pub use plan_request::{
+    MAX_DEADLINE_MS, MAX_HORIZON, MAX_PLACEMENT_SAMPLES, MAX_TARGET_SAMPLES, PlanRequestError, check_plan,
 };
 pub use scene::{camera_intrinsics, intrinsics, isometry, object_box, pose3};
 pub use world::{voxel_counts, world_from_snapshot, world_snapshot};

@@ -1,0 +1,114 @@
+//! A plan request's parameters checked against the ranges the service allows, before they
+//! become the engine's plan settings.
+
+use rummage_schemas::bus::PlanRequest;
+
+/// The largest horizon a request may ask for (the search grows exponentially with it).
+pub const MAX_HORIZON: u8 = 4;
+/// The most target samples a request may ask for.
+pub const MAX_TARGET_SAMPLES: u32 = 200_000;
+/// The most destinations per object a request may ask for.
+pub const MAX_PLACEMENT_SAMPLES: u32 = 1_000;
+/// The longest deadline, milliseconds.
+pub const MAX_DEADLINE_MS: u32 = 600_000;
+
+/// A plan request parameter out of its range.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PlanRequestError {
+    /// The target's size is not three lengths in (0, 1] m.
+    #[error("target size {0:?} must be three lengths in (0, 1] m")]
+    TargetSize([f32; 3]),
+    /// The first horizon is not in 1..=MAX_HORIZON.
+    #[error("horizon {0} is not in 1..={MAX_HORIZON}")]
+    Horizon(u8),
+    /// The horizon cap is below the first horizon or above MAX_HORIZON.
+    #[error("max_horizon {max_horizon} is not in {horizon}..={MAX_HORIZON}")]
+    MaxHorizon {
+        /// The cap asked for.
+        max_horizon: u8,
+        /// The first horizon.
+        horizon: u8,
+    },
+    /// Target samples not in 1..=MAX_TARGET_SAMPLES.
+    #[error("target_samples {0} is not in 1..={MAX_TARGET_SAMPLES}")]
+    TargetSamples(u32),
+    /// Destinations per object not in 1..=MAX_PLACEMENT_SAMPLES.
+    #[error("placement_samples {0} is not in 1..={MAX_PLACEMENT_SAMPLES}")]
+    PlacementSamples(u32),
+    /// A deadline not in 1..=MAX_DEADLINE_MS.
+    #[error("deadline_ms {0} is not in 1..={MAX_DEADLINE_MS}")]
+    Deadline(u32),
+}
+
+/// Checks a plan request's parameters.
+pub fn check_plan(request: &PlanRequest) -> Result<(), PlanRequestError> {
+    let size = request.target.size;
+    if !size.iter().all(|s| s.is_finite() && *s > 0.0 && *s <= 1.0) {
+        return Err(PlanRequestError::TargetSize(size));
+    }
+    if request.horizon == 0 || request.horizon > MAX_HORIZON {
+        return Err(PlanRequestError::Horizon(request.horizon));
+    }
+    if request.max_horizon < request.horizon || request.max_horizon > MAX_HORIZON {
+        return Err(PlanRequestError::MaxHorizon {
+            max_horizon: request.max_horizon,
+            horizon: request.horizon,
+        });
+    }
+    if request.target_samples == 0 || request.target_samples > MAX_TARGET_SAMPLES {
+        return Err(PlanRequestError::TargetSamples(request.target_samples));
+    }
+    if request.placement_samples == 0 || request.placement_samples > MAX_PLACEMENT_SAMPLES {
+        return Err(PlanRequestError::PlacementSamples(request.placement_samples));
+    }
+    if request.deadline_ms == 0 || request.deadline_ms > MAX_DEADLINE_MS {
+        return Err(PlanRequestError::Deadline(request.deadline_ms));
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)] // a test fails loudly
+    use super::*;
+
+    #[test]
+    fn absurd_plan_parameters_are_refused() {
+        let ok = PlanRequest::for_target([0.04, 0.04, 0.1]);
+        assert_eq!(check_plan(&ok), Ok(()));
+        // The words docs/protocol.md quotes.
+        let deep = PlanRequest {
+            horizon: 50,
+            max_horizon: 50,
+            ..ok.clone()
+        };
+        assert_eq!(
+            check_plan(&deep).unwrap_err().to_string(),
+            "horizon 50 is not in 1..=4"
+        );
+        let cases = [
+            PlanRequest {
+                horizon: 50,
+                max_horizon: 50,
+                ..ok.clone()
+            },
+            PlanRequest {
+                target_samples: 0,
+                ..ok.clone()
+            },
+            PlanRequest {
+                max_horizon: 0,
+                ..ok.clone()
+            },
+            PlanRequest {
+                deadline_ms: 0,
+                ..ok.clone()
+            },
+            PlanRequest::for_target([-0.04, 0.04, 0.1]),
+            PlanRequest::for_target([f32::NAN, 0.04, 0.1]),
+        ];
+        for case in cases {
+            assert!(check_plan(&case).is_err(), "{case:?}");
+        }
+    }
+}
