@@ -28,6 +28,17 @@ pub struct WorldModel {
     pub(super) grid: BrickGrid,
 }
 
+/// Refuses more voxels than [`MAX_VOXELS`].
+fn within_cap(voxels: u64) -> Result<(), WorldError> {
+    if voxels > MAX_VOXELS {
+        return Err(WorldError::TooLarge {
+            voxels,
+            cap: MAX_VOXELS,
+        });
+    }
+    Ok(())
+}
+
 impl WorldModel {
     /// An all-unknown model covering `min..max` (model frame) at `resolution` metres. The
     /// bounds grow to whole bricks, aligned to multiples of the resolution (as OctoMap's
@@ -52,18 +63,8 @@ impl WorldModel {
             voxels = voxels.saturating_mul(n);
             dims[k] = n.min(u64::from(u32::MAX)) as u32;
         }
-        if voxels > MAX_VOXELS {
-            return Err(WorldError::TooLarge {
-                voxels,
-                cap: MAX_VOXELS,
-            });
-        }
-        Ok(Self {
-            resolution,
-            origin,
-            dims,
-            grid: BrickGrid::new([dims[0] / BRICK, dims[1] / BRICK, dims[2] / BRICK]),
-        })
+        within_cap(voxels)?;
+        Ok(Self::unknown(origin, dims, resolution))
     }
 
     /// An all-unknown model of exactly `dims` voxels (multiples of 8) from `origin`: how a
@@ -80,18 +81,18 @@ impl WorldModel {
             )));
         }
         let voxels = dims.iter().fold(1u64, |v, &d| v.saturating_mul(u64::from(d)));
-        if voxels > MAX_VOXELS {
-            return Err(WorldError::TooLarge {
-                voxels,
-                cap: MAX_VOXELS,
-            });
-        }
-        Ok(Self {
+        within_cap(voxels)?;
+        Ok(Self::unknown(origin, dims, resolution))
+    }
+
+    /// Every voxel unknown; `dims` already checked.
+    fn unknown(origin: Point3, dims: [u32; 3], resolution: f32) -> Self {
+        Self {
             resolution,
             origin,
             dims,
             grid: BrickGrid::new([dims[0] / BRICK, dims[1] / BRICK, dims[2] / BRICK]),
-        })
+        }
     }
 
     /// Voxel edge, metres.
