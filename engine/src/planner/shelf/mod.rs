@@ -2,6 +2,7 @@
 //! hidden space, moves, information gain, and the one adaptive-horizon search.
 
 mod geometry;
+mod mask;
 mod model;
 mod moves;
 mod plan;
@@ -11,6 +12,7 @@ mod shadow;
 mod synthetic;
 
 pub use geometry::{footprints_overlap, halton, segment_hits};
+pub use mask::{MAX_OBJECTS, ObjectMask};
 pub use model::{ShelfBelief, ShelfModel, ShelfMove};
 pub use moves::{Arm, MoveKind, Placement};
 pub use plan::{PlannedMove, ShelfPlan, ShelfStatus, TargetSpec, plan_shelf};

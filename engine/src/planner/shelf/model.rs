@@ -4,6 +4,7 @@
 //! that never moves hides it and no object, where it now stands, does.
 
 use super::geometry::{approach_corridor, footprints_overlap};
+use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::moves::{MoveKind, Placement, placements};
 use super::samples::{FreeColumns, TargetSamples, hidden_by, sample_targets};
 use super::scene::{ShelfObject, ShelfParams, ShelfScene};
@@ -42,7 +43,7 @@ pub struct ShelfModel {
     revealable: Vec<u64>,
     /// The revealable samples grouped by the objects that hide them (occluder mask, sample
     /// indices): a scene has a few dozen such groups.
-    groups: Vec<(u32, Vec<u32>)>,
+    groups: Vec<(ObjectMask, Vec<u32>)>,
     extent: (Point2, Point2),
     clearance: f32,
     placement_gap: f32,
@@ -50,13 +51,13 @@ pub struct ShelfModel {
     root: ShelfBelief,
 }
 
-/// Bit per object (the first 32) still where it was seen.
-fn unmoved(b: &ShelfBelief) -> u32 {
+/// The objects still where they were seen.
+fn unmoved(b: &ShelfBelief) -> ObjectMask {
     b.at.iter()
-        .take(32)
         .enumerate()
         .filter(|(_, p)| **p == 0)
-        .fold(0, |m, (j, _)| m | 1 << j)
+        .map(|(j, _)| j)
+        .collect()
 }
 
 fn popcount(bits: &[u64]) -> u64 {
@@ -75,8 +76,8 @@ impl ShelfModel {
         let mut start_hides = vec![vec![0u64; words]; scene.objects.len()];
         let mut revealable = vec![0u64; words];
         for s in 0..samples.len() {
-            for (j, hides) in start_hides.iter_mut().enumerate().take(32) {
-                if samples.occluders[s] & (1 << j) != 0 {
+            for (j, hides) in start_hides.iter_mut().enumerate().take(MAX_OBJECTS) {
+                if samples.occluders[s].contains(j) {
                     hides[s / 64] |= 1 << (s % 64);
                 }
             }
@@ -84,13 +85,13 @@ impl ShelfModel {
                 revealable[s / 64] |= 1 << (s % 64);
             }
         }
-        let mut groups: rustc_hash::FxHashMap<u32, Vec<u32>> = rustc_hash::FxHashMap::default();
+        let mut groups: rustc_hash::FxHashMap<ObjectMask, Vec<u32>> = rustc_hash::FxHashMap::default();
         for s in 0..samples.len() {
-            if !samples.static_hidden[s] && samples.occluders[s] != 0 {
+            if !samples.static_hidden[s] && !samples.occluders[s].is_empty() {
                 groups.entry(samples.occluders[s]).or_default().push(s as u32);
             }
         }
-        let mut groups: Vec<(u32, Vec<u32>)> = groups.into_iter().collect();
+        let mut groups: Vec<(ObjectMask, Vec<u32>)> = groups.into_iter().collect();
         groups.sort_unstable_by_key(|g| g.0);
         let mut model = Self {
             groups,
@@ -224,11 +225,11 @@ impl ShelfModel {
     /// standing where they were seen that hide a sample not yet revealed, and, for each of
     /// those that cannot move yet, what stops it (an object that hid part of it, an object
     /// in its approach), and so on. Only orders the search ([`ExplorationModel::rank_actions`]).
-    fn wanted(&self, b: &ShelfBelief) -> u32 {
+    fn wanted(&self, b: &ShelfBelief) -> ObjectMask {
         let unmoved = unmoved(b);
-        let mut wanted = 0u32;
-        for (mask, members) in &self.groups {
-            if mask & unmoved & !wanted != 0
+        let mut wanted = ObjectMask::EMPTY;
+        for &(mask, ref members) in &self.groups {
+            if !(mask & unmoved & !wanted).is_empty()
                 && members
                     .iter()
                     .any(|&s| b.revealed[s as usize / 64] & (1 << (s % 64)) == 0)
@@ -236,20 +237,19 @@ impl ShelfModel {
                 wanted |= mask & unmoved;
             }
         }
-        let mut done = 0u32;
-        while wanted & !done != 0 {
-            let j = (wanted & !done).trailing_zeros() as usize;
-            done |= 1 << j;
+        let mut done = ObjectMask::EMPTY;
+        while let Some(j) = (wanted & !done).first() {
+            done |= ObjectMask::of(j);
             if self.movable(b, j) {
                 continue;
             }
-            for (k, o) in self.objects.iter().enumerate().take(32) {
+            for (k, o) in self.objects.iter().enumerate().take(MAX_OBJECTS) {
                 if b.at[k] == 0 && self.objects[j].occluded_by.contains(&o.id) {
-                    wanted |= 1 << k;
+                    wanted |= ObjectMask::of(k);
                 }
             }
-            for k in self.in_approach(b, j, &self.footprint(b, j)).filter(|&k| k < 32) {
-                wanted |= 1 << k;
+            for k in self.in_approach(b, j, &self.footprint(b, j)) {
+                wanted |= ObjectMask::of(k);
             }
         }
         wanted
@@ -257,7 +257,7 @@ impl ShelfModel {
 
     fn valid(&self, b: &ShelfBelief, j: usize, p: &Placement) -> bool {
         // A move through where another object stood needs that object gone first.
-        if (0..self.objects.len().min(32)).any(|k| p.requires & (1 << k) != 0 && b.at[k] == 0) {
+        if (0..self.objects.len().min(MAX_OBJECTS)).any(|k| p.requires.contains(k) && b.at[k] == 0) {
             return false;
         }
         let gap = match p.kind {
@@ -339,7 +339,7 @@ impl ExplorationModel for ShelfModel {
             let (w, bit) = (s / 64, 1u64 << (s % 64));
             if b.revealed[w] & bit == 0
                 && self.revealable[w] & bit != 0
-                && (self.samples.occluders[s] & unmoved).count_ones() as usize <= remaining
+                && (self.samples.occluders[s] & unmoved).len() <= remaining
             {
                 bound += 1;
             }
@@ -351,7 +351,7 @@ impl ExplorationModel for ShelfModel {
         let wanted = self.wanted(b);
         actions
             .iter()
-            .map(|a| u8::from(a.object < 32 && wanted & (1 << a.object) != 0))
+            .map(|a| u8::from(wanted.contains(a.object as usize)))
             .collect()
     }
 

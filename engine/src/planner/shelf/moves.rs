@@ -4,6 +4,7 @@
 //! serves it and the samples it would hide there.
 
 use super::geometry::{footprints_overlap, halton, inside, swept};
+use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::samples::FreeColumns;
 use super::scene::{ShelfParams, ShelfScene};
 use crate::math::{Point2, Vector2};
@@ -40,7 +41,7 @@ pub struct Placement {
     pub sweep: Option<Rectangle>,
     /// Bit k set: the move slides through or into where object k stands in the
     /// observation, so it is valid only once k has moved away earlier in the plan.
-    pub requires: u32,
+    pub requires: ObjectMask,
     /// Samples the object would hide standing there (bitset), worked out the first time a
     /// plan moves the object there: objects that never become movable cost nothing.
     pub hides: std::sync::OnceLock<Vec<u64>>,
@@ -78,7 +79,7 @@ pub fn placements(
     let object = &scene.objects[index];
     let (lo, hi) = scene.extent;
     let mut out = Vec::new();
-    let mut push = |footprint: Rectangle, kind: MoveKind, sweep: Option<Rectangle>, requires: u32| {
+    let mut push = |footprint: Rectangle, kind: MoveKind, sweep: Option<Rectangle>, requires: ObjectMask| {
         if let Some(arm) = arm_for(scene, params, &footprint.center) {
             out.push(Placement {
                 footprint,
@@ -131,16 +132,16 @@ pub fn placements(
                         if found < params.placement_samples && columns.all_free_under(&footprint, None) =>
                     {
                         found += 1;
-                        push(footprint, MoveKind::PickAndPlace, None, 0);
+                        push(footprint, MoveKind::PickAndPlace, None, ObjectMask::EMPTY);
                         break;
                     }
-                    (Some((j, other)), None) if j < 32 && conditional.len() < extra => {
+                    (Some((j, other)), None) if j < MAX_OBJECTS && conditional.len() < extra => {
                         let vacated = Rectangle {
                             size: other.footprint.size + Vector2::repeat(2.0 * margin),
                             ..other.footprint
                         };
                         if columns.all_free_under(&footprint, Some(&vacated)) {
-                            conditional.push((footprint, 1u32 << j));
+                            conditional.push((footprint, ObjectMask::of(j)));
                             break;
                         }
                     }
@@ -176,13 +177,14 @@ pub fn placements(
                 .objects
                 .iter()
                 .enumerate()
-                .take(32)
+                .take(MAX_OBJECTS)
                 .filter(|&(j, o)| {
                     j != index
                         && !(skip_touching && touching.contains(&j))
                         && footprints_overlap(f, &o.footprint, gap)
                 })
-                .fold(0u32, |m, (j, _)| m | 1 << j)
+                .map(|(j, _)| j)
+                .collect::<ObjectMask>()
         };
         // Columns under `f` apart from the object's own footprint and those of `vacated`:
         // how many, how many seen free, and whether any holds a known occupied voxel.
@@ -193,11 +195,11 @@ pub fn placements(
             size: r.size + Vector2::repeat(2.0 * margin),
             ..*r
         };
-        let survey = |f: &Rectangle, vacated: u32| {
+        let survey = |f: &Rectangle, vacated: ObjectMask| {
             let mut except = vec![grown(&object.footprint)];
             except.extend(
-                (0..scene.objects.len().min(32))
-                    .filter(|&j| vacated & (1 << j) != 0)
+                (0..scene.objects.len().min(MAX_OBJECTS))
+                    .filter(|&j| vacated.contains(j))
                     .map(|j| grown(&scene.objects[j].footprint)),
             );
             columns.survey_except(f, &except)
@@ -227,7 +229,7 @@ pub fn placements(
                 continue;
             }
             let mut travelled = 0.0f32;
-            let mut requires = 0u32;
+            let mut requires = ObjectMask::EMPTY;
             'steps: for &step in &params.push_steps {
                 while travelled + 0.02 < step {
                     travelled += 0.02;
@@ -236,7 +238,7 @@ pub fn placements(
                         ..object.footprint
                     };
                     requires |= met(&f, params.clearance, true);
-                    if !inside(&f, &plo, &phi) || requires.count_ones() > 1 || survey(&f, requires).2 {
+                    if !inside(&f, &plo, &phi) || requires.len() > 1 || survey(&f, requires).2 {
                         break 'steps;
                     }
                 }
@@ -247,11 +249,7 @@ pub fn placements(
                 };
                 let requires = requires | met(&footprint, params.clearance, false);
                 let (cells, free, occupied) = survey(&footprint, requires);
-                if requires.count_ones() > 1
-                    || !inside(&footprint, &plo, &phi)
-                    || occupied
-                    || free * 2 < cells
-                {
+                if requires.len() > 1 || !inside(&footprint, &plo, &phi) || occupied || free * 2 < cells {
                     break;
                 }
                 let sweep = swept(&object.footprint, &footprint.center);

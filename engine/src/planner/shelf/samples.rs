@@ -7,6 +7,7 @@
 //! hide it), each pulled half a voxel inwards.
 
 use super::geometry::Obb2;
+use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::scene::{ShelfParams, ShelfScene};
 use super::shadow::Shadow;
 use crate::math::{Point2, Point3, Vector2};
@@ -21,7 +22,7 @@ pub struct TargetSamples {
     /// The eight sample points of each.
     pub points: Vec<[Point3; 8]>,
     /// Bit j set: object j (in scene order) hides some point of the sample.
-    pub occluders: Vec<u32>,
+    pub occluders: Vec<ObjectMask>,
     /// Something that never moves (walls, unexplained occupied voxels) or the image's edge
     /// hides it: no plan can reveal it.
     pub static_hidden: Vec<bool>,
@@ -463,15 +464,15 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         projected.push(image);
         let hidden_for_good = image.iter().any(|q| !view.visible_normalised(q[0], q[1], q[2]));
         static_hidden.push(hidden_for_good);
-        let mut mask = 0u32;
+        let mut mask = ObjectMask::EMPTY;
         // What something static hides, no object's move reveals: no mask needed.
         for (j, shadow) in shadows
             .iter()
             .enumerate()
-            .take(if hidden_for_good { 0 } else { 32 })
+            .take(if hidden_for_good { 0 } else { MAX_OBJECTS })
         {
             if casts_over(shadow, &b, &pts, &image) {
-                mask |= 1 << j;
+                mask |= ObjectMask::of(j);
             }
         }
         occluders.push(mask);

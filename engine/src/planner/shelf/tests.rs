@@ -71,7 +71,7 @@ fn moving_the_one_object_that_hides_everything_reveals_everything() {
     let (plan, model) = run(vec![object(0, 0.0, 0.55, 0.12, 0.06, 0.2, true)], &params(2000));
     assert!(model.samples().len() > 500, "{} samples", model.samples().len());
     assert!(
-        model.samples().occluders.iter().all(|m| *m == 1),
+        model.samples().occluders.iter().all(|m| *m == ObjectMask::of(0)),
         "object 0 hides every sample"
     );
     assert_eq!(plan.status, ShelfStatus::Planned);
@@ -258,7 +258,7 @@ fn issue_7_a_failed_move_is_not_planned_again() {
         let destination = before
             .placements_of(1)
             .iter()
-            .find(|pl| pl.requires == 0)
+            .find(|pl| pl.requires.is_empty())
             .expect("a destination")
             .footprint;
         let refit = |r: &Rectangle, dx: f32| Rectangle {
@@ -341,7 +341,7 @@ fn destinations_are_never_inside_another_object_or_out_of_reach() {
             );
             // Where another object stands now only if that one must move first.
             for (k, other) in objects.iter().enumerate() {
-                if k != j && placement.requires & (1 << k) == 0 {
+                if k != j && !placement.requires.contains(k) {
                     assert!(!footprints_overlap(&placement.footprint, &other.footprint, 0.0));
                 }
             }
@@ -431,7 +431,9 @@ fn issue_7_a_boxed_in_push_only_object_is_pushed_where_a_neighbour_was_moved_fro
         let pushes = model.placements_of(0);
         assert!(!pushes.is_empty());
         assert!(
-            pushes.iter().all(|m| m.kind == MoveKind::Push && m.requires != 0),
+            pushes
+                .iter()
+                .all(|m| m.kind == MoveKind::Push && !m.requires.is_empty()),
             "every push of the wide box needs a neighbour gone"
         );
         let mut first = Vec::new();
@@ -447,7 +449,10 @@ fn issue_7_a_boxed_in_push_only_object_is_pushed_where_a_neighbour_was_moved_fro
         assert_eq!(moved.len(), 2, "{moved:?}");
         assert_eq!(moved[1], 0, "the wide box is pushed second: {moved:?}");
         let needed = model.placements_of(0)[two.actions[1].placement as usize].requires;
-        assert_ne!(needed & (1 << moved[0]), 0, "into the space the first move left");
+        assert!(
+            needed.contains(usize::from(moved[0])),
+            "into the space the first move left"
+        );
         assert!(two.gain > two.prefix_gains[0], "the push reveals more");
     });
 }
@@ -488,7 +493,7 @@ fn issue_7_an_object_may_be_placed_where_another_stood_once_that_one_has_moved()
             .placements_of(0)
             .iter()
             .enumerate()
-            .filter(|(_, m)| m.requires == 1 << 1)
+            .filter(|(_, m)| m.requires == ObjectMask::of(1))
             .map(|(i, _)| i)
             .collect();
         assert!(!into_b.is_empty(), "some destinations of 0 lie where 1 stands");
@@ -512,7 +517,7 @@ fn issue_7_an_object_may_be_placed_where_another_stood_once_that_one_has_moved()
         // Move 1 to one of its own destinations away from 0's candidates.
         let away = (0..model.placements_of(1).len())
             .find(|&q| {
-                model.placements_of(1)[q].requires == 0
+                model.placements_of(1)[q].requires.is_empty()
                     && into_b.iter().all(|&i| {
                         !footprints_overlap(
                             &model.placements_of(1)[q].footprint,
