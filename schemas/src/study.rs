@@ -50,6 +50,22 @@ pub struct GridSummaryLine {
     pub horizon_use: BTreeMap<String, usize>,
     /// How many explorations ended each way (every end named, zero counts included).
     pub ends: BTreeMap<String, usize>,
+    /// Its actions against the oracle's on the same placements (a planner other than the
+    /// oracle, when `oracle` ran in the same study).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub versus_oracle: Option<GridVersusOracle>,
+}
+
+/// A grid planner against the omniscient oracle, placement by placement.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct GridVersusOracle {
+    /// Placements the oracle explored completely.
+    pub placements: usize,
+    /// Of those, the ones this planner explored completely too.
+    pub explored: usize,
+    /// Its actions over those `placements` divided by the oracle's (1.0 is the best
+    /// possible; a run that did not finish counts with the actions it took).
+    pub actions_ratio: f64,
 }
 
 #[cfg(test)]
@@ -71,6 +87,7 @@ mod tests {
             mean_plan_ms: 0.25,
             horizon_use: BTreeMap::from([("2".into(), 1)]),
             ends: BTreeMap::from([("explored".into(), 1)]),
+            versus_oracle: None,
         }
     }
 

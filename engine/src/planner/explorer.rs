@@ -13,6 +13,32 @@ use super::horizon::{PlanDecision, Strategy, plan};
 use super::model::ExplorationModel;
 use super::search::SearchLimits;
 
+/// Whatever chooses the next actions from a belief: one of the [`Strategy`]s of the search,
+/// or a planner with memory of its own (the grid's belief planner keeps its solved beliefs
+/// across the iterations of one exploration).
+pub trait Policy<M: ExplorationModel> {
+    /// One planning step from `belief`.
+    fn decide<R: Rng>(
+        &mut self,
+        model: &M,
+        belief: &M::Belief,
+        limits: SearchLimits,
+        rng: &mut R,
+    ) -> PlanDecision<M::Action>;
+}
+
+impl<M: ExplorationModel> Policy<M> for Strategy {
+    fn decide<R: Rng>(
+        &mut self,
+        model: &M,
+        belief: &M::Belief,
+        limits: SearchLimits,
+        rng: &mut R,
+    ) -> PlanDecision<M::Action> {
+        plan(model, belief, *self, limits, rng)
+    }
+}
+
 /// Something that executes actions and observes: it owns the true state of the world and
 /// the belief built from what was seen.
 pub trait Environment<M: ExplorationModel> {
@@ -36,6 +62,8 @@ pub enum ExplorationEnd {
     NoInformativeSequence,
     /// The action budget ran out first (random planning, mostly).
     ActionCap,
+    /// The oracle proved that no sequence of moves makes everything known.
+    Unsolvable,
 }
 
 impl ExplorationEnd {
@@ -46,6 +74,7 @@ impl ExplorationEnd {
             ExplorationEnd::NoMovesLeft => "no_moves_left",
             ExplorationEnd::NoInformativeSequence => "no_informative_sequence",
             ExplorationEnd::ActionCap => "action_cap",
+            ExplorationEnd::Unsolvable => "unsolvable",
         }
     }
 }
@@ -97,6 +126,25 @@ where
     M: ExplorationModel,
     E: Environment<M>,
 {
+    let mut strategy = config.strategy;
+    explore_with(model, env, &mut strategy, config.limits, config.max_actions, rng)
+}
+
+/// Runs any [`Policy`] in `env` until it stops: the same loop as [`explore`].
+pub fn explore_with<M, E, P, R>(
+    model: &M,
+    env: &mut E,
+    policy: &mut P,
+    limits: SearchLimits,
+    max_actions: usize,
+    rng: &mut R,
+) -> ExplorationReport
+where
+    M: ExplorationModel,
+    E: Environment<M>,
+    P: Policy<M>,
+    R: Rng,
+{
     let mut report = ExplorationReport {
         actions: 0,
         failed_actions: 0,
@@ -110,11 +158,11 @@ where
         if model.unknown(env.belief()) == 0 {
             break ExplorationEnd::Explored;
         }
-        if report.actions >= config.max_actions {
+        if report.actions >= max_actions {
             break ExplorationEnd::ActionCap;
         }
         let started = Instant::now();
-        let decision = plan(model, env.belief(), config.strategy, config.limits, rng);
+        let decision = policy.decide(model, env.belief(), limits, rng);
         report.plan_time += started.elapsed();
         let plan = match decision {
             PlanDecision::Explored => break ExplorationEnd::Explored,
@@ -128,7 +176,7 @@ where
         };
         report.horizons.push(plan.horizon);
         for (step, action) in plan.actions.iter().enumerate() {
-            if report.actions >= config.max_actions {
+            if report.actions >= max_actions {
                 break 'outer ExplorationEnd::ActionCap;
             }
             let predicted = model.predict(env.belief(), action);

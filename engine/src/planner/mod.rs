@@ -8,7 +8,9 @@ mod reach;
 mod search;
 pub mod shelf;
 
-pub use explorer::{Environment, ExplorationEnd, ExplorationReport, ExploreConfig, explore};
+pub use explorer::{
+    Environment, ExplorationEnd, ExplorationReport, ExploreConfig, Policy, explore, explore_with,
+};
 pub use horizon::{Plan, PlanDecision, Strategy, plan};
 pub use model::{ExplorationModel, Gain, ObjectKey};
 pub use reach::{Reach, informative_reachable};

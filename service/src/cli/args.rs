@@ -212,6 +212,12 @@ pub enum PlannerKind {
     Random,
     /// Fixed with a horizon of 1.
     Greedy,
+    /// Expectimax over every placement of the hidden objects that agrees with what was
+    /// seen (the object count is known): the fewest expected actions to explore.
+    Belief,
+    /// The omniscient lower bound, for measuring: knows the placement and finds the
+    /// fewest moves that make every cell known (`unsolvable` where none do).
+    Oracle,
 }
 
 /// `rummage grid-study`.
@@ -238,9 +244,10 @@ pub struct GridStudyArgs {
     /// Largest horizon the adaptive planner may grow to (default: known objects + 1).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=64))]
     pub max_horizon: Option<u16>,
-    /// The planner.
-    #[arg(long, value_enum, default_value_t = PlannerKind::Adaptive)]
-    pub planner: PlannerKind,
+    /// The planners, comma-separated, each over the same placements. With `oracle` among
+    /// them, every other planner's line reports `versus_oracle`.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "adaptive")]
+    pub planner: Vec<PlannerKind>,
     /// Seed of every random choice (placements, random planner).
     #[arg(long, default_value_t = 1)]
     pub seed: u64,

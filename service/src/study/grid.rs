@@ -5,11 +5,28 @@ use std::collections::BTreeMap;
 use std::time::Duration;
 
 use rand::seq::index::sample;
-use rummage_schemas::study::{GridRunLine, GridSummaryLine};
+use rummage_schemas::study::{GridRunLine, GridSummaryLine, GridVersusOracle};
 
 use super::stream;
-use crate::planner::grid::{Board, GridError, GridWorld};
-use crate::planner::{ExplorationEnd, ExplorationReport, ExploreConfig, Strategy, explore};
+use crate::planner::grid::{Board, GridBeliefPlanner, GridError, GridWorld, OracleOutcome, oracle_plan};
+use crate::planner::{
+    Environment, ExplorationEnd, ExplorationModel, ExplorationReport, ExploreConfig, Strategy, explore,
+    explore_with,
+};
+
+/// States the oracle may visit per placement before it gives up (`action_cap`).
+pub const ORACLE_MAX_STATES: usize = 20_000_000;
+
+/// Which planner a study runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GridPlanner {
+    /// The search with [`ExploreConfig::strategy`] (adaptive, fixed, greedy, random).
+    Search,
+    /// Exact expectimax over the placements the seen cells allow ([`GridBeliefPlanner`]).
+    Belief,
+    /// The omniscient lower bound ([`oracle_plan`]): knows the placement.
+    Oracle,
+}
 
 /// Stream tags, so placements and planner choices never share random numbers.
 const PLACEMENT_STREAM: u64 = 0x504C_4143;
@@ -38,7 +55,9 @@ pub type PlacementGroup = (usize, Vec<Vec<usize>>);
 pub struct GridStudy {
     /// Rows and columns.
     pub board: Board,
-    /// The planner and its limits.
+    /// The planner.
+    pub planner: GridPlanner,
+    /// The search's strategy (for [`GridPlanner::Search`]), its limits, the action cap.
     pub explore: ExploreConfig,
     /// What to explore.
     pub placements: Placements,
@@ -112,13 +131,64 @@ impl GridStudy {
                 let mut world = GridWorld::new(self.board, &placement)?;
                 let model = *world.model();
                 let mut rng = stream(self.seed, &[PLANNER_STREAM, objects as u64, index as u64]);
-                let report = explore(&model, &mut world, &self.explore, &mut rng);
+                let report = match self.planner {
+                    GridPlanner::Search => explore(&model, &mut world, &self.explore, &mut rng),
+                    GridPlanner::Belief => {
+                        let mut belief = GridBeliefPlanner::new(model, objects);
+                        let (limits, cap) = (self.explore.limits, self.explore.max_actions);
+                        explore_with(&model, &mut world, &mut belief, limits, cap, &mut rng)
+                    }
+                    GridPlanner::Oracle => oracle_report(&world),
+                };
                 runs.push(GridRun { placement, report });
                 progress();
             }
             results.push(GridCount { objects, runs });
         }
         Ok(results)
+    }
+}
+
+/// The oracle's exploration of `world`, as a report: its moves, or the best it can reach.
+fn oracle_report(world: &GridWorld) -> ExplorationReport {
+    let started = std::time::Instant::now();
+    let outcome = oracle_plan(world, ORACLE_MAX_STATES);
+    let (actions, unknown, end) = match outcome {
+        OracleOutcome::Solved(moves) => (moves.len(), 0, ExplorationEnd::Explored),
+        OracleOutcome::Unsolvable { best, unknown } => (best.len(), unknown, ExplorationEnd::Unsolvable),
+        OracleOutcome::Budget { .. } => {
+            let model = world.model();
+            let unknown = ExplorationModel::unknown(model, Environment::belief(world));
+            (0, unknown, ExplorationEnd::ActionCap)
+        }
+    };
+    ExplorationReport {
+        actions,
+        failed_actions: 0,
+        unknown,
+        end,
+        horizons: vec![actions],
+        replans: 0,
+        plan_time: started.elapsed(),
+    }
+}
+
+impl GridStudy {
+    /// The planner's name in reports.
+    pub fn planner_name(&self) -> &'static str {
+        match self.planner {
+            GridPlanner::Search => self.explore.strategy.name(),
+            GridPlanner::Belief => "belief",
+            GridPlanner::Oracle => "oracle",
+        }
+    }
+
+    /// The horizon a line reports: the strategy's, 0 for belief and oracle (no horizon).
+    pub fn horizon(&self) -> usize {
+        match self.planner {
+            GridPlanner::Search => strategy_horizon(&self.explore.strategy),
+            GridPlanner::Belief | GridPlanner::Oracle => 0,
+        }
     }
 }
 
@@ -174,8 +244,8 @@ impl GridCount {
             rows: study.board.rows(),
             cols: study.board.cols(),
             objects: self.objects,
-            planner: study.explore.strategy.name().to_string(),
-            horizon: strategy_horizon(&study.explore.strategy),
+            planner: study.planner_name().to_string(),
+            horizon: study.horizon(),
             placements: self.runs.len(),
             mean_actions: mean(&|r| r.report.actions as f64),
             mean_unknown: mean(&|r| r.report.unknown as f64),
@@ -183,6 +253,27 @@ impl GridCount {
             mean_plan_ms: mean(&|r| millis(r.report.plan_time)),
             horizon_use,
             ends,
+            versus_oracle: None,
+        }
+    }
+}
+
+impl GridCount {
+    /// These runs against the oracle's on the same placements (`oracle` ran the same
+    /// placements in the same order).
+    pub fn versus_oracle(&self, oracle: &GridCount) -> GridVersusOracle {
+        let solved: Vec<(&GridRun, &GridRun)> = self
+            .runs
+            .iter()
+            .zip(&oracle.runs)
+            .filter(|(_, o)| o.report.end == ExplorationEnd::Explored)
+            .collect();
+        let ours: usize = solved.iter().map(|(r, _)| r.report.actions).sum();
+        let best: usize = solved.iter().map(|(_, o)| o.report.actions).sum();
+        GridVersusOracle {
+            placements: solved.len(),
+            explored: solved.iter().filter(|(r, _)| r.report.unknown == 0).count(),
+            actions_ratio: if best == 0 { 1.0 } else { ours as f64 / best as f64 },
         }
     }
 }

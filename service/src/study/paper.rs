@@ -4,7 +4,7 @@ use std::collections::BTreeSet;
 
 use rummage_schemas::study::GridSummaryLine;
 
-use super::grid::{GridStudy, Placements};
+use super::grid::{GridPlanner, GridStudy, Placements};
 use super::plot::{Figure, Panel, Series};
 use crate::planner::grid::{Board, GridError};
 use crate::planner::{ExploreConfig, Strategy};
@@ -29,6 +29,7 @@ fn study(
 ) -> Result<GridStudy, GridError> {
     Ok(GridStudy {
         board: Board::new(rows, cols)?,
+        planner: GridPlanner::Search,
         explore: ExploreConfig { strategy, ..*base },
         placements: Placements::Random { objects, per_count },
         seed,
