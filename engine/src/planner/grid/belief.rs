@@ -91,10 +91,11 @@ impl GridBeliefPlanner {
         let mut ln_choose = vec![vec![f64::NEG_INFINITY; n + 1]; n + 1];
         for (total, row) in ln_choose.iter_mut().enumerate() {
             let mut acc = 0.0;
-            row[0] = 0.0;
-            for k in 1..=total {
-                acc += ((total + 1 - k) as f64).ln() - (k as f64).ln();
-                row[k] = acc;
+            for (k, entry) in row.iter_mut().enumerate().take(total + 1) {
+                if k > 0 {
+                    acc += ((total + 1 - k) as f64).ln() - (k as f64).ln();
+                }
+                *entry = acc;
             }
         }
         Self {
