@@ -175,6 +175,28 @@ pub struct SimSummaryLine {
     /// when adaptive ran in the same study).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub versus_adaptive: Option<VersusAdaptive>,
+    /// Median planning time per iteration, milliseconds.
+    #[serde(default)]
+    pub plan_ms_median: f64,
+    /// 99th percentile of the planning time per iteration (nearest rank), milliseconds.
+    #[serde(default)]
+    pub plan_ms_p99: f64,
+    /// Its actions against the oracle's (a planner other than the oracle, when `oracle`
+    /// ran in the same study).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub versus_oracle: Option<VersusOracle>,
+}
+
+/// A shelf planner against the oracle (which knows where the target is), scene by scene.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VersusOracle {
+    /// Scenes where the oracle found the target.
+    pub oracle_found: usize,
+    /// Of those, the scenes where this planner found it too.
+    pub found: usize,
+    /// Its actions over those `found` scenes divided by the oracle's (1.0 is the best
+    /// possible).
+    pub actions_ratio: f64,
 }
 
 /// A planner's actions against adaptive's, scene by scene (the paper's Fig. 3 plots the

@@ -9,6 +9,7 @@ use rand::Rng;
 
 use super::model::{ExplorationModel, Gain};
 use super::reach::{Reach, informative_reachable};
+use super::rollout::plan_by_rollout;
 use super::search::{SearchLimits, best_sequence};
 
 /// How a planning step chooses its actions.
@@ -26,6 +27,15 @@ pub enum Strategy {
         /// H.
         horizon: usize,
     },
+    /// The belief planner over a target's possible poses ([`super::rollout`]): the one move
+    /// with the fewest expected actions until the target is seen, by rollout; when no move
+    /// reveals anything, Algorithm 1's horizon growth from `max(initial, 2)` to `cap`.
+    Belief {
+        /// H0 of the fallback search.
+        initial: usize,
+        /// Largest horizon of the fallback search; `None` uses the model's default.
+        cap: Option<usize>,
+    },
     /// A uniformly random valid sequence of `horizon` actions, whatever it reveals.
     Random {
         /// Length of each random sequence.
@@ -37,10 +47,11 @@ impl Strategy {
     /// Fixed with H = 1.
     pub const GREEDY: Strategy = Strategy::Fixed { horizon: 1 };
 
-    /// Short name used in reports: `adaptive`, `fixed`, `greedy` or `random`.
+    /// Short name used in reports: `adaptive`, `belief`, `fixed`, `greedy` or `random`.
     pub fn name(&self) -> &'static str {
         match self {
             Strategy::Adaptive { .. } => "adaptive",
+            Strategy::Belief { .. } => "belief",
             Strategy::Fixed { horizon: 1 } => "greedy",
             Strategy::Fixed { .. } => "fixed",
             Strategy::Random { .. } => "random",
@@ -119,6 +130,7 @@ pub fn plan<M: ExplorationModel>(
             search_horizons(model, belief, horizon, horizon, limits)
         }
         Strategy::Random { horizon } => random_sequence(model, belief, horizon.max(1), rng),
+        Strategy::Belief { initial, cap } => plan_by_rollout(model, belief, initial, cap, limits, rng),
     }
 }
 

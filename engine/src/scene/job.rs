@@ -1,6 +1,8 @@
 //! A plan, detached from its scene so that it runs on another thread.
 
 use super::state::Mapped;
+use crate::math::{Isometry3, Point2, Vector3};
+use crate::perception::Rectangle;
 use crate::planner::shelf::{ShelfObject, ShelfParams, ShelfPlan, ShelfScene, TargetSpec, plan_shelf};
 use crate::planner::{SearchLimits, Strategy};
 
@@ -34,6 +36,21 @@ impl PlanJob {
     /// The same job, its search stopped at `deadline` with the best sequence found.
     pub fn with_deadline(mut self, deadline: std::time::Instant) -> Self {
         self.settings.limits.deadline = Some(deadline);
+        self
+    }
+
+    /// The same job told where the target really is (`world_from_target`, the observations'
+    /// world frame): its only target sample is that pose. For measuring (the studies'
+    /// oracle), never for a robot that does not know.
+    pub fn with_known_target(mut self, world_from_target: &Isometry3) -> Self {
+        let model_from_target = self.mapped.model_from_world * world_from_target;
+        let centre = model_from_target.translation.vector;
+        let x_axis = model_from_target.rotation * Vector3::x();
+        self.settings.params.known_target = Some(Rectangle {
+            center: Point2::new(centre.x, centre.y),
+            size: self.settings.params.target_size.xy(),
+            yaw: x_axis.y.atan2(x_axis.x),
+        });
         self
     }
 

@@ -141,6 +141,12 @@ pub enum SimPlanner {
     Greedy,
     /// A random valid move.
     Random,
+    /// The fewest expected actions until the target is seen: each move scored by rollout
+    /// over the target samples; Algorithm 1's horizon growth when no move reveals anything.
+    Belief,
+    /// The yardstick, not a product planner: knows where the target is and plans the
+    /// fewest moves that bring it into view (horizon up to 6).
+    Oracle,
 }
 
 /// `rummage sim-study`.

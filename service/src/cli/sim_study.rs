@@ -5,7 +5,7 @@ use std::io::Write;
 use std::sync::Mutex;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use rummage_schemas::study::{SimEpisodeLine, SimSummaryLine, VersusAdaptive};
+use rummage_schemas::study::{SimEpisodeLine, SimSummaryLine, VersusAdaptive, VersusOracle};
 
 use super::demo::loop_request;
 use super::error::CliError;
@@ -22,16 +22,72 @@ fn strategy(planner: SimPlanner, args: &SimStudyArgs) -> Strategy {
             initial: usize::from(args.run.horizon),
             cap: Some(usize::from(args.run.max_horizon.max(args.run.horizon))),
         },
+        SimPlanner::Belief => Strategy::Belief {
+            initial: usize::from(args.run.horizon),
+            cap: Some(usize::from(args.run.max_horizon.max(args.run.horizon))),
+        },
         SimPlanner::Greedy => Strategy::GREEDY,
         SimPlanner::Random => Strategy::Random { horizon: 1 },
+        SimPlanner::Oracle => Strategy::Adaptive {
+            initial: 1,
+            cap: Some(ORACLE_HORIZON),
+        },
     }
+}
+
+/// The longest chain the oracle searches.
+const ORACLE_HORIZON: usize = 6;
+
+fn backend(planner: SimPlanner, args: &SimStudyArgs) -> InProcessPlanner {
+    match planner {
+        SimPlanner::Oracle => InProcessPlanner::oracle(ORACLE_HORIZON),
+        _ => InProcessPlanner::new(strategy(planner, args)),
+    }
+}
+
+/// `ends` against the oracle's runs of the same scenes.
+fn versus_oracle(ends: &[Option<&EpisodeEnd>], oracle: &[Option<&EpisodeEnd>]) -> VersusOracle {
+    let (mut oracle_found, mut found, mut mine, mut theirs) = (0, 0, 0u64, 0u64);
+    for (e, o) in ends.iter().zip(oracle) {
+        let (Some(e), Some(o)) = (e, o) else { continue };
+        if !o.found {
+            continue;
+        }
+        oracle_found += 1;
+        if e.found {
+            found += 1;
+            mine += u64::from(e.actions);
+            theirs += u64::from(o.actions);
+        }
+    }
+    VersusOracle {
+        oracle_found,
+        found,
+        actions_ratio: if theirs == 0 {
+            if mine == 0 { 1.0 } else { f64::INFINITY }
+        } else {
+            mine as f64 / theirs as f64
+        },
+    }
+}
+
+/// The nearest-rank `q` quantile (0..=1) of `values`, 0 when empty.
+fn quantile(mut values: Vec<f64>, q: f64) -> f64 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f64::total_cmp);
+    let rank = ((q * values.len() as f64).ceil() as usize).clamp(1, values.len());
+    values[rank - 1]
 }
 
 fn name(planner: SimPlanner) -> &'static str {
     match planner {
         SimPlanner::Adaptive => "adaptive",
+        SimPlanner::Belief => "belief",
         SimPlanner::Greedy => "greedy",
         SimPlanner::Random => "random",
+        SimPlanner::Oracle => "oracle",
     }
 }
 
@@ -118,7 +174,7 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                                     seed,
                                 },
                             };
-                            let mut backend = InProcessPlanner::new(strategy(planner, args));
+                            let mut backend = backend(planner, args);
                             episode.run(&mut backend, |_| {})
                         }
                     };
@@ -192,6 +248,7 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
             } else {
                 found.iter().map(|e| **e).collect()
             };
+            let plan_ms: Vec<f64> = ends.iter().flat_map(|e| e.plan_ms.iter().copied()).collect();
             let mut outcomes = std::collections::BTreeMap::new();
             for end in &ends {
                 *outcomes.entry(outcome(end)).or_insert(0) += 1;
@@ -208,6 +265,10 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 versus_adaptive: (planner != SimPlanner::Adaptive
                     && args.planner.contains(&SimPlanner::Adaptive))
                 .then(|| versus(&runs, &by_scene(SimPlanner::Adaptive, objects))),
+                plan_ms_median: quantile(plan_ms.clone(), 0.5),
+                plan_ms_p99: quantile(plan_ms, 0.99),
+                versus_oracle: (planner != SimPlanner::Oracle && args.planner.contains(&SimPlanner::Oracle))
+                    .then(|| versus_oracle(&runs, &by_scene(SimPlanner::Oracle, objects))),
             });
         }
     }
@@ -217,7 +278,7 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
         } else {
             writeln!(
                 out,
-                "{:<8} {:>2} objects: found {:>5.1}% of {} scenes, {:.2} actions, {:.2} iterations, plan {:.0} ms; {}{}",
+                "{:<8} {:>2} objects: found {:>5.1}% of {} scenes, {:.2} actions, {:.2} iterations, plan {:.0} ms (median {:.0}, p99 {:.0}); {}{}{}",
                 line.planner,
                 line.objects,
                 100.0 * line.found_fraction,
@@ -225,6 +286,8 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 line.mean_actions,
                 line.mean_iterations,
                 line.mean_plan_ms,
+                line.plan_ms_median,
+                line.plan_ms_p99,
                 line.outcomes
                     .iter()
                     .map(|(k, n)| format!("{k} {n}"))
@@ -233,6 +296,10 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 line.versus_adaptive.as_ref().map_or(String::new(), |v| format!(
                     "; {:.2}x adaptive's actions on the {} scenes adaptive found, {:.2}x on the {} both found",
                     v.actions_ratio, v.scenes, v.both_found_ratio, v.both_found_scenes
+                )),
+                line.versus_oracle.as_ref().map_or(String::new(), |v| format!(
+                    "; {:.2}x the oracle's actions on the {} of its {} scenes found",
+                    v.actions_ratio, v.found, v.oracle_found
                 ))
             )?;
         }

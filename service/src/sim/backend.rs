@@ -9,6 +9,7 @@ use rummage_schemas::bus::{ExecutedPut, ObservationPut, PlanReply, PlanRequest};
 
 use super::episode::PlanBackend;
 use crate::daemon::{ObservationLimits, PlanJob, Scene};
+use crate::math::Isometry3;
 use crate::planner::Strategy;
 use crate::planner::shelf::ShelfPlan;
 use crate::wire::check_plan;
@@ -19,6 +20,9 @@ pub struct InProcessPlanner {
     scene: Scene,
     limits: ObservationLimits,
     strategy: Option<Strategy>,
+    /// The oracle: plans as if the target's true pose were the only target sample.
+    oracle: bool,
+    truth: Option<Isometry3>,
 }
 
 impl InProcessPlanner {
@@ -36,6 +40,21 @@ impl InProcessPlanner {
             scene: Scene::new("sim"),
             limits: ObservationLimits::default(),
             strategy: None,
+            oracle: false,
+            truth: None,
+        }
+    }
+
+    /// The studies' oracle, a yardstick: it knows where the target is, and plans the
+    /// fewest moves that bring that pose into view (adaptive from H = 1 up to `cap`, with
+    /// the one true target sample), with the same move generator as every planner.
+    pub fn oracle(cap: usize) -> Self {
+        Self {
+            oracle: true,
+            ..Self::new(Strategy::Adaptive {
+                initial: 1,
+                cap: Some(cap),
+            })
         }
     }
 
@@ -58,6 +77,9 @@ impl InProcessPlanner {
             .with_deadline(started + std::time::Duration::from_millis(u64::from(request.deadline_ms)));
         if let Some(strategy) = self.strategy {
             job = job.with_strategy(strategy);
+        }
+        if let (true, Some(truth)) = (self.oracle, &self.truth) {
+            job = job.with_known_target(truth);
         }
         let plan = job.run();
         Ok((job, plan))
@@ -90,6 +112,10 @@ impl PlanBackend for InProcessPlanner {
 
     fn hidden_fraction(&mut self) -> Result<f64, String> {
         Ok(self.scene.summary().hidden_fraction)
+    }
+
+    fn know_target(&mut self, world_from_target: &Isometry3) {
+        self.truth = Some(*world_from_target);
     }
 }
 

@@ -25,6 +25,11 @@ pub trait PlanBackend {
     fn report(&mut self, executed: ExecutedPut) -> Result<(), String>;
     /// The share of the model's voxels still unknown.
     fn hidden_fraction(&mut self) -> Result<f64, String>;
+    /// Told before every plan where the target really is (world frame): only the studies'
+    /// oracle listens.
+    fn know_target(&mut self, world_from_target: &crate::math::Isometry3) {
+        let _ = world_from_target;
+    }
 }
 
 /// One closed-loop run's settings.
@@ -169,6 +174,7 @@ impl Episode {
                 intrinsics: Some(camera_intrinsics(&camera.intrinsics())),
                 workspace: Some(workspace(&self.shelf)),
             };
+            backend.know_target(&self.shelf.objects[target].pose());
             let reply = backend.observe_and_plan(observation.clone(), &self.config.request)?;
             end.iterations = iteration;
             end.plan_ms.push(reply.plan.timings_ms.total);

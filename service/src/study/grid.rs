@@ -195,7 +195,7 @@ impl GridStudy {
 /// The horizon a study line reports: H0, H, or 1 for greedy.
 pub fn strategy_horizon(strategy: &Strategy) -> usize {
     match *strategy {
-        Strategy::Adaptive { initial, .. } => initial,
+        Strategy::Adaptive { initial, .. } | Strategy::Belief { initial, .. } => initial,
         Strategy::Fixed { horizon } | Strategy::Random { horizon } => horizon,
     }
 }

@@ -387,6 +387,16 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     } else {
         params.target_samples as u64 * 5
     };
+    if let Some(truth) = params.known_target {
+        // The oracle's one sample: where the target really is.
+        footprints.push(truth);
+        obbs.push(Obb2::from(&truth));
+    }
+    let attempts = if params.known_target.is_some() {
+        0
+    } else {
+        attempts
+    };
     for i in 1..=attempts {
         if footprints.len() == params.target_samples {
             break;

@@ -116,6 +116,10 @@ pub struct ShelfParams {
     pub placement_gap: f32,
     /// Push distances tried, metres.
     pub push_steps: Vec<f32>,
+    /// For measuring only (the oracle of the studies): the target's true footprint, model
+    /// frame. The target samples are then this one pose; `None` (the default) samples the
+    /// hidden space.
+    pub known_target: Option<Rectangle>,
 }
 
 impl Default for ShelfParams {
@@ -129,6 +133,7 @@ impl Default for ShelfParams {
             clearance: 0.01,
             placement_gap: 0.025,
             push_steps: vec![0.05, 0.1, 0.15, 0.2, 0.3],
+            known_target: None,
         }
     }
 }

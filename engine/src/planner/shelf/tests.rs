@@ -582,3 +582,68 @@ fn issue_7_the_search_moves_what_is_in_the_way_first() {
         assert!(moved.contains(&4) && moved.contains(&6), "{moved:?}");
     });
 }
+
+fn belief() -> Strategy {
+    Strategy::Belief {
+        initial: 1,
+        cap: Some(3),
+    }
+}
+
+#[test]
+fn issue_16_belief_moves_the_one_object_that_hides_everything_and_looks() {
+    let p = params(2000);
+    let plan = with_scene(vec![object(0, 0.0, 0.55, 0.12, 0.06, 0.2, true)], |scene| {
+        plan_shelf(
+            scene,
+            &p,
+            &TargetSpec::of_size(p.target_size),
+            belief(),
+            SearchLimits::default(),
+        )
+    });
+    assert_eq!(plan.status, ShelfStatus::Planned);
+    assert_eq!(plan.moves.len(), 1);
+    assert!((plan.info_gain - 1.0).abs() < 1e-9, "gain {}", plan.info_gain);
+}
+
+#[test]
+fn issue_16_belief_grows_the_horizon_when_no_single_move_reveals_anything() {
+    let p = params(2000);
+    let plan = with_scene(two_in_a_line(), |scene| {
+        plan_shelf(
+            scene,
+            &p,
+            &TargetSpec::of_size(p.target_size),
+            belief(),
+            SearchLimits::default(),
+        )
+    });
+    assert_eq!(plan.status, ShelfStatus::Planned);
+    let moved: Vec<u32> = plan.moves.iter().map(|m| m.object).collect();
+    assert_eq!(moved, vec![0, 1], "the front object first, then the one behind");
+}
+
+#[test]
+fn issue_16_a_known_target_is_the_only_sample_and_the_plan_uncovers_it() {
+    // Two boxes side by side; the target stands behind the right one. Told where it is,
+    // the planner has one sample, and moves the right box.
+    let left = object(0, -0.1, 0.55, 0.12, 0.06, 0.2, true);
+    let right = object(1, 0.1, 0.55, 0.12, 0.06, 0.2, true);
+    let truth = Rectangle {
+        center: Point2::new(0.1, 0.68),
+        size: Vector2::new(0.04, 0.04),
+        yaw: 0.0,
+    };
+    let p = ShelfParams {
+        known_target: Some(truth),
+        ..params(2000)
+    };
+    let (plan, model) = run(vec![left, right], &p);
+    assert_eq!(model.samples().len(), 1);
+    assert_eq!(model.samples().occluders[0], ObjectMask::of(1));
+    assert_eq!(plan.status, ShelfStatus::Planned);
+    let moved: Vec<u32> = plan.moves.iter().map(|m| m.object).collect();
+    assert_eq!(moved, vec![1]);
+    assert!((plan.info_gain - 1.0).abs() < 1e-9);
+}

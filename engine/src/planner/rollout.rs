@@ -1,0 +1,133 @@
+//! The belief planner of worlds whose unknown units are a target's possible poses (the
+//! shelf): fewest expected actions until the target is seen, by rollout.
+//!
+//! The target samples are the posterior of the target: each is equally likely, so the
+//! share of them a move reveals is the probability that the target comes into view then.
+//! A sequence that reveals shares `f_1 <= f_2 <= ...` of them costs, in expectation,
+//! `1 + (1 - f_1) + (1 - f_2) + ...` actions until the target is seen (each action is paid
+//! only while the target is still hidden). Algorithm 1 maximises what a horizon reveals
+//! and then executes the whole sequence; this planner instead scores each candidate first
+//! move by that expected cost with the greedy planner continuing after it (a rollout, so
+//! it never does worse than its base policy on the prediction), executes that one move, and
+//! looks again. Mass the rollout leaves hidden costs [`UNSEEN_COST`] actions more.
+//!
+//! When no single move reveals anything, the adaptive search grows the horizon as
+//! Algorithm 1 does (to the request's cap), so chains of moves are still found.
+
+use rand::Rng;
+
+use super::horizon::{Plan, PlanDecision, Strategy, plan};
+use super::model::{ExplorationModel, Gain};
+use super::search::SearchLimits;
+
+/// First moves scored by rollout (the others, ranked lower by gain, are not).
+pub const ROLLOUT_CANDIDATES: usize = 12;
+
+/// Greedy moves of each rollout.
+pub const ROLLOUT_DEPTH: usize = 3;
+
+/// Actions charged for each unit of target probability a rollout leaves hidden.
+pub const UNSEEN_COST: f64 = (ROLLOUT_DEPTH + 1) as f64;
+
+/// The best single move from `belief` by gain (ties: rank, then the model's order), with
+/// its belief and gain; `None` when no move reveals anything.
+fn greedy_step<M: ExplorationModel>(
+    model: &M,
+    root: &M::Belief,
+    belief: &M::Belief,
+    actions: &mut Vec<M::Action>,
+) -> Option<(M::Belief, Gain)> {
+    actions.clear();
+    model.actions(belief, actions);
+    let before = model.gain(root, belief);
+    let mut best: Option<(M::Belief, Gain)> = None;
+    for action in actions.iter() {
+        let child = model.predict(belief, action);
+        let gain = model.gain(root, &child);
+        if gain > before && best.as_ref().is_none_or(|b| gain > b.1) {
+            best = Some((child, gain));
+        }
+    }
+    best
+}
+
+/// One planning step of the belief planner (see the module docs); `initial` and `cap` bound
+/// the adaptive search used when no single move reveals anything.
+pub fn plan_by_rollout<M: ExplorationModel>(
+    model: &M,
+    root: &M::Belief,
+    initial: usize,
+    cap: Option<usize>,
+    limits: SearchLimits,
+    rng: &mut impl Rng,
+) -> PlanDecision<M::Action> {
+    let unknown = model.unknown(root);
+    if unknown == 0 {
+        return PlanDecision::Explored;
+    }
+    let mut actions = Vec::new();
+    model.actions(root, &mut actions);
+    if actions.is_empty() {
+        return PlanDecision::NoMovesLeft;
+    }
+    let ranks = model.rank_actions(root, &actions);
+    let mut first: Vec<(M::Action, M::Belief, Gain, u8)> = actions
+        .into_iter()
+        .zip(ranks.into_iter().chain(std::iter::repeat(0)))
+        .map(|(a, rank)| {
+            let child = model.predict(root, &a);
+            let gain = model.gain(root, &child);
+            (a, child, gain, rank)
+        })
+        .collect();
+    if first.iter().all(|c| c.2 == 0) {
+        // Nothing in one move: Algorithm 1's horizon growth finds the chain.
+        let strategy = Strategy::Adaptive {
+            initial: initial.max(2),
+            cap,
+        };
+        return plan(model, root, strategy, limits, rng);
+    }
+    first.sort_by_key(|c| (std::cmp::Reverse(c.2), std::cmp::Reverse(c.3)));
+    first.truncate(ROLLOUT_CANDIDATES);
+    // Shares of what any number of moves could reveal.
+    let reachable = model.gain_bound(root, usize::MAX).max(1) as f64;
+    let mut scratch = Vec::new();
+    let mut best: Option<(f64, usize)> = None;
+    let mut expansions = 0u64;
+    for (index, (_, child, gain, _)) in first.iter().enumerate() {
+        if limits.exhausted(expansions) && best.is_some() {
+            break;
+        }
+        let mut found = *gain as f64 / reachable;
+        let mut cost = 1.0;
+        let mut at = child.clone();
+        for _ in 0..ROLLOUT_DEPTH {
+            if found >= 1.0 {
+                break;
+            }
+            expansions += 1;
+            let Some((next, total)) = greedy_step(model, root, &at, &mut scratch) else {
+                break;
+            };
+            cost += 1.0 - found;
+            found = total as f64 / reachable;
+            at = next;
+        }
+        cost += (1.0 - found).max(0.0) * UNSEEN_COST;
+        if best.is_none_or(|(c, _)| cost < c - 1e-12) {
+            best = Some((cost, index));
+        }
+    }
+    let Some((_, index)) = best else {
+        return PlanDecision::NoMovesLeft;
+    };
+    let (action, _, gain, _) = first.swap_remove(index);
+    PlanDecision::Plan(Plan {
+        actions: vec![action],
+        prefix_gains: vec![gain],
+        horizon: 1,
+        expansions,
+        truncated: false,
+    })
+}
