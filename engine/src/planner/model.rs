@@ -79,4 +79,12 @@ pub trait ExplorationModel {
 
     /// The default horizon cap of the adaptive search: the number of known objects + 1.
     fn default_horizon_cap(&self, belief: &Self::Belief) -> usize;
+
+    /// A chain of at most `max_moves` actions that reveals something, built by reasoning
+    /// over what hides what and what stands in whose way, for when the search within its
+    /// horizon found nothing. The default knows no such reasoning.
+    fn chain(&self, belief: &Self::Belief, max_moves: usize) -> Option<Vec<Self::Action>> {
+        let _ = (belief, max_moves);
+        None
+    }
 }

@@ -29,6 +29,61 @@ pub const ROLLOUT_DEPTH: usize = 3;
 /// Actions charged for each unit of target probability a rollout leaves hidden.
 pub const UNSEEN_COST: f64 = (ROLLOUT_DEPTH + 1) as f64;
 
+/// Moves a deep chain ([`ExplorationModel::chain`]) may hold.
+pub const CHAIN_MOVES: usize = 8;
+
+/// Horizons searched exhaustively before the chain is tried.
+const SHORT_HORIZON: usize = 3;
+
+/// When no single move reveals anything: Algorithm 1's horizon growth up to
+/// [`SHORT_HORIZON`], then the model's chain, then the search again up to `cap`.
+fn plan_chain<M: ExplorationModel>(
+    model: &M,
+    root: &M::Belief,
+    initial: usize,
+    cap: Option<usize>,
+    limits: SearchLimits,
+    rng: &mut impl Rng,
+) -> PlanDecision<M::Action> {
+    let initial = initial.max(2);
+    let cap = cap
+        .unwrap_or_else(|| model.default_horizon_cap(root))
+        .max(initial);
+    let short = Strategy::Adaptive {
+        initial,
+        cap: Some(cap.min(SHORT_HORIZON).max(initial)),
+    };
+    let decision = plan(model, root, short, limits, rng);
+    if !matches!(decision, PlanDecision::NoInformativeSequence { .. }) {
+        return decision;
+    }
+    if let Some(actions) = model.chain(root, CHAIN_MOVES) {
+        let mut at = root.clone();
+        let prefix_gains = actions
+            .iter()
+            .map(|a| {
+                at = model.predict(&at, a);
+                model.gain(root, &at)
+            })
+            .collect();
+        return PlanDecision::Plan(Plan {
+            horizon: actions.len(),
+            actions,
+            prefix_gains,
+            expansions: 0,
+            truncated: false,
+        });
+    }
+    if cap <= SHORT_HORIZON {
+        return decision;
+    }
+    let deep = Strategy::Adaptive {
+        initial: SHORT_HORIZON + 1,
+        cap: Some(cap),
+    };
+    plan(model, root, deep, limits, rng)
+}
+
 /// The best single move from `belief` by gain (ties: rank, then the model's order), with
 /// its belief and gain; `None` when no move reveals anything.
 fn greedy_step<M: ExplorationModel>(
@@ -81,12 +136,7 @@ pub fn plan_by_rollout<M: ExplorationModel>(
         })
         .collect();
     if first.iter().all(|c| c.2 == 0) {
-        // Nothing in one move: Algorithm 1's horizon growth finds the chain.
-        let strategy = Strategy::Adaptive {
-            initial: initial.max(2),
-            cap,
-        };
-        return plan(model, root, strategy, limits, rng);
+        return plan_chain(model, root, initial, cap, limits, rng);
     }
     first.sort_by_key(|c| (std::cmp::Reverse(c.2), std::cmp::Reverse(c.3)));
     first.truncate(ROLLOUT_CANDIDATES);

@@ -24,16 +24,19 @@ fn strategy(planner: SimPlanner, args: &SimStudyArgs) -> Strategy {
         },
         SimPlanner::Belief => Strategy::Belief {
             initial: usize::from(args.run.horizon),
-            cap: Some(usize::from(args.run.max_horizon.max(args.run.horizon))),
+            cap: Some(BELIEF_HORIZON),
         },
         SimPlanner::Greedy => Strategy::GREEDY,
         SimPlanner::Random => Strategy::Random { horizon: 1 },
-        SimPlanner::Oracle => Strategy::Adaptive {
+        SimPlanner::Oracle => Strategy::Belief {
             initial: 1,
             cap: Some(ORACLE_HORIZON),
         },
     }
 }
+
+/// The longest chain the belief planner's fallback search grows to (within the deadline).
+const BELIEF_HORIZON: usize = 6;
 
 /// The longest chain the oracle searches.
 const ORACLE_HORIZON: usize = 6;

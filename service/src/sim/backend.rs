@@ -46,12 +46,13 @@ impl InProcessPlanner {
     }
 
     /// The studies' oracle, a yardstick: it knows where the target is, and plans the
-    /// fewest moves that bring that pose into view (adaptive from H = 1 up to `cap`, with
-    /// the one true target sample), with the same move generator as every planner.
+    /// fewest moves that bring that pose into view (its one target sample is the truth: one
+    /// move if one does it, else the shortest chain the search finds up to `cap`, else the
+    /// chain reasoning), with the same move generator as every planner.
     pub fn oracle(cap: usize) -> Self {
         Self {
             oracle: true,
-            ..Self::new(Strategy::Adaptive {
+            ..Self::new(Strategy::Belief {
                 initial: 1,
                 cap: Some(cap),
             })

@@ -1,6 +1,7 @@
 //! The object-search planner on the shelf (paper V-A Planning b-f): target samples in the
 //! hidden space, moves, information gain, and the one adaptive-horizon search.
 
+mod chain;
 mod geometry;
 mod mask;
 mod model;

@@ -43,16 +43,16 @@ pub struct ShelfModel {
     revealable: Vec<u64>,
     /// The revealable samples grouped by the objects that hide them (occluder mask, sample
     /// indices): a scene has a few dozen such groups.
-    groups: Vec<(ObjectMask, Vec<u32>)>,
-    extent: (Point2, Point2),
-    clearance: f32,
-    placement_gap: f32,
+    pub(super) groups: Vec<(ObjectMask, Vec<u32>)>,
+    pub(super) extent: (Point2, Point2),
+    pub(super) clearance: f32,
+    pub(super) placement_gap: f32,
     model_from_camera: crate::math::Isometry3,
     root: ShelfBelief,
 }
 
 /// The objects still where they were seen.
-fn unmoved(b: &ShelfBelief) -> ObjectMask {
+pub(super) fn unmoved(b: &ShelfBelief) -> ObjectMask {
     b.at.iter()
         .enumerate()
         .filter(|(_, p)| **p == 0)
@@ -191,7 +191,7 @@ impl ShelfModel {
     }
 
     /// The objects, `j` aside, standing in the corridor [`Self::corridor_clear`] checks.
-    fn in_approach<'s>(
+    pub(super) fn in_approach<'s>(
         &'s self,
         b: &'s ShelfBelief,
         j: usize,
@@ -255,7 +255,7 @@ impl ShelfModel {
         wanted
     }
 
-    fn valid(&self, b: &ShelfBelief, j: usize, p: &Placement) -> bool {
+    pub(super) fn valid(&self, b: &ShelfBelief, j: usize, p: &Placement) -> bool {
         // A move through where another object stood needs that object gone first.
         if (0..self.objects.len().min(MAX_OBJECTS)).any(|k| p.requires.contains(k) && b.at[k] == 0) {
             return false;
@@ -361,5 +361,9 @@ impl ExplorationModel for ShelfModel {
 
     fn default_horizon_cap(&self, _b: &ShelfBelief) -> usize {
         self.objects.len() + 1
+    }
+
+    fn chain(&self, b: &ShelfBelief, max_moves: usize) -> Option<Vec<ShelfMove>> {
+        ShelfModel::chain(self, b, max_moves)
     }
 }

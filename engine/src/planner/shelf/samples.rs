@@ -428,8 +428,16 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
 
     // The static occluders: occupied voxels that no object explains (walls, unseen clutter),
     // the objects' own voxels (one voxel around their boxes) and the support layer left out.
+    // A known target's own voxels (part of it may be seen, too little to recognise) are
+    // left out too: they hide nothing of it.
+    let known = params.known_target.map(|f| UprightBox {
+        center: crate::math::Point3::new(f.center.x, f.center.y, t.z / 2.0),
+        size: crate::math::Vector3::new(f.size.x, f.size.y, t.z),
+        yaw: f.yaw,
+    });
     let grown: Vec<UprightBox> = boxes
         .iter()
+        .chain(known.iter())
         .map(|b| UprightBox {
             size: b.size + crate::math::Vector3::repeat(2.0 * res),
             ..*b

@@ -647,3 +647,43 @@ fn issue_16_a_known_target_is_the_only_sample_and_the_plan_uncovers_it() {
     assert_eq!(moved, vec![1]);
     assert!((plan.info_gain - 1.0).abs() < 1e-9);
 }
+
+#[test]
+fn issue_16_a_scene_that_needs_a_four_move_chain_is_solved() {
+    // The target space is behind a wide tall box (5), itself hidden behind a short one (4);
+    // a small box (6) stands in 5's approach, and another (7) in front of 6. Nothing within
+    // three moves reveals anything: 7, 6, 4 and then 5 must move, in that order of need.
+    let front = object(4, 0.0, 0.5, 0.12, 0.05, 0.12, true);
+    let mut back = object(5, 0.0, 0.56, 0.2, 0.05, 0.25, true);
+    back.movable = false;
+    back.occluded_by = vec![4];
+    let beside = object(6, 0.09, 0.45, 0.04, 0.04, 0.05, true);
+    let before = object(7, 0.09, 0.39, 0.04, 0.03, 0.04, true);
+    let objects = vec![front, back, beside, before];
+    let p = params(2000);
+    with_scene(objects, |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let three = best_sequence(&model, model.root(), 3, SearchLimits::default())
+            .best
+            .unwrap();
+        assert_eq!(three.gain, 0, "three moves reveal nothing");
+        let paper = plan_of(scene, &p);
+        assert_eq!(
+            paper.status,
+            ShelfStatus::NoInformativePlan,
+            "Algorithm 1 capped at 3"
+        );
+        let plan = plan_shelf(
+            scene,
+            &p,
+            &TargetSpec::of_size(p.target_size),
+            belief(),
+            SearchLimits::default(),
+        );
+        assert_eq!(plan.status, ShelfStatus::Planned);
+        let moved: Vec<u32> = plan.moves.iter().map(|m| m.object).collect();
+        assert!(moved.len() >= 4, "{moved:?}");
+        assert_eq!(moved.last(), Some(&5), "{moved:?}: the back box last");
+        assert!(plan.info_gain > 0.0);
+    });
+}
