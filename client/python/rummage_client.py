@@ -15,7 +15,7 @@ import time
 import numpy as np
 import zenoh
 
-PROTOCOL_VERSION = 2
+PROTOCOL_VERSION = 3
 JSON = zenoh.Encoding.APPLICATION_JSON
 
 _PCD_TYPES = {("F", 4): (7, "<f4"), ("F", 8): (8, "<f8"), ("U", 1): (2, "u1"), ("U", 2): (4, "<u2"),
@@ -127,13 +127,18 @@ def observation(cloud: dict, sequence: int) -> dict:
 
 
 def plan_request(target_size, horizon=1, max_horizon=3, target_samples=20000,
-                 placement_samples=50, seed=1, deadline_ms=10000, observe=None) -> dict:
-    """A PlanRequest; `observe`: an observation to integrate first (one round trip)."""
+                 placement_samples=50, seed=1, deadline_ms=10000, observe=None,
+                 strategy="adaptive") -> dict:
+    """A PlanRequest; `observe`: an observation to integrate first (one round trip);
+    `strategy`: "adaptive" (the paper's Algorithm 1) or "belief" (experimental)."""
+    if strategy not in ("adaptive", "belief"):
+        raise ValueError(f"strategy {strategy!r} is not 'adaptive' or 'belief'")
     return {"version": PROTOCOL_VERSION,
             "target": {"size": [float(v) for v in target_size], "colour": None},
             "horizon": horizon, "max_horizon": max_horizon, "target_samples": target_samples,
             "placement_samples": placement_samples, "seed": seed, "deadline_ms": deadline_ms,
-            "after_sequence": observe["sequence"] if observe else None, "observation": observe}
+            "after_sequence": observe["sequence"] if observe else None, "observation": observe,
+            "strategy": strategy}
 
 
 class Client:

@@ -23,6 +23,44 @@ pub struct PlanarPose {
     pub yaw: f32,
 }
 
+/// How the daemon chooses the moves. In bincode, the variant index in this order.
+#[derive(
+    Debug,
+    Clone,
+    Copy,
+    Default,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Hash,
+    Serialize,
+    Deserialize,
+    schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum PlanStrategy {
+    /// The paper's Algorithm 1: the best sequence within the horizon, the horizon grown
+    /// while nothing is revealed (the default).
+    #[default]
+    Adaptive,
+    /// Experimental: each move scored by the expected actions until the target is seen
+    /// (a rollout over the target samples), one move per plan; when no single move reveals
+    /// anything, the horizon grows as adaptive's, then a chain is built from what hides
+    /// what and what stands in whose way.
+    Belief,
+}
+
+impl PlanStrategy {
+    /// The name in JSON and on the command line.
+    pub fn as_str(&self) -> &'static str {
+        match self {
+            PlanStrategy::Adaptive => "adaptive",
+            PlanStrategy::Belief => "belief",
+        }
+    }
+}
+
 /// How a plan ended. In bincode, the variant index in this order.
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, schemars::JsonSchema,

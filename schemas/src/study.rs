@@ -52,7 +52,8 @@ pub struct GridSummaryLine {
     pub ends: BTreeMap<String, usize>,
     /// Its actions against the oracle's on the same placements (a planner other than the
     /// oracle, when `oracle` ran in the same study).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// (Always written, `null` when absent: bincode has no optional fields.)
+    #[serde(default)]
     pub versus_oracle: Option<GridVersusOracle>,
 }
 
@@ -96,7 +97,7 @@ mod tests {
         let json = String::from_utf8(encode(&summary(), Encoding::Json).unwrap()).unwrap();
         assert_eq!(
             json,
-            r#"{"rows":3,"cols":4,"objects":2,"planner":"adaptive","horizon":2,"placements":1,"mean_actions":1.5,"mean_unknown":0.0,"complete_fraction":1.0,"mean_plan_ms":0.25,"horizon_use":{"2":1},"ends":{"explored":1}}"#
+            r#"{"rows":3,"cols":4,"objects":2,"planner":"adaptive","horizon":2,"placements":1,"mean_actions":1.5,"mean_unknown":0.0,"complete_fraction":1.0,"mean_plan_ms":0.25,"horizon_use":{"2":1},"ends":{"explored":1},"versus_oracle":null}"#
         );
     }
 
@@ -173,7 +174,8 @@ pub struct SimSummaryLine {
     pub outcomes: BTreeMap<String, usize>,
     /// Its actions against adaptive's on the same scenes (a planner other than adaptive,
     /// when adaptive ran in the same study).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// (Always written, `null` when absent: bincode has no optional fields.)
+    #[serde(default)]
     pub versus_adaptive: Option<VersusAdaptive>,
     /// Median planning time per iteration, milliseconds.
     #[serde(default)]
@@ -183,7 +185,8 @@ pub struct SimSummaryLine {
     pub plan_ms_p99: f64,
     /// Its actions against the oracle's (a planner other than the oracle, when `oracle`
     /// ran in the same study).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
+    /// (Always written, `null` when absent: bincode has no optional fields.)
+    #[serde(default)]
     pub versus_oracle: Option<VersusOracle>,
 }
 
@@ -243,4 +246,36 @@ pub struct SimEpisodeLine {
     pub iterations: u32,
     /// Target pixels in the last frame (ground truth).
     pub target_pixels: usize,
+}
+
+#[cfg(test)]
+mod issue_16 {
+    use super::*;
+    use crate::{Encoding, decode, encode};
+
+    #[test]
+    fn issue_16_summary_lines_round_trip_in_bincode_with_and_without_comparisons() {
+        let sim = SimSummaryLine {
+            planner: "belief".into(),
+            objects: 6,
+            scenes: 2,
+            found_fraction: 1.0,
+            mean_actions: 1.5,
+            mean_iterations: 2.5,
+            mean_plan_ms: 60.0,
+            outcomes: BTreeMap::from([("found".into(), 2)]),
+            versus_adaptive: None,
+            plan_ms_median: 55.0,
+            plan_ms_p99: 90.0,
+            versus_oracle: Some(VersusOracle {
+                oracle_found: 2,
+                found: 2,
+                actions_ratio: 1.5,
+            }),
+        };
+        for encoding in [Encoding::Bincode, Encoding::Json] {
+            let bytes = encode(&sim, encoding).unwrap();
+            assert_eq!(decode::<SimSummaryLine>(&bytes, encoding).unwrap(), sim);
+        }
+    }
 }

@@ -3,7 +3,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::observation::{ObservationPut, Pose3};
-use crate::plan::PlanReport;
+use crate::plan::{PlanReport, PlanStrategy};
 
 /// What is searched for.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -38,6 +38,10 @@ pub struct PlanRequest {
     pub after_sequence: Option<u64>,
     /// An observation to integrate first: observe and plan in one round trip.
     pub observation: Option<ObservationPut>,
+    /// How the moves are chosen (JSON: `"adaptive"`, the default when absent, or
+    /// `"belief"`).
+    #[serde(default)]
+    pub strategy: PlanStrategy,
 }
 
 impl PlanRequest {
@@ -55,6 +59,7 @@ impl PlanRequest {
             deadline_ms: 10_000,
             after_sequence: None,
             observation: None,
+            strategy: PlanStrategy::Adaptive,
         }
     }
 }

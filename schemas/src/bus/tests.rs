@@ -15,7 +15,7 @@ fn plan_request_json_golden() {
     let json = String::from_utf8(encode(&request(), Encoding::Json).unwrap()).unwrap();
     assert_eq!(
         json,
-        r#"{"version":2,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null}"#
+        r#"{"version":3,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null,"strategy":"adaptive"}"#
     );
     assert_eq!(
         decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap(),
@@ -27,7 +27,7 @@ fn plan_request_json_golden() {
 fn plan_request_bincode_golden() {
     let bytes = encode(&request(), Encoding::Bincode).unwrap();
     let f = |x: f32| x.to_le_bytes();
-    let mut expected = vec![2u8]; // version; then the size, an array: no length
+    let mut expected = vec![3u8]; // version; then the size, an array: no length
     for x in [0.04f32, 0.04, 0.1] {
         expected.extend(f(x));
     }
@@ -38,6 +38,7 @@ fn plan_request_bincode_golden() {
     expected.push(7);
     expected.extend([251, 0x10, 0x27]); // 10,000
     expected.extend([0, 0]); // no sequence, no observation
+    expected.push(0); // strategy: adaptive
     assert_eq!(bytes, expected);
     assert_eq!(
         decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(),
@@ -92,12 +93,18 @@ fn world_request_golden() {
 #[test]
 fn versions_are_read_before_the_rest() {
     let bytes = encode(&request(), Encoding::Bincode).unwrap();
-    assert_eq!(peek_version(&bytes, Encoding::Bincode), Some(2));
+    assert_eq!(
+        peek_version(&bytes, Encoding::Bincode),
+        Some(crate::PROTOCOL_VERSION)
+    );
     assert_eq!(check_version(&bytes, Encoding::Bincode), Ok(()));
     let future = br#"{"version":9,"whatever":[]}"#;
     assert_eq!(
         check_version(future, Encoding::Json),
-        Err(VersionError::Unsupported { got: 9, expected: 2 })
+        Err(VersionError::Unsupported {
+            got: 9,
+            expected: crate::PROTOCOL_VERSION
+        })
     );
     assert_eq!(check_version(b"[]", Encoding::Json), Err(VersionError::Missing));
     assert_eq!(check_version(b"", Encoding::Bincode), Err(VersionError::Missing));
@@ -185,4 +192,21 @@ fn issue_15_plan_status_and_move_kind_golden() {
     }
     assert_eq!(PlanStatus::from_name("done"), None);
     assert_eq!(format!("{:<8}|", MoveKind::Push), "push    |");
+}
+
+#[test]
+fn issue_16_a_plan_request_without_a_strategy_is_adaptive_and_belief_is_spelled_belief() {
+    let mut json = String::from_utf8(encode(&request(), Encoding::Json).unwrap()).unwrap();
+    json = json.replace(r#","strategy":"adaptive""#, "");
+    let decoded = decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap();
+    assert_eq!(decoded.strategy, crate::plan::PlanStrategy::Adaptive);
+    let belief = PlanRequest {
+        strategy: crate::plan::PlanStrategy::Belief,
+        ..request()
+    };
+    let json = String::from_utf8(encode(&belief, Encoding::Json).unwrap()).unwrap();
+    assert!(json.ends_with(r#""strategy":"belief"}"#), "{json}");
+    let bytes = encode(&belief, Encoding::Bincode).unwrap();
+    assert_eq!(bytes.last(), Some(&1), "the variant index, last");
+    assert_eq!(decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(), belief);
 }

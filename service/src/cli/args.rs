@@ -113,6 +113,10 @@ pub struct PlanOfflineArgs {
     /// The largest horizon the search grows to.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u16).range(1..=8))]
     pub max_horizon: u16,
+    /// How the moves are chosen: `adaptive` (the paper's Algorithm 1) or `belief`
+    /// (experimental: fewest expected actions until the target is seen).
+    #[arg(long, value_parser = parse_strategy, default_value = "adaptive")]
+    pub strategy: rummage_schemas::plan::PlanStrategy,
     /// Target poses sampled in the hidden space (k_t).
     #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub target_samples: u32,
@@ -372,6 +376,15 @@ pub(crate) fn parse_pose(text: &str) -> Result<PoseArg, String> {
         ));
     }
     Ok(PoseArg(p))
+}
+
+/// `adaptive` or `belief`.
+pub(crate) fn parse_strategy(text: &str) -> Result<rummage_schemas::plan::PlanStrategy, String> {
+    use rummage_schemas::plan::PlanStrategy;
+    [PlanStrategy::Adaptive, PlanStrategy::Belief]
+        .into_iter()
+        .find(|s| s.as_str() == text)
+        .ok_or_else(|| format!("`{text}` is not a strategy (adaptive, belief)"))
 }
 
 pub(crate) fn parse_objects(text: &str) -> Result<ObjectCounts, String> {

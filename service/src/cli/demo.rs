@@ -27,6 +27,7 @@ pub fn loop_request(args: &LoopArgs, spec: &SceneSpec, seed: u64) -> PlanRequest
     request.placement_samples = args.placement_samples;
     request.seed = seed;
     request.deadline_ms = args.deadline_ms;
+    request.strategy = args.strategy;
     request
 }
 

@@ -186,6 +186,7 @@ pub fn plan(bus: &BusArgs, args: &PlanArgs, out: &mut dyn Write) -> Result<(), C
             .as_ref()
             .map(|f| observation_of(f, &args.observation))
             .transpose()?,
+        strategy: args.strategy,
     };
     let reply = runtime()?.block_on(async {
         let client = Client::connect(client_config(bus)).await?;

@@ -12,8 +12,8 @@ use super::perceive::read_cloud;
 use super::report::{action_line, json_line, median};
 use crate::math::Vector3;
 use crate::picture::plan_picture;
+use crate::planner::SearchLimits;
 use crate::planner::shelf::{ShelfParams, ShelfPlan, TargetSpec};
-use crate::planner::{SearchLimits, Strategy};
 use crate::wire::{millis, plan_report, raw_cloud};
 use rummage_engine::scene::{Observation, ObservationLimits, PlanSettings, Scene};
 
@@ -51,10 +51,11 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
             ..TargetSpec::of_size(params.target_size)
         },
         params,
-        strategy: Strategy::Adaptive {
-            initial: usize::from(args.horizon),
-            cap: Some(usize::from(args.max_horizon)),
-        },
+        strategy: crate::wire::engine_strategy(
+            args.strategy,
+            usize::from(args.horizon),
+            usize::from(args.max_horizon),
+        ),
         limits: SearchLimits::default(),
     };
     let mut times: [Vec<f64>; 5] = Default::default();

@@ -321,7 +321,7 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 })
                 .collect()
         };
-        let figure = Figure {
+        let mut figure = Figure {
             stem: "sim_study".into(),
             panels: vec![
                 Panel {
@@ -344,6 +344,17 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
                 },
             ],
         };
+        if args.planner.contains(&SimPlanner::Oracle) {
+            let mut ratio: Vec<Series> =
+                series(|l| l.versus_oracle.as_ref().map_or(f64::NAN, |v| v.actions_ratio));
+            ratio.retain(|s| s.points.iter().all(|p| p.1.is_finite()));
+            figure.panels.push(Panel {
+                title: "Actions against the oracle (scenes both found)".into(),
+                x_label: "objects besides the target".into(),
+                y_label: "actions / oracle's".into(),
+                series: ratio,
+            });
+        }
         write_figure(dir, &figure)?;
     }
     Ok(())

@@ -16,8 +16,8 @@ use rummage_schemas::store::SceneRecord;
 use super::error::RequestError;
 use crate::math::{Isometry3, Point2, Vector3};
 use crate::perception::PerceptionError;
+use crate::planner::SearchLimits;
 use crate::planner::shelf::{ShelfParams, ShelfPlan, TargetSpec};
-use crate::planner::{SearchLimits, Strategy};
 use crate::wire::{
     camera_intrinsics, failed_move, failed_move_from_record, failed_move_record, intrinsics, isometry,
     millis, object_box, object_info, observation, plan_report, pose3, voxel_counts, world_from_snapshot,
@@ -123,10 +123,7 @@ impl Scene {
                 colour: request.target.colour,
                 ..TargetSpec::of_size(size)
             },
-            strategy: Strategy::Adaptive {
-                initial: usize::from(request.horizon),
-                cap: Some(usize::from(request.max_horizon)),
-            },
+            strategy: crate::wire::strategy(request),
             limits: SearchLimits::default(),
         };
         self.engine.plan_job(settings).map_err(|e| self.refused(e))

@@ -112,3 +112,32 @@ mod tests {
         }
     }
 }
+
+/// The engine's strategy for a wire strategy and the horizon range `horizon..=max_horizon`.
+pub fn engine_strategy(
+    strategy: rummage_schemas::plan::PlanStrategy,
+    horizon: usize,
+    max_horizon: usize,
+) -> crate::planner::Strategy {
+    use crate::planner::Strategy;
+    use rummage_schemas::plan::PlanStrategy;
+    match strategy {
+        PlanStrategy::Adaptive => Strategy::Adaptive {
+            initial: horizon,
+            cap: Some(max_horizon),
+        },
+        PlanStrategy::Belief => Strategy::Belief {
+            initial: horizon,
+            cap: Some(max_horizon),
+        },
+    }
+}
+
+/// The engine's strategy a (checked) plan request asks for.
+pub fn strategy(request: &PlanRequest) -> crate::planner::Strategy {
+    engine_strategy(
+        request.strategy,
+        usize::from(request.horizon),
+        usize::from(request.max_horizon),
+    )
+}
