@@ -67,6 +67,35 @@ pub fn check_plan(request: &PlanRequest) -> Result<(), PlanRequestError> {
     Ok(())
 }
 
+/// The engine's strategy for a wire strategy and the horizon range `horizon..=max_horizon`.
+pub fn engine_strategy(
+    strategy: rummage_schemas::plan::PlanStrategy,
+    horizon: usize,
+    max_horizon: usize,
+) -> crate::planner::Strategy {
+    use crate::planner::Strategy;
+    use rummage_schemas::plan::PlanStrategy;
+    match strategy {
+        PlanStrategy::Adaptive => Strategy::Adaptive {
+            initial: horizon,
+            cap: Some(max_horizon),
+        },
+        PlanStrategy::Belief => Strategy::Belief {
+            initial: horizon,
+            cap: Some(max_horizon),
+        },
+    }
+}
+
+/// The engine's strategy a (checked) plan request asks for.
+pub fn strategy(request: &PlanRequest) -> crate::planner::Strategy {
+    engine_strategy(
+        request.strategy,
+        usize::from(request.horizon),
+        usize::from(request.max_horizon),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     #![allow(clippy::unwrap_used)] // a test fails loudly
@@ -111,33 +140,26 @@ mod tests {
             assert!(check_plan(&case).is_err(), "{case:?}");
         }
     }
-}
 
-/// The engine's strategy for a wire strategy and the horizon range `horizon..=max_horizon`.
-pub fn engine_strategy(
-    strategy: rummage_schemas::plan::PlanStrategy,
-    horizon: usize,
-    max_horizon: usize,
-) -> crate::planner::Strategy {
-    use crate::planner::Strategy;
-    use rummage_schemas::plan::PlanStrategy;
-    match strategy {
-        PlanStrategy::Adaptive => Strategy::Adaptive {
-            initial: horizon,
-            cap: Some(max_horizon),
-        },
-        PlanStrategy::Belief => Strategy::Belief {
-            initial: horizon,
-            cap: Some(max_horizon),
-        },
+    #[test]
+    fn issue_16_the_request_names_the_engine_strategy() {
+        use crate::planner::Strategy;
+        use rummage_schemas::plan::PlanStrategy;
+        let mut request = PlanRequest::for_target([0.04, 0.04, 0.1]);
+        assert_eq!(
+            strategy(&request),
+            Strategy::Adaptive {
+                initial: 1,
+                cap: Some(3)
+            }
+        );
+        request.strategy = PlanStrategy::Belief;
+        assert_eq!(
+            strategy(&request),
+            Strategy::Belief {
+                initial: 1,
+                cap: Some(3)
+            }
+        );
     }
-}
-
-/// The engine's strategy a (checked) plan request asks for.
-pub fn strategy(request: &PlanRequest) -> crate::planner::Strategy {
-    engine_strategy(
-        request.strategy,
-        usize::from(request.horizon),
-        usize::from(request.max_horizon),
-    )
 }
