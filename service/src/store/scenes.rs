@@ -24,6 +24,16 @@ pub enum StoreError {
     /// redb refused.
     #[error("state database: {0}")]
     Database(String),
+    /// The state file exists but cannot be opened: it is left exactly as it is.
+    #[error(
+        "state file {path} is damaged ({reason}); it was left untouched: move it aside (for example `mv {path} {path}.damaged`) and start again with no scenes, or restore it from a backup"
+    )]
+    Damaged {
+        /// The file.
+        path: PathBuf,
+        /// What redb said (or asserted).
+        reason: String,
+    },
     /// A record could not be encoded.
     #[error("scene record: {0}")]
     Encode(#[from] rummage_schemas::CodecError),
@@ -54,6 +64,61 @@ fn decode_record(bytes: &[u8]) -> Result<SceneRecord, rummage_schemas::CodecErro
     })
 }
 
+/// What a panic carried, as text.
+fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| (*s).to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "redb panicked".to_string())
+}
+
+/// Opens or creates the database at `path`. redb 2 asserts (panics) on some damaged files
+/// (truncated, or with bytes appended); an existing file that does not open, by an error
+/// or by such a panic, is reported as [`StoreError::Damaged`] and never written to. An
+/// existing empty file is a loud warning: the scenes of an earlier run were expected there.
+fn open_guarded(path: &Path) -> Result<Database, StoreError> {
+    let existing = std::fs::metadata(path).ok().map(|m| m.len());
+    if existing == Some(0) {
+        tracing::warn!(
+            "state file {} is empty: starting with no scenes (if an earlier run stored scenes, they are lost)",
+            path.display()
+        );
+    }
+    if existing.is_none_or(|len| len == 0) {
+        return Database::create(path).map_err(db_error);
+    }
+    // redb may write to a file it opens (a repair, a truncation) before it gives up, so
+    // it first opens a copy: the original is opened only once the copy opened cleanly.
+    let damaged = |reason: String| StoreError::Damaged {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let probe = path.with_extension("redb.probe");
+    std::fs::copy(path, &probe).map_err(|e| damaged(format!("could not copy it to check it: {e}")))?;
+    let checked = open_catching(&probe);
+    let _ = std::fs::remove_file(&probe);
+    match checked {
+        Ok(db) => drop(db),
+        Err(reason) => return Err(damaged(reason)),
+    }
+    open_catching(path).map_err(damaged)
+}
+
+/// Opens or creates `path`, a redb error or assertion (panic) as text.
+fn open_catching(path: &Path) -> Result<Database, String> {
+    // Silence the default hook's backtrace for redb's assertions: the error says it all.
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let opened = std::panic::catch_unwind(|| Database::create(path));
+    std::panic::set_hook(hook);
+    match opened {
+        Ok(Ok(db)) => Ok(db),
+        Ok(Err(e)) => Err(e.to_string()),
+        Err(payload) => Err(panic_text(payload.as_ref())),
+    }
+}
+
 /// The scene records.
 #[derive(Debug)]
 pub struct SceneStore {
@@ -69,7 +134,7 @@ impl SceneStore {
             source,
         })?;
         let path = dir.join("scenes.redb");
-        let db = Database::create(&path).map_err(db_error)?;
+        let db = open_guarded(&path)?;
         let txn = db.begin_write().map_err(db_error)?;
         txn.open_table(SCENES).map_err(db_error)?;
         txn.commit().map_err(db_error)?;
@@ -246,5 +311,51 @@ mod tests {
         );
         let scene = crate::daemon::Scene::from_record(&read).expect("a version-1 snapshot restores");
         assert_eq!(scene.iteration(), 3);
+    }
+
+    /// Damaged state files (truncated by a byte, to 4096 B or to half, or with 1 MB of
+    /// garbage appended) are refused with a typed error naming the file, without a panic
+    /// and without a byte of the file changed.
+    #[test]
+    fn issue_17_a_damaged_state_file_is_refused_and_left_untouched() {
+        let dir = tempfile::tempdir().expect("a temporary directory");
+        {
+            let store = SceneStore::open(dir.path()).expect("a fresh store");
+            let mut record = SceneRecord::from(SceneRecordV2::from(v1()));
+            for k in 0..20 {
+                record.scene = format!("scene-{k}");
+                store.put(&record).expect("stored");
+            }
+        }
+        let path = dir.path().join("scenes.redb");
+        let good = std::fs::read(&path).expect("the state file");
+        let damages: Vec<(&str, Vec<u8>)> = vec![
+            ("one byte short", good[..good.len() - 1].to_vec()),
+            ("4096 bytes", good[..4096.min(good.len())].to_vec()),
+            ("half", good[..good.len() / 2].to_vec()),
+            ("1 MB appended", [good.clone(), vec![0xA5; 1 << 20]].concat()),
+        ];
+        for (what, bytes) in damages {
+            std::fs::write(&path, &bytes).expect("damaged");
+            match SceneStore::open(dir.path()) {
+                Err(StoreError::Damaged { path: p, .. }) => assert_eq!(p, path, "{what}"),
+                Err(other) => panic!("{what}: {other}"),
+                Ok(_) => panic!("{what}: the damaged file opened"),
+            }
+            let after = std::fs::read(&path).expect("still there");
+            assert!(
+                after == bytes,
+                "{what}: written to ({} bytes, was {})",
+                after.len(),
+                bytes.len()
+            );
+            assert!(
+                !dir.path().join("scenes.redb.probe").exists(),
+                "{what}: probe left"
+            );
+        }
+        std::fs::write(&path, &good).expect("restored");
+        let store = SceneStore::open(dir.path()).expect("the good file opens again");
+        assert_eq!(store.load_all().expect("loads").len(), 20);
     }
 }
