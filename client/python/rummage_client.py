@@ -187,11 +187,25 @@ class Client:
             return None
         events = self.session.declare_subscriber(f"rummage/{scene}/events")
         try:
+            # A query after the subscriber is declared reaches the daemon after the
+            # declaration (one session, one link, in order), so once it is answered the
+            # daemon's events for this scene come here. It also tells which observation
+            # the scene held before this one.
+            before = self._last_sequence(scene)
             self._put(key, obs)
             deadline = time.monotonic() + self.timeout
+            next_check = time.monotonic() + 1.0
             while time.monotonic() < deadline:
                 sample = events.try_recv()
                 if sample is None:
+                    if time.monotonic() >= next_check:
+                        # An event can still be missed (a router restarting, say): the
+                        # world tells whether the observation was integrated meanwhile.
+                        next_check = time.monotonic() + 1.0
+                        now = self._last_sequence(scene)
+                        if now is not None and now >= obs["sequence"] and (before is None or before < obs["sequence"]):
+                            summary = self.world(scene)["summary"]
+                            return {"sequence": now, "objects": len(summary["objects"]), "changed_voxels": None}
                     time.sleep(0.005)
                     continue
                 event = json.loads(sample.payload.to_bytes()).get("event")
@@ -206,6 +220,13 @@ class Client:
             raise TimeoutError(f"observation {obs['sequence']} not integrated within {self.timeout} s")
         finally:
             events.undeclare()
+
+    def _last_sequence(self, scene: str):
+        """The latest observation the scene integrated, or None (no scene yet)."""
+        try:
+            return self.world(scene)["summary"]["last_sequence"]
+        except RummageError:
+            return None
 
     def report(self, scene: str, executed: dict):
         """Sends an ExecutedPut: what the robot did with a plan."""

@@ -56,13 +56,27 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
     let state_dir = config.state_dir.clone().unwrap_or_else(default_state_dir);
     let store = Arc::new(SceneStore::open(&state_dir)?);
     let mut restored = Vec::new();
+    let mut quarantined = std::collections::BTreeMap::new();
     for record in store.load_all()? {
-        match record
-            .map_err(|u| format!("{}: {}", u.scene, u.reason))
-            .and_then(|r| Scene::from_record(&r))
-        {
-            Ok(scene) => restored.push(scene),
-            Err(e) => tracing::error!("a stored scene was not restored: {e}"),
+        let (scene, reason) = match record {
+            Err(u) => (u.scene, u.reason.to_string()),
+            Ok(r) => match Scene::from_record(&r) {
+                Ok(scene) => {
+                    restored.push(scene);
+                    continue;
+                }
+                Err(e) => (r.scene.clone(), format!("does not restore ({e})")),
+            },
+        };
+        tracing::error!(
+            "scene {scene}: its stored record {reason}; it is kept aside and the scene is refused until it is reset"
+        );
+        store.quarantine(&scene)?;
+        match SceneId::new(&scene) {
+            Ok(id) => {
+                quarantined.insert(id, reason);
+            }
+            Err(e) => tracing::error!("a stored scene has an invalid id {scene:?}: {e}"),
         }
     }
     tracing::info!(
@@ -90,7 +104,7 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
         )),
         observe_hook: None,
     };
-    let scenes = Arc::new(Scenes::new(
+    let scenes = Arc::new(Scenes::with_quarantined(
         ScenesConfig {
             id: id.to_string(),
             mailbox: config.limits.mailbox,
@@ -100,6 +114,7 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
         cx,
         tracker.clone(),
         restored,
+        quarantined,
     ));
     let session = open_session(&config.zenoh).await?;
     let queries = TaskTracker::new();

@@ -36,6 +36,9 @@ pub enum ErrorCode {
     Storage,
     /// A bug: please report it.
     Internal,
+    /// The scene's stored record failed its check on load and is kept aside; the scene is
+    /// refused until it is reset.
+    Quarantined,
 }
 
 impl ErrorCode {
@@ -57,6 +60,7 @@ impl ErrorCode {
             Self::ShuttingDown => "shutting down",
             Self::Storage => "state not stored",
             Self::Internal => "internal error",
+            Self::Quarantined => "scene quarantined",
         }
     }
 }

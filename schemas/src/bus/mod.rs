@@ -18,6 +18,6 @@ pub use event::{Event, EventKind};
 pub use executed::{ActionOutcome, ExecutedPut, ManualMove};
 pub use observation::{CameraIntrinsics, ObservationPut, Pose3, WorkspaceBox};
 pub use plan::{PlanReply, PlanRequest, TargetRequest};
-pub use status::{DaemonStatus, LatencyMs, RequestCounts, SceneBrief};
+pub use status::{DaemonStatus, LatencyMs, QuarantinedScene, RequestCounts, SceneBrief};
 pub use version::{VersionError, check_version, peek_version};
 pub use world::{ResetReply, ResetRequest, SceneSummary, WorldReply, WorldRequest};

@@ -13,6 +13,16 @@ pub struct SceneBrief {
     pub last_sequence: Option<u64>,
 }
 
+/// A scene whose stored record failed its check when the daemon started: kept aside, never
+/// overwritten, refused until `reset`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct QuarantinedScene {
+    /// The scene id.
+    pub scene: String,
+    /// Why its record was not loaded.
+    pub reason: String,
+}
+
 /// Requests handled since start.
 #[derive(Debug, Clone, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct RequestCounts {
@@ -60,4 +70,7 @@ pub struct DaemonStatus {
     pub requests: RequestCounts,
     /// Plan latencies.
     pub plan_latency_ms: LatencyMs,
+    /// Scenes refused until reset, their stored records kept aside.
+    #[serde(default)]
+    pub quarantined: Vec<QuarantinedScene>,
 }

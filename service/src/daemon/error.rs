@@ -57,6 +57,16 @@ pub enum RequestError {
     /// A bug.
     #[error("internal error: {0}")]
     Internal(String),
+    /// The scene's stored record failed its check on load.
+    #[error(
+        "scene {scene:?} is quarantined: its stored record {reason}; it is kept aside, and the scene is refused until it is reset"
+    )]
+    Quarantined {
+        /// The scene.
+        scene: String,
+        /// Why its record was not loaded.
+        reason: String,
+    },
 }
 
 impl RequestError {
@@ -78,6 +88,7 @@ impl RequestError {
             Self::ShuttingDown => ErrorCode::ShuttingDown,
             Self::Storage(_) => ErrorCode::Storage,
             Self::Internal(_) => ErrorCode::Internal,
+            Self::Quarantined { .. } => ErrorCode::Quarantined,
         }
     }
 }

@@ -30,6 +30,8 @@ pub struct Scenes {
     observation_wait: Duration,
     id: String,
     started: Instant,
+    /// Scenes whose stored record failed its check, and why: refused until reset.
+    quarantined: Mutex<BTreeMap<SceneId, String>>,
 }
 
 /// How the scenes are run.
@@ -58,7 +60,34 @@ async fn receive<T>(rx: oneshot::Receiver<Result<T, RequestError>>) -> Result<T,
 impl Scenes {
     /// Scenes restored from `restored`, their tasks on `tracker`.
     pub fn new(config: ScenesConfig, cx: SceneContext, tracker: TaskTracker, restored: Vec<Scene>) -> Self {
+        Self::with_quarantined(config, cx, tracker, restored, BTreeMap::new())
+    }
+
+    /// As [`Scenes::new`], with the scenes whose stored records failed their check (and
+    /// why): each is refused until reset, and announced as an `error` event.
+    pub fn with_quarantined(
+        config: ScenesConfig,
+        cx: SceneContext,
+        tracker: TaskTracker,
+        restored: Vec<Scene>,
+        quarantined: BTreeMap<SceneId, String>,
+    ) -> Self {
+        for (id, reason) in &quarantined {
+            let event = rummage_schemas::bus::Event {
+                version: PROTOCOL_VERSION,
+                scene: id.to_string(),
+                stamp_ms: super::actor::now_ms(),
+                event: rummage_schemas::bus::EventKind::Error {
+                    code: rummage_schemas::bus::ErrorCode::Quarantined,
+                    message: format!("the stored record {reason}; refused until reset"),
+                },
+            };
+            if cx.events.try_send(event).is_err() {
+                tracing::warn!("event queue full or closed; an event was dropped");
+            }
+        }
         let scenes = Self {
+            quarantined: Mutex::new(quarantined),
             handles: Mutex::new(BTreeMap::new()),
             cx,
             tracker,
@@ -93,7 +122,20 @@ impl Scenes {
         map.get(id).map(|(h, _)| h.clone())
     }
 
+    /// Refuses a quarantined scene.
+    fn not_quarantined(&self, id: &SceneId) -> Result<(), RequestError> {
+        let map = self.quarantined.lock().unwrap_or_else(|p| p.into_inner());
+        match map.get(id) {
+            Some(reason) => Err(RequestError::Quarantined {
+                scene: id.to_string(),
+                reason: reason.clone(),
+            }),
+            None => Ok(()),
+        }
+    }
+
     fn get_or_start(&self, id: &SceneId) -> Result<SceneHandle, RequestError> {
+        self.not_quarantined(id)?;
         if let Some(h) = self.existing(id) {
             return Ok(h);
         }
@@ -108,6 +150,7 @@ impl Scenes {
     }
 
     fn known(&self, id: &SceneId) -> Result<SceneHandle, RequestError> {
+        self.not_quarantined(id)?;
         self.existing(id)
             .ok_or_else(|| RequestError::UnknownScene(id.to_string()))
     }
@@ -169,6 +212,28 @@ impl Scenes {
 
     /// Forgets a scene.
     pub async fn reset(&self, id: &SceneId) -> Result<ResetReply, RequestError> {
+        let quarantined = self
+            .quarantined
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .contains_key(id);
+        if quarantined {
+            // The explicit way out: the record and its quarantined copy go.
+            self.cx
+                .store
+                .remove(id.as_str())
+                .map_err(|e| RequestError::Storage(e.to_string()))?;
+            self.quarantined
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .remove(id);
+            tracing::info!("scene {id}: quarantined record removed by reset");
+            return Ok(ResetReply {
+                version: PROTOCOL_VERSION,
+                scene: id.to_string(),
+                existed: true,
+            });
+        }
         let Some(handle) = self.existing(id) else {
             return Ok(ResetReply {
                 version: PROTOCOL_VERSION,
@@ -197,6 +262,16 @@ impl Scenes {
             scenes,
             requests: self.cx.stats.counts(),
             plan_latency_ms: self.cx.stats.latency(),
+            quarantined: self
+                .quarantined
+                .lock()
+                .unwrap_or_else(|p| p.into_inner())
+                .iter()
+                .map(|(scene, reason)| rummage_schemas::bus::QuarantinedScene {
+                    scene: scene.to_string(),
+                    reason: reason.clone(),
+                })
+                .collect(),
         }
     }
 }

@@ -308,6 +308,112 @@ mod engine_panic {
         let stored = store.get("shelf").unwrap().unwrap();
         assert_eq!((stored.observations, stored.last_sequence), (2, Some(2)));
     }
+
+    /// Flips one bit inside the stored record of `scene` (past its tag and checksum).
+    fn flip_a_bit(dir: &std::path::Path, scene: &str) {
+        use redb::ReadableTable;
+        let table: redb::TableDefinition<&str, &[u8]> = redb::TableDefinition::new("scenes");
+        let db = redb::Database::create(dir.join("scenes.redb")).unwrap();
+        let txn = db.begin_write().unwrap();
+        {
+            let mut t = txn.open_table(table).unwrap();
+            let mut bytes = t.get(scene).unwrap().unwrap().value().to_vec();
+            let at = bytes.len() / 2;
+            bytes[at] ^= 0x10;
+            t.insert(scene, bytes.as_slice()).unwrap();
+        }
+        txn.commit().unwrap();
+    }
+
+    /// A record whose bytes changed is caught by its checksum, kept aside, reported, and
+    /// its scene refused until an explicit reset; nothing overwrites it meanwhile.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn issue_17_a_corrupted_record_is_quarantined_until_reset() {
+        let dir = tempfile::tempdir().unwrap();
+        {
+            let store = SceneStore::open(dir.path()).unwrap();
+            let scene = crate::daemon::Scene::new("shelf");
+            let mut scene = scene;
+            let limits = ObservationLimits::default();
+            scene.observe(&observation(1), &limits).unwrap();
+            store.put(&scene.record().unwrap()).unwrap();
+        }
+        flip_a_bit(dir.path(), "shelf");
+
+        let store = Arc::new(SceneStore::open(dir.path()).unwrap());
+        let loaded = store.load_all().unwrap();
+        let reason = match loaded.as_slice() {
+            [Err(u)] => {
+                assert_eq!(u.scene, "shelf");
+                assert!(
+                    matches!(u.reason, crate::store::RecordError::Checksum { .. }),
+                    "{:?}",
+                    u.reason
+                );
+                u.reason.to_string()
+            }
+            other => panic!("expected one unreadable record, got {other:?}"),
+        };
+        store.quarantine("shelf").unwrap();
+        let kept = store.quarantined("shelf").unwrap().expect("kept aside");
+
+        let (events, mut events_rx) = tokio::sync::mpsc::channel(64);
+        let cx = SceneContext {
+            store: store.clone(),
+            stats: Arc::new(Stats::default()),
+            events,
+            limits: ObservationLimits::default(),
+            shutdown: CancellationToken::new(),
+            cpu: Arc::new(tokio::sync::Semaphore::new(2)),
+            observe_hook: None,
+        };
+        let config = ScenesConfig {
+            id: "test".into(),
+            mailbox: 8,
+            max_scenes: 4,
+            observation_wait: Duration::from_secs(30),
+        };
+        let id = SceneId::new("shelf").unwrap();
+        let scenes = Scenes::with_quarantined(
+            config,
+            cx,
+            TaskTracker::new(),
+            Vec::new(),
+            std::collections::BTreeMap::from([(id.clone(), reason)]),
+        );
+        let event = events_rx.try_recv().expect("an error event");
+        assert!(
+            matches!(
+                event.event,
+                rummage_schemas::bus::EventKind::Error {
+                    code: rummage_schemas::bus::ErrorCode::Quarantined,
+                    ..
+                }
+            ),
+            "{event:?}"
+        );
+        assert_eq!(scenes.status().quarantined.len(), 1);
+        let refused = scenes.observe(&id, observation(2)).unwrap_err();
+        assert!(matches!(refused, RequestError::Quarantined { .. }), "{refused:?}");
+        assert!(matches!(
+            scenes.world(&id, false).await,
+            Err(RequestError::Quarantined { .. })
+        ));
+        assert_eq!(
+            store.quarantined("shelf").unwrap().as_ref(),
+            Some(&kept),
+            "never overwritten"
+        );
+
+        let reset = scenes.reset(&id).await.unwrap();
+        assert!(reset.existed);
+        assert!(scenes.status().quarantined.is_empty());
+        assert_eq!(store.quarantined("shelf").unwrap(), None);
+        Scenes::outcome(scenes.observe(&id, observation(3)).unwrap())
+            .await
+            .unwrap();
+        assert_eq!(store.get("shelf").unwrap().unwrap().last_sequence, Some(3));
+    }
 }
 
 /// The daemon's default observation limits are the engine's (the simulator and

@@ -2,4 +2,4 @@
 
 mod scenes;
 
-pub use scenes::{SceneStore, StoreError, Unreadable};
+pub use scenes::{RecordError, SceneStore, StoreError, Unreadable};

@@ -9,6 +9,56 @@ use rummage_schemas::store::{SceneRecord, SceneRecordV1, SceneRecordV2};
 use rummage_schemas::{Encoding, decode, encode};
 
 const SCENES: TableDefinition<&str, &[u8]> = TableDefinition::new("scenes");
+/// Records that failed their check on load, kept aside exactly as they were read.
+const QUARANTINE: TableDefinition<&str, &[u8]> = TableDefinition::new("quarantine");
+
+/// The first bytes of a checksummed record: this tag, then the CRC-32 (IEEE, little-endian)
+/// of the rest, then the bincode record. Records written before checksums have no tag.
+const CHECKED: &[u8; 4] = b"RCK1";
+
+/// `payload` framed with [`CHECKED`] and its CRC-32.
+fn framed(payload: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(payload.len() + 8);
+    out.extend_from_slice(CHECKED);
+    out.extend_from_slice(&crc32fast::hash(payload).to_le_bytes());
+    out.extend_from_slice(payload);
+    out
+}
+
+/// Why a stored record was not loaded.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    /// The checksum does not match: the bytes changed after they were written.
+    #[error("checksum mismatch (stored {stored:08x}, computed {computed:08x})")]
+    Checksum {
+        /// The CRC-32 stored with the record.
+        stored: u32,
+        /// The CRC-32 of the bytes read.
+        computed: u32,
+    },
+    /// The record is too short to hold its checksum.
+    #[error("truncated record ({0} bytes)")]
+    Truncated(usize),
+    /// The bytes check out but do not decode as any known layout.
+    #[error("undecodable record: {0}")]
+    Decode(#[from] rummage_schemas::CodecError),
+}
+
+/// A stored value: checked (and then decoded) when it carries a checksum, decoded as an
+/// older unchecked record when it does not.
+fn decode_stored(bytes: &[u8]) -> Result<SceneRecord, RecordError> {
+    let Some(rest) = bytes.strip_prefix(CHECKED) else {
+        return Ok(decode_record(bytes)?);
+    };
+    let (crc, payload) = rest
+        .split_first_chunk::<4>()
+        .ok_or(RecordError::Truncated(bytes.len()))?;
+    let (stored, computed) = (u32::from_le_bytes(*crc), crc32fast::hash(payload));
+    if stored != computed {
+        return Err(RecordError::Checksum { stored, computed });
+    }
+    Ok(decode_record(payload)?)
+}
 
 /// Why the state directory could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -43,13 +93,13 @@ fn db_error(e: impl std::fmt::Display) -> StoreError {
     StoreError::Database(e.to_string())
 }
 
-/// A stored record that no longer decodes: its scene and why.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// A stored record that failed its check or no longer decodes: its scene and why.
+#[derive(Debug)]
 pub struct Unreadable {
     /// The scene.
     pub scene: String,
     /// Why.
-    pub reason: String,
+    pub reason: RecordError,
 }
 
 /// A stored record: the current layout, the one before outcomes were kept per action, or
@@ -137,6 +187,7 @@ impl SceneStore {
         let db = open_guarded(&path)?;
         let txn = db.begin_write().map_err(db_error)?;
         txn.open_table(SCENES).map_err(db_error)?;
+        txn.open_table(QUARANTINE).map_err(db_error)?;
         txn.commit().map_err(db_error)?;
         Ok(Self { db, path })
     }
@@ -148,7 +199,7 @@ impl SceneStore {
 
     /// Writes one scene's record, durably.
     pub fn put(&self, record: &SceneRecord) -> Result<(), StoreError> {
-        let bytes = encode(record, Encoding::Bincode)?;
+        let bytes = framed(&encode(record, Encoding::Bincode)?);
         let txn = self.db.begin_write().map_err(db_error)?;
         {
             let mut table = txn.open_table(SCENES).map_err(db_error)?;
@@ -159,12 +210,14 @@ impl SceneStore {
         txn.commit().map_err(db_error)
     }
 
-    /// Forgets a scene; whether it was stored.
+    /// Forgets a scene, its quarantined record too; whether it was stored.
     pub fn remove(&self, scene: &str) -> Result<bool, StoreError> {
         let txn = self.db.begin_write().map_err(db_error)?;
         let existed = {
             let mut table = txn.open_table(SCENES).map_err(db_error)?;
-            table.remove(scene).map_err(db_error)?.is_some()
+            let mut quarantine = txn.open_table(QUARANTINE).map_err(db_error)?;
+            let quarantined = quarantine.remove(scene).map_err(db_error)?.is_some();
+            table.remove(scene).map_err(db_error)?.is_some() || quarantined
         };
         txn.commit().map_err(db_error)?;
         Ok(existed)
@@ -177,7 +230,33 @@ impl SceneStore {
         let Some(value) = table.get(scene).map_err(db_error)? else {
             return Ok(None);
         };
-        Ok(Some(decode_record(value.value())?))
+        decode_stored(value.value())
+            .map(Some)
+            .map_err(|e| StoreError::Database(format!("scene {scene}: {e}")))
+    }
+
+    /// Keeps the stored bytes of `scene` aside in the quarantine table, exactly as they
+    /// are: a record already quarantined is never overwritten. The scene's record stays
+    /// where it is (the daemon refuses the scene until it is reset).
+    pub fn quarantine(&self, scene: &str) -> Result<(), StoreError> {
+        let txn = self.db.begin_write().map_err(db_error)?;
+        {
+            let table = txn.open_table(SCENES).map_err(db_error)?;
+            let mut quarantine = txn.open_table(QUARANTINE).map_err(db_error)?;
+            let bytes = table.get(scene).map_err(db_error)?.map(|v| v.value().to_vec());
+            let already = quarantine.get(scene).map_err(db_error)?.is_some();
+            if let (Some(bytes), false) = (bytes, already) {
+                quarantine.insert(scene, bytes.as_slice()).map_err(db_error)?;
+            }
+        }
+        txn.commit().map_err(db_error)
+    }
+
+    /// The quarantined bytes of `scene`, if any.
+    pub fn quarantined(&self, scene: &str) -> Result<Option<Vec<u8>>, StoreError> {
+        let txn = self.db.begin_read().map_err(db_error)?;
+        let table = txn.open_table(QUARANTINE).map_err(db_error)?;
+        Ok(table.get(scene).map_err(db_error)?.map(|v| v.value().to_vec()))
     }
 
     /// Every stored record; records that no longer decode are returned as errors, by scene.
@@ -188,10 +267,7 @@ impl SceneStore {
         for entry in table.iter().map_err(db_error)? {
             let (key, value) = entry.map_err(db_error)?;
             let scene = key.value().to_string();
-            out.push(decode_record(value.value()).map_err(|e| Unreadable {
-                scene,
-                reason: e.to_string(),
-            }));
+            out.push(decode_stored(value.value()).map_err(|reason| Unreadable { scene, reason }));
         }
         Ok(out)
     }
