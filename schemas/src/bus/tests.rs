@@ -210,3 +210,21 @@ fn issue_16_a_plan_request_without_a_strategy_is_adaptive_and_belief_is_spelled_
     assert_eq!(bytes.last(), Some(&1), "the variant index, last");
     assert_eq!(decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(), belief);
 }
+
+#[test]
+fn issue_17_a_nan_token_or_a_trailing_comma_is_malformed_not_versionless() {
+    for bad in [
+        &br#"{"version":3,"sequence":NaN}"#[..],
+        br#"{"version":3,"sequence":1,}"#,
+        br#"{"version":3,"sequence":"#,
+    ] {
+        assert!(
+            matches!(
+                check_version(bad, Encoding::Json),
+                Err(VersionError::Malformed { .. })
+            ),
+            "{}",
+            String::from_utf8_lossy(bad)
+        );
+    }
+}

@@ -58,7 +58,7 @@ pub(super) async fn publish_refusal(session: &Session, scenes: &Scenes, scene: &
         stamp_ms: now_ms(),
         event: EventKind::Error {
             code: e.code(),
-            message: e.to_string(),
+            message: e.message(),
         },
     };
     publish(session, &event).await;

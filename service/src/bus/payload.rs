@@ -36,9 +36,9 @@ pub fn error_payload(e: &RequestError, encoding: Encoding) -> Vec<u8> {
     let reply = ErrorReply {
         version: PROTOCOL_VERSION,
         code: e.code(),
-        message: e.to_string(),
+        message: e.message(),
     };
-    encode(&reply, encoding).unwrap_or_else(|_| e.to_string().into_bytes())
+    encode(&reply, encoding).unwrap_or_else(|_| e.message().into_bytes())
 }
 
 /// The Zenoh encoding of a reply.

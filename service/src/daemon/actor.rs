@@ -103,7 +103,7 @@ impl Actor {
     fn refused(&self, e: RequestError) -> RequestError {
         self.emit(EventKind::Error {
             code: e.code(),
-            message: e.to_string(),
+            message: e.message(),
         });
         e
     }

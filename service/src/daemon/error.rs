@@ -48,6 +48,14 @@ pub enum RequestError {
     /// The scene's mailbox is full.
     #[error("scene {0:?} is busy (its mailbox is full); try again")]
     Busy(String),
+    /// The daemon already holds its most scenes, and this one is new.
+    #[error("scene {scene:?} is refused: the daemon holds its maximum of {max} scenes")]
+    TooManyScenes {
+        /// The new scene.
+        scene: String,
+        /// `limits.max_scenes`.
+        max: usize,
+    },
     /// The daemon is shutting down.
     #[error("the daemon is shutting down")]
     ShuttingDown,
@@ -69,7 +77,25 @@ pub enum RequestError {
     },
 }
 
+/// The longest message an error reply or event carries, bytes: an error quotes bad input
+/// (a decode error, say), and the input may be a megabyte.
+pub const MAX_MESSAGE_BYTES: usize = 512;
+
 impl RequestError {
+    /// What the error says, at most [`MAX_MESSAGE_BYTES`] (then cut at a character boundary
+    /// and marked with how much was left out): what error replies and events carry.
+    pub fn message(&self) -> String {
+        let full = self.to_string();
+        if full.len() <= MAX_MESSAGE_BYTES {
+            return full;
+        }
+        let mut end = MAX_MESSAGE_BYTES;
+        while !full.is_char_boundary(end) {
+            end -= 1;
+        }
+        format!("{}... ({} bytes more)", &full[..end], full.len() - end)
+    }
+
     /// Its wire code.
     pub fn code(&self) -> ErrorCode {
         match self {
@@ -84,11 +110,44 @@ impl RequestError {
             Self::ObservationTimeout { .. } => ErrorCode::ObservationTimeout,
             Self::Perception(_) => ErrorCode::Perception,
             Self::Deadline(_) => ErrorCode::Deadline,
-            Self::Busy(_) => ErrorCode::Busy,
+            Self::Busy(_) | Self::TooManyScenes { .. } => ErrorCode::Busy,
             Self::ShuttingDown => ErrorCode::ShuttingDown,
             Self::Storage(_) => ErrorCode::Storage,
             Self::Internal(_) => ErrorCode::Internal,
             Self::Quarantined { .. } => ErrorCode::Quarantined,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn issue_17_an_error_quotes_at_most_a_short_prefix_of_bad_input() {
+        let huge = "é".repeat(600_000);
+        let e = RequestError::Decode(format!("invalid type: string {huge:?}"));
+        let message = e.message();
+        assert!(message.len() <= MAX_MESSAGE_BYTES + 40, "{} bytes", message.len());
+        assert!(
+            message.ends_with("bytes more)"),
+            "{}",
+            &message[message.len() - 30..]
+        );
+        let short = RequestError::Busy("shelf".into());
+        assert_eq!(short.message(), short.to_string());
+    }
+
+    #[test]
+    fn issue_17_the_scene_table_being_full_reads_as_such() {
+        let e = RequestError::TooManyScenes {
+            scene: "legit".into(),
+            max: 3,
+        };
+        assert_eq!(
+            e.message(),
+            "scene \"legit\" is refused: the daemon holds its maximum of 3 scenes"
+        );
+        assert_eq!(e.code(), ErrorCode::Busy);
     }
 }

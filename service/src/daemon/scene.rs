@@ -222,6 +222,14 @@ impl Scene {
             }
         }
         moves.extend(put.manual.iter().map(|m| (m.object, m.to.clone())));
+        // Every pose from outside is checked before anything is applied (nothing above has
+        // changed the scene yet).
+        if let Some(extent) = self.engine.mapped().map(|m| m.extent) {
+            let reached = put.outcomes.iter().filter_map(|o| o.reached.as_ref());
+            for pose in moves.iter().map(|(_, to)| to).chain(reached) {
+                check_reported_pose(pose, extent)?;
+            }
+        }
         let moves: Vec<ObjectMove> = moves
             .iter()
             .map(|(object, to)| ObjectMove {
@@ -330,4 +338,26 @@ impl Scene {
             executed_actions: record.executed_actions.clone(),
         })
     }
+}
+
+/// How far outside the support's extent a reported pose may lie, metres.
+pub const REPORTED_POSE_MARGIN: f32 = 0.25;
+
+/// A pose an executed report gives (where an object went, or was left): finite, and on the
+/// support's extent grown by [`REPORTED_POSE_MARGIN`].
+fn check_reported_pose(
+    pose: &rummage_schemas::plan::PlanarPose,
+    extent: (Point2, Point2),
+) -> Result<(), RequestError> {
+    let [x, y, z] = pose.position;
+    let finite = [x, y, z, pose.yaw].iter().all(|v| v.is_finite());
+    let m = REPORTED_POSE_MARGIN;
+    let (lo, hi) = extent;
+    if !finite || x < lo.x - m || x > hi.x + m || y < lo.y - m || y > hi.y + m || z.abs() > m {
+        return Err(RequestError::InvalidParameter(format!(
+            "reported pose {:?} yaw {} is not a finite pose within {m} m of the support ({:.3}..{:.3}, {:.3}..{:.3})",
+            pose.position, pose.yaw, lo.x, hi.x, lo.y, hi.y
+        )));
+    }
+    Ok(())
 }

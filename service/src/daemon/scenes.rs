@@ -141,10 +141,10 @@ impl Scenes {
         }
         let count = self.handles.lock().unwrap_or_else(|p| p.into_inner()).len();
         if count >= self.max_scenes {
-            return Err(RequestError::Busy(format!(
-                "{id}: the daemon holds its maximum of {} scenes",
-                self.max_scenes
-            )));
+            return Err(RequestError::TooManyScenes {
+                scene: id.to_string(),
+                max: self.max_scenes,
+            });
         }
         Ok(self.start(id.clone(), Scene::new(id.as_str())))
     }

@@ -170,6 +170,44 @@ fn issue_14_a_repeated_report_changes_nothing_and_a_manual_move_is_always_applie
 }
 
 #[test]
+fn issue_17_reported_poses_that_are_not_finite_or_far_off_the_support_are_refused() {
+    let mut scene = planned_scene();
+    let before = scene.record();
+    let bad = |position: [f32; 3], yaw: f32| PlanarPose { position, yaw };
+    for to in [
+        bad([f32::NAN, 0.2, 0.0], 0.0),
+        bad([0.1, f32::INFINITY, 0.0], 0.0),
+        bad([1e38, 0.2, 0.0], 0.0),
+        bad([0.1, 0.2, 0.0], f32::NEG_INFINITY),
+    ] {
+        let manual = ManualMove {
+            object: 1,
+            to: to.clone(),
+        };
+        let e = scene.executed(&report(1, Vec::new(), vec![manual])).unwrap_err();
+        assert!(
+            matches!(e, super::RequestError::InvalidParameter(_)),
+            "{to:?}: {e:?}"
+        );
+        let mut reached = outcome(0);
+        reached.succeeded = false;
+        reached.reached = Some(to.clone());
+        let e = scene.executed(&report(1, vec![reached], Vec::new())).unwrap_err();
+        assert!(
+            matches!(e, super::RequestError::InvalidParameter(_)),
+            "{to:?}: {e:?}"
+        );
+    }
+    assert_eq!(scene.record(), before, "nothing applied, nothing stored");
+    // A pose on the support still goes through.
+    let manual = ManualMove {
+        object: 1,
+        to: pose(0.3, 0.4),
+    };
+    assert_eq!(scene.executed(&report(1, Vec::new(), vec![manual])), Ok(1));
+}
+
+#[test]
 fn issue_14_outcomes_for_another_plan_or_action_are_refused() {
     let mut scene = planned_scene();
     assert!(scene.executed(&report(2, vec![outcome(0)], Vec::new())).is_err());
