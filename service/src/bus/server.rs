@@ -172,6 +172,10 @@ pub async fn serve(
     })
 }
 
+/// The largest executed report accepted, bytes: [`crate::daemon::MAX_REPORT_MOVES`] moves
+/// in JSON fit in well under this.
+pub const MAX_EXECUTED_BYTES: usize = 256 << 10;
+
 async fn on_put(
     scenes: &Arc<Scenes>,
     session: &Session,
@@ -192,6 +196,12 @@ async fn on_put(
         SceneKey::Observation => decode_request::<ObservationPut>(&bytes, enc)
             .and_then(|put| scenes.observe(&scene, put))
             .map(|pending| count_refusal(scenes, tasks, pending)),
+        SceneKey::Executed if bytes.len() > MAX_EXECUTED_BYTES => {
+            Err(RequestError::InvalidParameter(format!(
+                "an executed report of {} bytes is over the {MAX_EXECUTED_BYTES}-byte limit",
+                bytes.len()
+            )))
+        }
         SceneKey::Executed => decode_request::<ExecutedPut>(&bytes, enc)
             .and_then(|put| scenes.executed(&scene, put))
             .map(|pending| count_refusal(scenes, tasks, pending)),

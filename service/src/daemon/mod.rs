@@ -14,7 +14,7 @@ pub use actor::now_ms;
 pub use args::{DaemonArgs, config_toml};
 pub use error::RequestError;
 pub use rummage_engine::scene::{Integrated, ObservationLimits, PlanJob};
-pub use scene::Scene;
+pub use scene::{MAX_REPORT_MOVES, Scene};
 pub(crate) use scenes::ScenesConfig;
 pub use scenes::{Pending, Scenes};
 pub(crate) use stats::Stats;

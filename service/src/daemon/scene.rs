@@ -174,6 +174,12 @@ impl Scene {
         if !self.is_mapped() {
             return Err(RequestError::UnknownScene(self.id.clone()));
         }
+        let moves_reported = put.outcomes.len() + put.manual.len();
+        if moves_reported > MAX_REPORT_MOVES {
+            return Err(RequestError::InvalidParameter(format!(
+                "an executed report holds at most {MAX_REPORT_MOVES} outcomes and manual moves (got {moves_reported})"
+            )));
+        }
         let mut moves: Vec<(u32, PlanarPose)> = Vec::new();
         let mut failed = Vec::new();
         let mut applied = if self.executed_iteration == Some(put.iteration) {
@@ -339,6 +345,10 @@ impl Scene {
         })
     }
 }
+
+/// The most outcomes and manual moves one executed report may hold (a plan has a few
+/// actions; a person moves a few objects).
+pub const MAX_REPORT_MOVES: usize = 1024;
 
 /// How far outside the support's extent a reported pose may lie, metres.
 pub const REPORTED_POSE_MARGIN: f32 = 0.25;

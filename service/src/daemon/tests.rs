@@ -208,6 +208,21 @@ fn issue_17_reported_poses_that_are_not_finite_or_far_off_the_support_are_refuse
 }
 
 #[test]
+fn issue_17_a_report_of_too_many_moves_is_refused_before_any_work() {
+    let mut scene = planned_scene();
+    let before = scene.record();
+    let manual: Vec<ManualMove> = (0..super::scene::MAX_REPORT_MOVES + 1)
+        .map(|_| ManualMove {
+            object: 1,
+            to: pose(0.3, 0.4),
+        })
+        .collect();
+    let e = scene.executed(&report(1, Vec::new(), manual)).unwrap_err();
+    assert!(matches!(e, super::RequestError::InvalidParameter(_)), "{e:?}");
+    assert_eq!(scene.record(), before);
+}
+
+#[test]
 fn issue_14_outcomes_for_another_plan_or_action_are_refused() {
     let mut scene = planned_scene();
     assert!(scene.executed(&report(2, vec![outcome(0)], Vec::new())).is_err());
