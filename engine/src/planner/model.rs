@@ -80,6 +80,19 @@ pub trait ExplorationModel {
     /// The default horizon cap of the adaptive search: the number of known objects + 1.
     fn default_horizon_cap(&self, belief: &Self::Belief) -> usize;
 
+    /// The probability mass of the units `after` knows and `before` did not: by default
+    /// each unit counts one ([`ExplorationModel::gain`]). A model whose units are not
+    /// equally likely to pay off (a target sample deep in hidden space may still be behind
+    /// an unseen object) weighs them.
+    fn mass(&self, before: &Self::Belief, after: &Self::Belief) -> f64 {
+        self.gain(before, after) as f64
+    }
+
+    /// The mass any number of actions could still reveal from `belief`.
+    fn reachable_mass(&self, belief: &Self::Belief) -> f64 {
+        self.gain_bound(belief, usize::MAX) as f64
+    }
+
     /// A chain of at most `max_moves` actions that reveals something, built by reasoning
     /// over what hides what and what stands in whose way, for when the search within its
     /// horizon found nothing. The default knows no such reasoning.

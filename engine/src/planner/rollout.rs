@@ -91,16 +91,16 @@ fn greedy_step<M: ExplorationModel>(
     root: &M::Belief,
     belief: &M::Belief,
     actions: &mut Vec<M::Action>,
-) -> Option<(M::Belief, Gain)> {
+) -> Option<(M::Belief, f64)> {
+    let _ = root;
     actions.clear();
     model.actions(belief, actions);
-    let before = model.gain(root, belief);
-    let mut best: Option<(M::Belief, Gain)> = None;
+    let mut best: Option<(M::Belief, f64)> = None;
     for action in actions.iter() {
         let child = model.predict(belief, action);
-        let gain = model.gain(root, &child);
-        if gain > before && best.as_ref().is_none_or(|b| gain > b.1) {
-            best = Some((child, gain));
+        let mass = model.mass(belief, &child);
+        if mass > 0.0 && best.as_ref().is_none_or(|b| mass > b.1) {
+            best = Some((child, mass));
         }
     }
     best
@@ -141,7 +141,7 @@ pub fn plan_by_rollout<M: ExplorationModel>(
     first.sort_by_key(|c| (std::cmp::Reverse(c.2), std::cmp::Reverse(c.3)));
     first.truncate(ROLLOUT_CANDIDATES);
     // Shares of what any number of moves could reveal.
-    let reachable = model.gain_bound(root, usize::MAX).max(1) as f64;
+    let reachable = model.reachable_mass(root).max(1e-9);
     let mut scratch = Vec::new();
     let mut best: Option<(f64, usize)> = None;
     let mut expansions = 0u64;
@@ -149,7 +149,8 @@ pub fn plan_by_rollout<M: ExplorationModel>(
         if limits.exhausted(expansions) && best.is_some() {
             break;
         }
-        let mut found = *gain as f64 / reachable;
+        let mut found = model.mass(root, child) / reachable;
+        let _ = gain;
         let mut cost = 1.0;
         let mut at = child.clone();
         for _ in 0..ROLLOUT_DEPTH {
@@ -157,11 +158,11 @@ pub fn plan_by_rollout<M: ExplorationModel>(
                 break;
             }
             expansions += 1;
-            let Some((next, total)) = greedy_step(model, root, &at, &mut scratch) else {
+            let Some((next, more)) = greedy_step(model, root, &at, &mut scratch) else {
                 break;
             };
             cost += 1.0 - found;
-            found = total as f64 / reachable;
+            found += more / reachable;
             at = next;
         }
         cost += (1.0 - found).max(0.0) * UNSEEN_COST;

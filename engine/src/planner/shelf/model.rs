@@ -47,6 +47,9 @@ pub struct ShelfModel {
     pub(super) extent: (Point2, Point2),
     pub(super) clearance: f32,
     pub(super) placement_gap: f32,
+    /// Per sample, the chance that revealing it shows the target if it is there: no
+    /// unseen object stands across its depth in the hidden space.
+    weights: Vec<f64>,
     model_from_camera: crate::math::Isometry3,
     root: ShelfBelief,
 }
@@ -93,7 +96,14 @@ impl ShelfModel {
         }
         let mut groups: Vec<(ObjectMask, Vec<u32>)> = groups.into_iter().collect();
         groups.sort_unstable_by_key(|g| g.0);
+        let per_metre = params.hidden_density_per_m.max(0.0);
+        let weights = samples
+            .depth
+            .iter()
+            .map(|&d| (-per_metre * f64::from(d.max(0.0))).exp())
+            .collect();
         let mut model = Self {
+            weights,
             groups,
             objects: scene.objects.clone(),
             samples,
@@ -361,6 +371,29 @@ impl ExplorationModel for ShelfModel {
 
     fn default_horizon_cap(&self, _b: &ShelfBelief) -> usize {
         self.objects.len() + 1
+    }
+
+    fn mass(&self, before: &ShelfBelief, after: &ShelfBelief) -> f64 {
+        let mut mass = 0.0;
+        for (w, (a, b)) in after.revealed.iter().zip(&before.revealed).enumerate() {
+            let mut new = a & !b;
+            while new != 0 {
+                let s = w * 64 + new.trailing_zeros() as usize;
+                mass += self.weights.get(s).copied().unwrap_or(1.0);
+                new &= new - 1;
+            }
+        }
+        mass
+    }
+
+    fn reachable_mass(&self, b: &ShelfBelief) -> f64 {
+        (0..self.samples.len())
+            .filter(|&s| {
+                let (w, bit) = (s / 64, 1u64 << (s % 64));
+                b.revealed[w] & bit == 0 && self.revealable[w] & bit != 0
+            })
+            .map(|s| self.weights[s])
+            .sum()
     }
 
     fn chain(&self, b: &ShelfBelief, max_moves: usize) -> Option<Vec<ShelfMove>> {

@@ -26,6 +26,9 @@ pub struct TargetSamples {
     /// Something that never moves (walls, unexplained occupied voxels) or the image's edge
     /// hides it: no plan can reveal it.
     pub static_hidden: Vec<bool>,
+    /// How deep in the hidden space each sample's centre lies: its distance to the nearest
+    /// floor column seen free, metres (what an unseen object could stand across).
+    pub depth: Vec<f32>,
     /// Per sample: its points' image bounds (normalised x/z, y/z: min u, max u, min v,
     /// max v) and its farthest point's depth, to skip samples a box cannot hide.
     pub(super) bounds: Vec<[f32; 5]>,
@@ -498,7 +501,12 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         points.push(pts);
     }
     let index = ImageIndex::new(&bounds, &static_hidden);
+    let depth = footprints
+        .iter()
+        .map(|f| columns.at(&distance, &f.center))
+        .collect();
     TargetSamples {
+        depth,
         footprints,
         points,
         occluders,

@@ -120,6 +120,11 @@ pub struct ShelfParams {
     /// frame. The target samples are then this one pose; `None` (the default) samples the
     /// hidden space.
     pub known_target: Option<Rectangle>,
+    /// The belief planner's prior of unseen objects, per metre of hidden floor: a target
+    /// sample `d` metres from the nearest floor seen free pays off, once revealed, with
+    /// probability `exp(-hidden_density_per_m * d)` (an unseen object may stand across
+    /// that stretch). 0: every sample counts alike.
+    pub hidden_density_per_m: f64,
 }
 
 impl Default for ShelfParams {
@@ -134,6 +139,7 @@ impl Default for ShelfParams {
             placement_gap: 0.025,
             push_steps: vec![0.05, 0.1, 0.15, 0.2, 0.3],
             known_target: None,
+            hidden_density_per_m: 0.0,
         }
     }
 }

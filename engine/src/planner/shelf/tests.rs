@@ -687,3 +687,30 @@ fn issue_16_a_scene_that_needs_a_four_move_chain_is_solved() {
         assert!(plan.info_gain > 0.0);
     });
 }
+
+#[test]
+fn issue_16_a_hidden_object_prior_weighs_deep_samples_less() {
+    let one = vec![object(0, 0.0, 0.55, 0.12, 0.06, 0.2, true)];
+    let flat = params(2000);
+    let dense = ShelfParams {
+        hidden_density_per_m: 10.0,
+        ..params(2000)
+    };
+    let (uniform, weighted) = with_scene(one, |scene| {
+        let mass = |p: &ShelfParams| {
+            let model = ShelfModel::new(scene, p);
+            let mut actions = Vec::new();
+            model.actions(model.root(), &mut actions);
+            let child = model.predict(model.root(), &actions[0]);
+            (
+                model.gain(model.root(), &child) as f64,
+                model.mass(model.root(), &child),
+                model.reachable_mass(model.root()),
+            )
+        };
+        (mass(&flat), mass(&dense))
+    });
+    assert_eq!(uniform.0, uniform.1, "no prior: every sample counts one");
+    assert!(weighted.1 < 0.9 * weighted.0, "{weighted:?}");
+    assert!(weighted.1 <= weighted.2 + 1e-9);
+}
