@@ -63,6 +63,19 @@ struct Solved {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 struct OverBudget;
 
+/// Why [`GridBeliefPlanner::plan`] has no moves to give.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum NoBeliefPlan {
+    /// Nothing is unknown.
+    Explored,
+    /// No move is valid.
+    NoMovesLeft,
+    /// Moves are valid, but nothing any sequence reaches reveals anything.
+    NoUsefulMoves,
+    /// The solve needed more beliefs than the cap.
+    OverBudget,
+}
+
 /// The belief planner of one grid exploration: it knows the object count, and keeps every
 /// belief it has solved.
 #[derive(Debug, Clone)]
@@ -125,15 +138,12 @@ impl GridBeliefPlanner {
     }
 
     /// The plan from `belief`: deterministic moves to the best revealing move, and it.
-    pub fn plan(&mut self, belief: &GridBelief) -> Result<Vec<GridMove>, PlanDecision<GridMove>> {
+    pub fn plan(&mut self, belief: &GridBelief) -> Result<Vec<GridMove>, NoBeliefPlan> {
         if self.model.unknown(belief) == 0 {
-            return Err(PlanDecision::Explored);
+            return Err(NoBeliefPlan::Explored);
         }
         if self.solve(*belief).is_err() {
-            return Err(PlanDecision::NoInformativeSequence {
-                max_horizon: 0,
-                expansions: self.solved.len() as u64,
-            });
+            return Err(NoBeliefPlan::OverBudget);
         }
         let mut actions = Vec::new();
         let mut at = *belief;
@@ -154,11 +164,10 @@ impl GridBeliefPlanner {
         if actions.is_empty() {
             let mut any = Vec::new();
             self.model.actions(belief, &mut any);
-            let expansions = self.solved.len() as u64;
             return Err(if any.is_empty() {
-                PlanDecision::NoMovesLeft
+                NoBeliefPlan::NoMovesLeft
             } else {
-                PlanDecision::NoUsefulMoves { expansions }
+                NoBeliefPlan::NoUsefulMoves
             });
         }
         Ok(actions)
@@ -347,7 +356,7 @@ impl Policy<GridModel> for GridBeliefPlanner {
                     truncated: false,
                 })
             }
-            Err(PlanDecision::NoInformativeSequence { .. }) => {
+            Err(NoBeliefPlan::OverBudget) => {
                 // Over the belief cap: this step is Algorithm 1's.
                 self.fallbacks += 1;
                 let mut adaptive = Strategy::Adaptive {
@@ -356,7 +365,11 @@ impl Policy<GridModel> for GridBeliefPlanner {
                 };
                 adaptive.decide(model, belief, limits, rng)
             }
-            Err(other) => other,
+            Err(NoBeliefPlan::Explored) => PlanDecision::Explored,
+            Err(NoBeliefPlan::NoMovesLeft) => PlanDecision::NoMovesLeft,
+            Err(NoBeliefPlan::NoUsefulMoves) => PlanDecision::NoUsefulMoves {
+                expansions: self.solved.len() as u64,
+            },
         }
     }
 }
