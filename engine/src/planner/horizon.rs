@@ -75,6 +75,33 @@ pub struct Plan<A> {
     pub truncated: bool,
 }
 
+impl<A: Clone> Plan<A> {
+    /// A plan of `actions` from `root`, its prefix gains predicted by `model` (for planners
+    /// that choose a sequence without scoring its prefixes on the way).
+    pub fn predicted<M: ExplorationModel<Action = A>>(
+        model: &M,
+        root: &M::Belief,
+        actions: Vec<A>,
+        expansions: u64,
+    ) -> Self {
+        let mut at = root.clone();
+        let prefix_gains = actions
+            .iter()
+            .map(|a| {
+                at = model.predict(&at, a);
+                model.gain(root, &at)
+            })
+            .collect();
+        Self {
+            horizon: actions.len(),
+            actions,
+            prefix_gains,
+            expansions,
+            truncated: false,
+        }
+    }
+}
+
 impl<A> Plan<A> {
     /// Predicted gain of the whole plan.
     pub fn gain(&self) -> Gain {

@@ -58,21 +58,7 @@ fn plan_chain<M: ExplorationModel>(
         return decision;
     }
     if let Some(actions) = model.chain(root, CHAIN_MOVES) {
-        let mut at = root.clone();
-        let prefix_gains = actions
-            .iter()
-            .map(|a| {
-                at = model.predict(&at, a);
-                model.gain(root, &at)
-            })
-            .collect();
-        return PlanDecision::Plan(Plan {
-            horizon: actions.len(),
-            actions,
-            prefix_gains,
-            expansions: 0,
-            truncated: false,
-        });
+        return PlanDecision::Plan(Plan::predicted(model, root, actions, 0));
     }
     if cap <= SHORT_HORIZON {
         return decision;
@@ -84,15 +70,13 @@ fn plan_chain<M: ExplorationModel>(
     plan(model, root, deep, limits, rng)
 }
 
-/// The best single move from `belief` by gain (ties: rank, then the model's order), with
-/// its belief and gain; `None` when no move reveals anything.
+/// The single move from `belief` that reveals the most mass (ties: the model's order),
+/// with its belief and that mass; `None` when no move reveals anything.
 fn greedy_step<M: ExplorationModel>(
     model: &M,
-    root: &M::Belief,
     belief: &M::Belief,
     actions: &mut Vec<M::Action>,
 ) -> Option<(M::Belief, f64)> {
-    let _ = root;
     actions.clear();
     model.actions(belief, actions);
     let mut best: Option<(M::Belief, f64)> = None;
@@ -145,12 +129,11 @@ pub fn plan_by_rollout<M: ExplorationModel>(
     let mut scratch = Vec::new();
     let mut best: Option<(f64, usize)> = None;
     let mut expansions = 0u64;
-    for (index, (_, child, gain, _)) in first.iter().enumerate() {
+    for (index, (_, child, _, _)) in first.iter().enumerate() {
         if limits.exhausted(expansions) && best.is_some() {
             break;
         }
         let mut found = model.mass(root, child) / reachable;
-        let _ = gain;
         let mut cost = 1.0;
         let mut at = child.clone();
         for _ in 0..ROLLOUT_DEPTH {
@@ -158,7 +141,7 @@ pub fn plan_by_rollout<M: ExplorationModel>(
                 break;
             }
             expansions += 1;
-            let Some((next, more)) = greedy_step(model, root, &at, &mut scratch) else {
+            let Some((next, more)) = greedy_step(model, &at, &mut scratch) else {
                 break;
             };
             cost += 1.0 - found;

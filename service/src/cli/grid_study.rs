@@ -96,7 +96,7 @@ pub fn run(args: &GridStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let oracle = results
         .iter()
         .find(|(s, _)| s.planner == GridPlanner::Oracle)
-        .map(|(_, counts)| counts.clone());
+        .map(|(_, counts)| counts);
     let mut lines: Vec<GridSummaryLine> = Vec::new();
     for (study, counts) in &results {
         for (index, count) in counts.iter().enumerate() {

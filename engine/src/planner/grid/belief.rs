@@ -340,21 +340,8 @@ impl Policy<GridModel> for GridBeliefPlanner {
     ) -> PlanDecision<GridMove> {
         match self.plan(belief) {
             Ok(actions) => {
-                let mut at = *belief;
-                let prefix_gains = actions
-                    .iter()
-                    .map(|a| {
-                        at = model.predict(&at, a);
-                        model.gain(belief, &at)
-                    })
-                    .collect();
-                PlanDecision::Plan(Plan {
-                    horizon: actions.len(),
-                    actions,
-                    prefix_gains,
-                    expansions: self.solved.len() as u64,
-                    truncated: false,
-                })
+                let expansions = self.solved.len() as u64;
+                PlanDecision::Plan(Plan::predicted(model, belief, actions, expansions))
             }
             Err(NoBeliefPlan::OverBudget) => {
                 // Over the belief cap: this step is Algorithm 1's.

@@ -86,19 +86,27 @@ fn a_board_with_no_way_to_see_everything_is_unsolvable() {
     ));
 }
 
-/// Runs the belief planner on `cells` and returns (actions, cells left unknown).
-fn run_belief(b: Board, cells: &[usize]) -> (usize, u64, GridBeliefPlanner) {
-    let mut world = GridWorld::new(b, cells).unwrap();
+/// Explores `world` with `planner` (default limits, 200 actions at most).
+fn explore_belief(
+    world: &mut GridWorld,
+    planner: &mut GridBeliefPlanner,
+) -> crate::planner::ExplorationReport {
     let model = *world.model();
-    let mut planner = GridBeliefPlanner::new(model, cells.len());
-    let report = explore_with(
+    explore_with(
         &model,
-        &mut world,
-        &mut planner,
+        world,
+        planner,
         SearchLimits::default(),
         200,
         &mut stream(0, &[]),
-    );
+    )
+}
+
+/// Runs the belief planner on `cells` and returns (actions, cells left unknown).
+fn run_belief(b: Board, cells: &[usize]) -> (usize, u64, GridBeliefPlanner) {
+    let mut world = GridWorld::new(b, cells).unwrap();
+    let mut planner = GridBeliefPlanner::new(*world.model(), cells.len());
+    let report = explore_belief(&mut world, &mut planner);
     assert_eq!(planner.fallbacks(), 0);
     (report.actions, report.unknown, planner)
 }
@@ -158,16 +166,8 @@ fn the_belief_planner_never_beats_the_oracle_and_explores_what_it_explores() {
 fn a_planner_over_its_belief_cap_falls_back_to_algorithm_1() {
     let b = board(3, 4);
     let mut world = GridWorld::new(b, &[2, 4, 5, 7, 8, 10]).unwrap();
-    let model = *world.model();
-    let mut planner = GridBeliefPlanner::with_max_beliefs(model, 6, 4);
-    let report = explore_with(
-        &model,
-        &mut world,
-        &mut planner,
-        SearchLimits::default(),
-        200,
-        &mut stream(0, &[]),
-    );
+    let mut planner = GridBeliefPlanner::with_max_beliefs(*world.model(), 6, 4);
+    let report = explore_belief(&mut world, &mut planner);
     assert!(planner.fallbacks() > 0);
     assert!(planner.beliefs() <= 4);
     assert_eq!(report.end, ExplorationEnd::Explored, "Algorithm 1 explores it");

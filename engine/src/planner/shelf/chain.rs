@@ -38,14 +38,7 @@ impl ShelfModel {
                 }
                 continue;
             }
-            for (k, o) in self.objects.iter().enumerate().take(MAX_OBJECTS) {
-                if b.at[k] == 0 && self.objects[j].occluded_by.contains(&o.id) {
-                    wanted |= ObjectMask::of(k);
-                }
-            }
-            for k in self.in_approach(b, j, &self.footprint(b, j)) {
-                wanted |= ObjectMask::of(k);
-            }
+            wanted |= self.holding_back(b, j);
         }
         wanted & unmoved(b)
     }

@@ -250,19 +250,26 @@ impl ShelfModel {
         let mut done = ObjectMask::EMPTY;
         while let Some(j) = (wanted & !done).first() {
             done |= ObjectMask::of(j);
-            if self.movable(b, j) {
-                continue;
-            }
-            for (k, o) in self.objects.iter().enumerate().take(MAX_OBJECTS) {
-                if b.at[k] == 0 && self.objects[j].occluded_by.contains(&o.id) {
-                    wanted |= ObjectMask::of(k);
-                }
-            }
-            for k in self.in_approach(b, j, &self.footprint(b, j)) {
-                wanted |= ObjectMask::of(k);
+            if !self.movable(b, j) {
+                wanted |= self.holding_back(b, j);
             }
         }
         wanted
+    }
+
+    /// What keeps object `j` from moving in `b`: the unmoved objects that hid part of it,
+    /// and the objects in its approach.
+    pub(super) fn holding_back(&self, b: &ShelfBelief, j: usize) -> ObjectMask {
+        let mut mask = ObjectMask::EMPTY;
+        for (k, o) in self.objects.iter().enumerate().take(MAX_OBJECTS) {
+            if b.at[k] == 0 && self.objects[j].occluded_by.contains(&o.id) {
+                mask |= ObjectMask::of(k);
+            }
+        }
+        for k in self.in_approach(b, j, &self.footprint(b, j)) {
+            mask |= ObjectMask::of(k);
+        }
+        mask
     }
 
     pub(super) fn valid(&self, b: &ShelfBelief, j: usize, p: &Placement) -> bool {

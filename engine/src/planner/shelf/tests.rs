@@ -53,11 +53,15 @@ fn with_scene<R>(objects: Vec<ShelfObject>, f: impl FnOnce(&ShelfScene) -> R) ->
 }
 
 fn plan_of(scene: &ShelfScene, p: &ShelfParams) -> ShelfPlan {
+    plan_with(scene, p, adaptive())
+}
+
+fn plan_with(scene: &ShelfScene, p: &ShelfParams, strategy: Strategy) -> ShelfPlan {
     plan_shelf(
         scene,
         p,
         &TargetSpec::of_size(p.target_size),
-        adaptive(),
+        strategy,
         SearchLimits::default(),
     )
 }
@@ -594,13 +598,7 @@ fn belief() -> Strategy {
 fn issue_16_belief_moves_the_one_object_that_hides_everything_and_looks() {
     let p = params(2000);
     let plan = with_scene(vec![object(0, 0.0, 0.55, 0.12, 0.06, 0.2, true)], |scene| {
-        plan_shelf(
-            scene,
-            &p,
-            &TargetSpec::of_size(p.target_size),
-            belief(),
-            SearchLimits::default(),
-        )
+        plan_with(scene, &p, belief())
     });
     assert_eq!(plan.status, ShelfStatus::Planned);
     assert_eq!(plan.moves.len(), 1);
@@ -610,15 +608,7 @@ fn issue_16_belief_moves_the_one_object_that_hides_everything_and_looks() {
 #[test]
 fn issue_16_belief_grows_the_horizon_when_no_single_move_reveals_anything() {
     let p = params(2000);
-    let plan = with_scene(two_in_a_line(), |scene| {
-        plan_shelf(
-            scene,
-            &p,
-            &TargetSpec::of_size(p.target_size),
-            belief(),
-            SearchLimits::default(),
-        )
-    });
+    let plan = with_scene(two_in_a_line(), |scene| plan_with(scene, &p, belief()));
     assert_eq!(plan.status, ShelfStatus::Planned);
     let moved: Vec<u32> = plan.moves.iter().map(|m| m.object).collect();
     assert_eq!(moved, vec![0, 1], "the front object first, then the one behind");
@@ -673,13 +663,7 @@ fn issue_16_a_scene_that_needs_a_four_move_chain_is_solved() {
             ShelfStatus::NoInformativePlan,
             "Algorithm 1 capped at 3"
         );
-        let plan = plan_shelf(
-            scene,
-            &p,
-            &TargetSpec::of_size(p.target_size),
-            belief(),
-            SearchLimits::default(),
-        );
+        let plan = plan_with(scene, &p, belief());
         assert_eq!(plan.status, ShelfStatus::Planned);
         let moved: Vec<u32> = plan.moves.iter().map(|m| m.object).collect();
         assert!(moved.len() >= 4, "{moved:?}");
