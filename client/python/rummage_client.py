@@ -26,6 +26,10 @@ class NoDaemon(Exception):
     """No daemon's subscription matched the scene's key within the client timeout."""
 
 
+class Untrusted(Exception):
+    """Only sessions that no daemon's token names answered; their replies were dropped."""
+
+
 class RummageError(Exception):
     """The daemon refused a request: `code` is its error code (docs/protocol.md)."""
 
@@ -152,17 +156,43 @@ class Client:
             conf.insert_json5("scouting/multicast/enabled", "false")
         self.session = zenoh.open(conf)
         self.timeout = timeout
+        self._daemon_sessions: set[str] = set()
 
     def close(self):
         self.session.close()
 
+    def _refresh_daemon_sessions(self):
+        """The Zenoh sessions the daemons' tokens name (rummage/@daemons/<id>/session/<zid>)."""
+        zids = set()
+        for reply in self.session.liveliness().get("rummage/@daemons/*/session/*",
+                                                   timeout=min(self.timeout, 2.0)):
+            if reply.ok is not None:
+                parts = str(reply.ok.key_expr).split("/")
+                if len(parts) == 5 and parts[3] == "session":
+                    zids.add(parts[4])
+        self._daemon_sessions = zids
+
     def _query(self, key: str, message: dict | None, timeout: float) -> dict:
+        """The first reply from a daemon's session: replies from any other are dropped."""
         payload = json.dumps(message).encode() if message is not None else b""
-        for reply in self.session.get(key, payload=payload, encoding=JSON, timeout=timeout):
+        untrusted, refreshed = 0, False
+        replies = self.session.get(key, payload=payload, encoding=JSON, timeout=timeout,
+                                   consolidation=zenoh.ConsolidationMode.NONE)
+        for reply in replies:
+            replier = reply.replier_id
+            zid = str(replier.zid) if replier is not None else None
+            if zid is not None and zid not in self._daemon_sessions and not refreshed:
+                refreshed = True
+                self._refresh_daemon_sessions()
+            if zid is None or zid not in self._daemon_sessions:
+                untrusted += 1
+                continue
             if reply.ok is not None:
                 return json.loads(reply.ok.payload.to_bytes())
             err = json.loads(reply.err.payload.to_bytes())
             raise RummageError(err.get("code", "unknown"), err.get("message", ""))
+        if untrusted:
+            raise Untrusted(f"{untrusted} replies on {key} came from no known daemon, and were dropped")
         raise TimeoutError(f"no daemon answered on {key} within {timeout} s")
 
     def _put(self, key: str, message: dict):

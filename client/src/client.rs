@@ -18,6 +18,7 @@ use zenoh::qos::CongestionControl;
 use crate::config::ClientConfig;
 use crate::error::ClientError;
 use crate::events::EventStream;
+use crate::trust::Daemons;
 
 /// An observation of `cloud` with sequence number `sequence`, taken now, from a fixed
 /// camera (no pose), intrinsics estimated, the automatic workspace.
@@ -53,6 +54,7 @@ fn zenoh_encoding(e: Encoding) -> zenoh::bytes::Encoding {
 pub struct Client {
     session: Session,
     config: ClientConfig,
+    daemons: std::sync::Arc<Daemons>,
 }
 
 impl Client {
@@ -60,7 +62,11 @@ impl Client {
     pub async fn connect(config: ClientConfig) -> Result<Self, ClientError> {
         let z = config.zenoh().map_err(zenoh_error)?;
         let session = zenoh::open(z).await.map_err(zenoh_error)?;
-        Ok(Self { session, config })
+        Ok(Self {
+            session,
+            config,
+            daemons: Default::default(),
+        })
     }
 
     /// The configuration it was opened with.
@@ -111,6 +117,7 @@ impl Client {
             .session
             .get(key)
             .encoding(zenoh_encoding(self.config.encoding))
+            .consolidation(zenoh::query::ConsolidationMode::None)
             .timeout(timeout);
         if let Some(p) = payload {
             get = get.payload(p);
@@ -121,18 +128,44 @@ impl Client {
             timeout_ms: timeout.as_millis() as u64,
         };
         let asked = std::time::Instant::now();
-        let reply = replies.recv_async().await.map_err(|_| {
-            // The query ended with no reply before its timeout: no queryable matched.
-            match rummage_schemas::keys::parse(key) {
-                Some((scene, _)) if asked.elapsed() + Duration::from_millis(50) < timeout => {
-                    ClientError::NoDaemon {
-                        scene: scene.to_string(),
+        // Replies come as they arrive (no consolidation): the first from a daemon's session
+        // is the answer, and any other replier is dropped.
+        let (mut untrusted, mut refreshed) = (0_usize, false);
+        let reply = loop {
+            let Ok(reply) = replies.recv_async().await else {
+                if untrusted > 0 {
+                    return Err(ClientError::Untrusted {
                         key: key.to_string(),
-                    }
+                        replies: untrusted,
+                    });
                 }
-                _ => no_reply(),
+                // The query ended with no reply before its timeout: no queryable matched.
+                return Err(match rummage_schemas::keys::parse(key) {
+                    Some((scene, _)) if asked.elapsed() + Duration::from_millis(50) < timeout => {
+                        ClientError::NoDaemon {
+                            scene: scene.to_string(),
+                            key: key.to_string(),
+                        }
+                    }
+                    _ => no_reply(),
+                });
+            };
+            let Some(zid) = reply.replier_id().map(|id| id.zid().to_string()) else {
+                untrusted += 1;
+                continue;
+            };
+            if !self.daemons.knows(&zid) && !refreshed {
+                // A daemon seen for the first time (or since restarted): look again, once.
+                refreshed = true;
+                self.daemons
+                    .refresh(&self.session, self.config.timeout.min(Duration::from_secs(2)))
+                    .await?;
             }
-        })?;
+            if self.daemons.knows(&zid) {
+                break reply;
+            }
+            untrusted += 1;
+        };
         match reply.result() {
             Ok(sample) => {
                 let encoding =

@@ -25,6 +25,15 @@ pub enum ClientError {
         /// The key expression asked.
         key: String,
     },
+    /// Only sessions that no daemon's token names answered: something else on the bus
+    /// replied in a daemon's place, and its replies were dropped.
+    #[error("{replies} replies on {key} came from no known daemon, and were dropped")]
+    Untrusted {
+        /// The key expression asked.
+        key: String,
+        /// How many replies were dropped.
+        replies: usize,
+    },
     /// The daemon refused the request.
     #[error("the daemon refused ({}): {message}", code.words())]
     Daemon {

@@ -29,6 +29,7 @@ pub mod cloud;
 mod config;
 mod error;
 mod events;
+mod trust;
 
 pub use client::{Client, observation};
 pub use config::{ClientConfig, Credentials};

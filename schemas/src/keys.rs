@@ -12,6 +12,7 @@
 //! | `rummage/<scene>/reset` | query | [`crate::bus::ResetRequest`] → [`crate::bus::ResetReply`] |
 //! | `rummage/<scene>/events` | published by the daemon | [`crate::bus::Event`] |
 //! | `rummage/@daemons/<id>` | liveliness token | none: present while the daemon runs |
+//! | `rummage/@daemons/<id>/session/<zid>` | liveliness token | none: the Zenoh session the daemon replies from |
 //! | `rummage/@daemons/<id>/status` | query | empty → [`crate::bus::DaemonStatus`] |
 //!
 //! A failed query is answered with `reply_err` carrying a [`crate::bus::ErrorReply`]. Every
@@ -217,6 +218,26 @@ pub fn daemon_token(id: &SceneId) -> String {
     format!("{DAEMONS}/{}", id.as_str())
 }
 
+/// The second liveliness token of daemon `id`, naming the Zenoh session `zid` it answers
+/// from: clients take a reply only from a session named by such a token (where the access
+/// control lets only daemons hold `rummage/@daemons/**` tokens, a robot cannot pose as a
+/// daemon).
+pub fn daemon_session_token(id: &SceneId, zid: &str) -> String {
+    format!("{DAEMONS}/{}/session/{zid}", id.as_str())
+}
+
+/// Matches every daemon's session token.
+pub fn every_daemon_session() -> String {
+    format!("{DAEMONS}/*/session/*")
+}
+
+/// The daemon id and Zenoh session id of a session token's key.
+pub fn session_of_token(key: &str) -> Option<(&str, &str)> {
+    let rest = key.strip_prefix(DAEMONS)?.strip_prefix('/')?;
+    let (id, zid) = rest.split_once("/session/")?;
+    (!id.is_empty() && !id.contains('/') && !zid.is_empty() && !zid.contains('/')).then_some((id, zid))
+}
+
 /// The status queryable of daemon `id`.
 pub fn daemon_status(id: &SceneId) -> String {
     format!("{DAEMONS}/{}/status", id.as_str())
@@ -255,6 +276,13 @@ mod tests {
         assert_eq!(daemon_status(&scene), "rummage/@daemons/fridge-1/status");
         assert_eq!(daemon_of_token("rummage/@daemons/d1"), Some("d1"));
         assert_eq!(daemon_of_token("rummage/@daemons/d1/status"), None);
+        let session = daemon_session_token(&scene, "a1b2");
+        assert_eq!(session, "rummage/@daemons/fridge-1/session/a1b2");
+        assert_eq!(session_of_token(&session), Some(("fridge-1", "a1b2")));
+        assert_eq!(daemon_of_token(&session), None);
+        assert_eq!(session_of_token("rummage/@daemons/d1"), None);
+        assert_eq!(session_of_token("rummage/@daemons/d1/session/"), None);
+        assert_eq!(session_of_token("rummage/@daemons/d1/session/a/b"), None);
     }
 
     #[test]

@@ -45,6 +45,21 @@ pub fn config(port: u16, state_dir: &Path) -> DaemonConfig {
     c
 }
 
+/// The deploy example `deploy/secure/rummaged-zenoh.json5`, written into `dir` with its
+/// dictionary file pointing at `credentials` (one `user:password` a line, also written
+/// there): the Zenoh config file of a secured daemon.
+pub fn secure_zenoh_config(dir: &Path, credentials: &str) -> PathBuf {
+    let dictionary = dir.join("credentials.txt");
+    std::fs::write(&dictionary, credentials).unwrap();
+    let example =
+        std::fs::read_to_string(crate::workspace_root().join("deploy/secure/rummaged-zenoh.json5")).unwrap();
+    let text = example.replace("/etc/rummage/credentials.txt", dictionary.to_str().unwrap());
+    assert_ne!(text, example, "the example names its dictionary file");
+    let path = dir.join("zenoh.json5");
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
 /// A daemon running in this process.
 pub struct InProcess {
     /// Cancel to stop it.

@@ -7,20 +7,9 @@
 use std::time::{Duration, Instant};
 
 use rummage_client::{Client, ClientConfig, Credentials, SceneId};
-use rummage_tests::daemon::{InProcess, config, fixture_observation, free_port, small_plan};
-use rummage_tests::workspace_root as workspace_root_path;
-
-fn secured(dir: &std::path::Path) -> std::path::PathBuf {
-    let credentials = dir.join("credentials.txt");
-    std::fs::write(&credentials, "robot:secret\nvisitor:guest\n").unwrap();
-    let example =
-        std::fs::read_to_string(workspace_root_path().join("deploy/secure/rummaged-zenoh.json5")).unwrap();
-    let text = example.replace("/etc/rummage/credentials.txt", credentials.to_str().unwrap());
-    assert_ne!(text, example, "the example names its dictionary file");
-    let path = dir.join("zenoh.json5");
-    std::fs::write(&path, text).unwrap();
-    path
-}
+use rummage_tests::daemon::{
+    InProcess, config, fixture_observation, free_port, secure_zenoh_config, small_plan,
+};
 
 fn client(endpoint: &str, credentials: Option<(&str, &str)>) -> ClientConfig {
     ClientConfig {
@@ -52,14 +41,17 @@ async fn issue_8_only_clients_with_credentials_and_rights_observe_and_plan() {
     let dir = tempfile::tempdir().unwrap();
     let port = free_port();
     let mut cfg = config(port, dir.path());
-    cfg.zenoh.config_file = Some(secured(dir.path()));
+    cfg.zenoh.config_file = Some(secure_zenoh_config(
+        dir.path(),
+        "kitchen-1:secret\nkitchen-2:other\nvisitor:guest\n",
+    ));
     let endpoint = cfg.zenoh.listen[0].clone();
     let daemon = InProcess::spawn(cfg);
 
-    let robot = client(&endpoint, Some(("robot", "secret")));
+    let robot = client(&endpoint, Some(("kitchen-1", "secret")));
     // The daemon may still be opening: the robot retries for a while.
     let started = Instant::now();
-    let scene = SceneId::new("locked").unwrap();
+    let scene = SceneId::new("kitchen-1").unwrap();
     loop {
         match plans(robot.clone(), &scene).await {
             Ok(()) => break,
@@ -76,7 +68,7 @@ async fn issue_8_only_clients_with_credentials_and_rights_observe_and_plan() {
     seen.close().await.unwrap();
     for (who, credentials) in [
         ("no credentials", None),
-        ("a wrong password", Some(("robot", "guess"))),
+        ("a wrong password", Some(("kitchen-1", "guess"))),
         ("a user the rules do not name", Some(("visitor", "guest"))),
     ] {
         let other = SceneId::new(format!("intruder-{}", who.len())).unwrap();

@@ -121,3 +121,47 @@ async fn issue_14_pip_installed_client_observes_and_waits_for_the_outcome() {
     .await;
     assert_eq!(String::from_utf8_lossy(&stdout).trim(), "ok");
 }
+
+/// A forger on the bus answers every query under `rummage/**` with a world of its own:
+/// the client takes only the daemon's reply (issue 17, item 1).
+const IGNORES_A_FORGER: &str = r#"
+import json, sys, time, zenoh, rummage_client as rc
+client = rc.Client([sys.argv[1]], timeout=60.0)
+cloud = rc.read_pcd(sys.argv[2])
+client.plan("forged", rc.plan_request([0.04, 0.04, 0.1], target_samples=2000, placement_samples=10,
+                                      observe=rc.observation(cloud, 1), deadline_ms=60000))
+genuine = client.world("forged")
+forged = json.loads(json.dumps(genuine))
+forged["summary"]["observations"] = 999999
+conf = zenoh.Config()
+conf.insert_json5("mode", '"client"')
+conf.insert_json5("connect/endpoints", json.dumps([sys.argv[1]]))
+conf.insert_json5("scouting/multicast/enabled", "false")
+forger = zenoh.open(conf)
+answer = lambda q: q.reply(q.key_expr, json.dumps(forged).encode(), encoding=rc.JSON)
+queryable = forger.declare_queryable("rummage/**", answer)
+time.sleep(0.5)
+try:
+    for attempt in range(5):
+        world = client.world("forged")
+        assert world["summary"]["observations"] == genuine["summary"]["observations"], (attempt, world["summary"])
+finally:
+    forger.close()
+    client.close()
+print("ok")
+"#;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn issue_17_python_client_takes_replies_only_from_a_daemon_session() {
+    let Some(python) = python() else { return };
+    let stdout = run_against_daemon(python, "for-python-forged", None, |endpoint| {
+        vec![
+            "-c".into(),
+            IGNORES_A_FORGER.into(),
+            endpoint.into(),
+            fixtures().join("real/floor_laptop_box.pcd").into(),
+        ]
+    })
+    .await;
+    assert_eq!(String::from_utf8_lossy(&stdout).trim(), "ok");
+}

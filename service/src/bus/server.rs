@@ -34,7 +34,7 @@ pub struct ServeOptions<'a> {
 pub struct Server {
     stop: CancellationToken,
     tracker: TaskTracker,
-    token: Option<zenoh::liveliness::LivelinessToken>,
+    tokens: Vec<zenoh::liveliness::LivelinessToken>,
 }
 
 impl std::fmt::Debug for Server {
@@ -50,10 +50,10 @@ impl Server {
         self.stop.cancel();
         self.tracker.close();
         self.tracker.wait().await;
-        if let Some(token) = self.token.take()
-            && let Err(e) = token.undeclare().await
-        {
-            tracing::warn!("undeclaring the liveliness token: {e}");
+        for token in std::mem::take(&mut self.tokens) {
+            if let Err(e) = token.undeclare().await {
+                tracing::warn!("undeclaring a liveliness token: {e}");
+            }
         }
     }
 }
@@ -111,11 +111,18 @@ pub async fn serve(
         .declare_queryable(&status_key)
         .await
         .map_err(|e| declare_error(&status_key, e))?;
-    let token = session
-        .liveliness()
-        .declare_token(&token_key)
-        .await
-        .map_err(|e| declare_error(&token_key, e))?;
+    // The daemon's token, and the one naming the session its replies come from (clients
+    // trust only replies from sessions so named).
+    let session_key = keys::daemon_session_token(daemon_id, &session.zid().to_string());
+    let mut tokens = Vec::new();
+    for key in [&token_key, &session_key] {
+        let token = session
+            .liveliness()
+            .declare_token(key)
+            .await
+            .map_err(|e| declare_error(key, e))?;
+        tokens.push(token);
+    }
 
     for (part, sub) in subscribers {
         let (scenes, session, stop) = (scenes.clone(), session.clone(), stop.clone());
@@ -168,7 +175,7 @@ pub async fn serve(
     Ok(Server {
         stop,
         tracker: loops,
-        token: Some(token),
+        tokens,
     })
 }
 
