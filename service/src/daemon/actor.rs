@@ -354,6 +354,16 @@ fn refuse(command: Command, why: impl Fn() -> RequestError) {
     }
 }
 
+/// Takes an idle scene out of the daemon's table, so that a name without state holds no
+/// slot: called with the check "nothing is queued and no handle is out but the table's",
+/// under the lock the table hands handles out under (so none can be handed out meanwhile);
+/// true if the scene was taken out, and its task then ends.
+pub type Retire = Arc<dyn Fn(&dyn Fn() -> bool) -> bool + Send + Sync>;
+
+/// How often a scene that holds nothing checks whether it can retire while no request comes
+/// (a plan that waited in vain for an observation leaves no command behind).
+const IDLE_CHECK: Duration = Duration::from_secs(1);
+
 /// The sending side of a scene's mailbox.
 #[derive(Debug, Clone)]
 pub struct SceneHandle {
@@ -362,13 +372,15 @@ pub struct SceneHandle {
 }
 
 impl SceneHandle {
-    /// Starts the task of `scene`; it ends when every handle is dropped or on shutdown.
+    /// Starts the task of `scene`; it ends when every handle is dropped, on shutdown, or
+    /// when `retire` takes it out of the table (it holds no state and is idle).
     pub fn spawn(
         scene: Scene,
         cx: SceneContext,
         brief: Arc<Mutex<SceneBrief>>,
         mailbox: usize,
         tracker: &tokio_util::task::TaskTracker,
+        retire: Retire,
     ) -> Self {
         let (tx, mut rx) = mpsc::channel(mailbox.max(1));
         let (sequence, sequence_rx) = watch::channel(scene.last_sequence());
@@ -381,12 +393,23 @@ impl SceneHandle {
         };
         tracker.spawn(async move {
             loop {
+                let holds_state = actor.scene.is_mapped() || actor.poisoned;
                 let command = tokio::select! {
                     c = rx.recv() => c,
                     () = actor.cx.shutdown.cancelled() => None,
+                    () = tokio::time::sleep(IDLE_CHECK), if !holds_state => {
+                        if retire(&|| rx.is_empty() && actor.sequence.receiver_count() == 1) {
+                            break;
+                        }
+                        continue;
+                    }
                 };
                 let Some(command) = command else { break };
                 actor.handle(command).await;
+                let holds_state = actor.scene.is_mapped() || actor.poisoned;
+                if !holds_state && retire(&|| rx.is_empty() && actor.sequence.receiver_count() == 1) {
+                    break;
+                }
             }
             // Refuse whatever is still queued, so no asker waits for nothing.
             rx.close();

@@ -22,7 +22,7 @@ use rummage_engine::scene::Integrated;
 /// The scenes and what they share.
 #[derive(Debug)]
 pub struct Scenes {
-    handles: Mutex<BTreeMap<SceneId, Entry>>,
+    handles: Arc<Mutex<BTreeMap<SceneId, Entry>>>,
     cx: SceneContext,
     tracker: TaskTracker,
     mailbox: usize,
@@ -88,7 +88,7 @@ impl Scenes {
         }
         let scenes = Self {
             quarantined: Mutex::new(quarantined),
-            handles: Mutex::new(BTreeMap::new()),
+            handles: Arc::new(Mutex::new(BTreeMap::new())),
             cx,
             tracker,
             mailbox: config.mailbox,
@@ -97,22 +97,45 @@ impl Scenes {
             id: config.id,
             started: Instant::now(),
         };
-        for scene in restored {
-            if let Ok(id) = SceneId::new(scene.id()) {
-                scenes.start(id, scene);
+        {
+            let mut map = scenes.handles.lock().unwrap_or_else(|p| p.into_inner());
+            for scene in restored {
+                if let Ok(id) = SceneId::new(scene.id()) {
+                    scenes.start(&mut map, id, scene);
+                }
             }
         }
         scenes
     }
 
-    fn start(&self, id: SceneId, scene: Scene) -> SceneHandle {
+    /// Starts `scene`'s task and enters it in `map` (the table, locked by the caller).
+    fn start(&self, map: &mut BTreeMap<SceneId, Entry>, id: SceneId, scene: Scene) -> SceneHandle {
         let brief = Arc::new(Mutex::new(SceneBrief {
             scene: id.to_string(),
             iteration: scene.iteration(),
             last_sequence: scene.last_sequence(),
         }));
-        let handle = SceneHandle::spawn(scene, self.cx.clone(), brief.clone(), self.mailbox, &self.tracker);
-        let mut map = self.handles.lock().unwrap_or_else(|p| p.into_inner());
+        let table = Arc::downgrade(&self.handles);
+        let key = id.clone();
+        let retire: super::actor::Retire = Arc::new(move |idle: &dyn Fn() -> bool| {
+            let Some(table) = table.upgrade() else {
+                return false;
+            };
+            let mut map = table.lock().unwrap_or_else(|p| p.into_inner());
+            if !idle() {
+                return false;
+            }
+            map.remove(&key);
+            true
+        });
+        let handle = SceneHandle::spawn(
+            scene,
+            self.cx.clone(),
+            brief.clone(),
+            self.mailbox,
+            &self.tracker,
+            retire,
+        );
         map.insert(id, (handle.clone(), brief));
         handle
     }
@@ -134,19 +157,21 @@ impl Scenes {
         }
     }
 
+    /// The scene's handle, its task started if it has none. One lock over the lookup, the
+    /// count and the start: two first requests of a scene start one task, not two.
     fn get_or_start(&self, id: &SceneId) -> Result<SceneHandle, RequestError> {
         self.not_quarantined(id)?;
-        if let Some(h) = self.existing(id) {
-            return Ok(h);
+        let mut map = self.handles.lock().unwrap_or_else(|p| p.into_inner());
+        if let Some((handle, _)) = map.get(id) {
+            return Ok(handle.clone());
         }
-        let count = self.handles.lock().unwrap_or_else(|p| p.into_inner()).len();
-        if count >= self.max_scenes {
+        if map.len() >= self.max_scenes {
             return Err(RequestError::TooManyScenes {
                 scene: id.to_string(),
                 max: self.max_scenes,
             });
         }
-        Ok(self.start(id.clone(), Scene::new(id.as_str())))
+        Ok(self.start(&mut map, id.clone(), Scene::new(id.as_str())))
     }
 
     fn known(&self, id: &SceneId) -> Result<SceneHandle, RequestError> {

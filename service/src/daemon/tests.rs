@@ -362,6 +362,117 @@ mod engine_panic {
         assert_eq!((stored.observations, stored.last_sequence), (2, Some(2)));
     }
 
+    /// Scenes over `store`, at most `max_scenes`, waiting `wait` for a named observation.
+    fn scenes_of(store: Arc<SceneStore>, max_scenes: usize, wait: Duration) -> Scenes {
+        let (events, _) = tokio::sync::mpsc::channel(64);
+        let cx = SceneContext {
+            store,
+            stats: Arc::new(Stats::default()),
+            events,
+            limits: ObservationLimits::default(),
+            shutdown: CancellationToken::new(),
+            cpu: Arc::new(tokio::sync::Semaphore::new(2)),
+            observe_hook: None,
+        };
+        let config = ScenesConfig {
+            id: "test".into(),
+            mailbox: 8,
+            max_scenes,
+            observation_wait: wait,
+        };
+        Scenes::new(config, cx, TaskTracker::new(), Vec::new())
+    }
+
+    /// Observes `sequence` into scene `name`, waiting for up to 5 s (the slots of scenes
+    /// without state come free within a second) while the daemon says its table is full.
+    async fn observe_when_a_slot_is_free(
+        scenes: &Scenes,
+        name: &str,
+        sequence: u64,
+    ) -> Result<rummage_engine::scene::Integrated, RequestError> {
+        let id = SceneId::new(name).unwrap();
+        let started = std::time::Instant::now();
+        loop {
+            match scenes.observe(&id, observation(sequence)) {
+                Ok(pending) => return Scenes::outcome(pending).await,
+                Err(RequestError::TooManyScenes { .. }) if started.elapsed() < Duration::from_secs(5) => {
+                    tokio::time::sleep(Duration::from_millis(100)).await;
+                }
+                Err(e) => return Err(e),
+            }
+        }
+    }
+
+    /// Item 7: a name that never got state (a refused cloud, a plan that waited in vain for
+    /// its observation) holds no scene slot, and a reset frees one.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn issue_17_names_without_state_hold_no_scene_slot() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Arc::new(SceneStore::open(dir.path()).unwrap());
+        let scenes = scenes_of(store, 2, Duration::from_millis(200));
+        observe_when_a_slot_is_free(&scenes, "kept", 1).await.unwrap();
+
+        // A cloud of NaN points: `bad_cloud`.
+        let mut bad = observation(1);
+        bad.cloud.data.fill(0xff);
+        let refused = Scenes::outcome(
+            scenes
+                .observe(&SceneId::new("refused").unwrap(), bad.clone())
+                .unwrap(),
+        )
+        .await
+        .unwrap_err();
+        assert!(matches!(refused, RequestError::BadCloud(_)), "{refused:?}");
+        // A plan on a new name that waits for an observation that never comes.
+        let waiting = rummage_schemas::bus::PlanRequest {
+            after_sequence: Some(5),
+            ..rummage_schemas::bus::PlanRequest::for_target([0.04, 0.04, 0.1])
+        };
+        let timed_out = scenes
+            .plan(&SceneId::new("waited").unwrap(), waiting)
+            .await
+            .unwrap_err();
+        assert!(
+            matches!(timed_out, RequestError::ObservationTimeout { .. }),
+            "{timed_out:?}"
+        );
+        // A plan that brings a refused cloud.
+        let brought = rummage_schemas::bus::PlanRequest {
+            observation: Some(bad),
+            ..rummage_schemas::bus::PlanRequest::for_target([0.04, 0.04, 0.1])
+        };
+        assert!(
+            scenes
+                .plan(&SceneId::new("brought").unwrap(), brought)
+                .await
+                .is_err()
+        );
+
+        // Three names without state, one scene with it, two slots: a new scene gets in.
+        observe_when_a_slot_is_free(&scenes, "second", 1)
+            .await
+            .expect("the names without state hold no slot");
+        // The table is full of scenes with state now.
+        let full = scenes.observe(&SceneId::new("third").unwrap(), observation(1));
+        assert!(
+            matches!(full, Err(RequestError::TooManyScenes { .. })),
+            "{full:?}"
+        );
+        // A reset frees its slot.
+        assert!(
+            scenes
+                .reset(&SceneId::new("kept").unwrap())
+                .await
+                .unwrap()
+                .existed
+        );
+        observe_when_a_slot_is_free(&scenes, "third", 1)
+            .await
+            .expect("a reset frees a slot");
+        let names: Vec<String> = scenes.status().scenes.into_iter().map(|b| b.scene).collect();
+        assert_eq!(names, ["second", "third"]);
+    }
+
     /// Flips one bit inside the stored record of `scene` (past its tag and checksum).
     fn flip_a_bit(dir: &std::path::Path, scene: &str) {
         use redb::ReadableTable;
