@@ -102,7 +102,7 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
         cpu: Arc::new(tokio::sync::Semaphore::new(
             std::thread::available_parallelism().map_or(2, |n| n.get()),
         )),
-        observe_hook: None,
+        hooks: Default::default(),
     };
     let scenes = Arc::new(Scenes::with_quarantined(
         ScenesConfig {

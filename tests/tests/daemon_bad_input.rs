@@ -181,3 +181,57 @@ async fn issue_6_bad_input_is_refused_with_typed_errors_and_the_daemon_keeps_run
     raw.close().await.unwrap();
     daemon.stop().await;
 }
+
+/// Issue 17, item 6: a payload over its key's byte limit is refused before it is decoded:
+/// clouds (a put or a plan) by `limits.max_points`, world and reset requests at 4 KiB.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn issue_17_payloads_over_their_byte_limit_are_refused_before_decoding() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cfg = config(free_port(), dir.path());
+    cfg.limits.max_points = 1_000; // 64,000 bytes of points and 64 KiB of header
+    let daemon = InProcess::start(cfg).await;
+    let raw = raw_session(&daemon.endpoint).await;
+    let scene = SceneId::new("bytes").unwrap();
+    let json = ZEncoding::APPLICATION_JSON;
+    // Valid JSON with our version, padded past the limit: only its size is wrong.
+    let padded = |bytes: usize| {
+        let head = format!(
+            "{{\"version\":{},\"pad\":\"",
+            rummage_client::schemas::PROTOCOL_VERSION
+        );
+        let mut v = head.into_bytes();
+        v.resize(bytes, b'x');
+        v.extend(b"\"}");
+        v
+    };
+    let e = refused(&raw, &SceneKey::Plan.of(&scene), padded(200_000), json.clone()).await;
+    assert_eq!(e.code, ErrorCode::CloudTooLarge, "{e:?}");
+    assert!(e.message.contains("129536-byte limit"), "{e:?}");
+    for key in [SceneKey::World.of(&scene), SceneKey::Reset.of(&scene)] {
+        let e = refused(&raw, &key, padded(10_000), json.clone()).await;
+        assert_eq!(e.code, ErrorCode::InvalidParameter, "{key}: {e:?}");
+        assert!(e.message.contains("4096-byte limit"), "{key}: {e:?}");
+    }
+    let events = raw.declare_subscriber(SceneKey::Events.of(&scene)).await.unwrap();
+    raw.put(SceneKey::Observation.of(&scene), padded(200_000))
+        .encoding(json.clone())
+        .await
+        .unwrap();
+    let sample = tokio::time::timeout(Duration::from_secs(30), events.recv_async())
+        .await
+        .expect("an error event")
+        .unwrap();
+    let event: Event = decode(&sample.payload().to_bytes(), Encoding::Json).unwrap();
+    assert!(
+        matches!(
+            &event.event,
+            EventKind::Error {
+                code: ErrorCode::CloudTooLarge,
+                ..
+            }
+        ),
+        "{event:?}"
+    );
+    raw.close().await.unwrap();
+    daemon.stop().await;
+}

@@ -26,6 +26,23 @@ pub fn decode_request<T: DeserializeOwned>(bytes: &[u8], encoding: Encoding) -> 
     decode(bytes, encoding).map_err(|e| RequestError::Decode(e.to_string()))
 }
 
+/// Decodes a request of at most `max_bytes` bytes on the blocking pool: a cloud's decode
+/// takes milliseconds per megabyte, and must not hold an async worker. Over the limit, the
+/// error `too_large` makes (nothing is decoded).
+pub async fn decode_request_aside<T: DeserializeOwned + Send + 'static>(
+    payload: zenoh::bytes::ZBytes,
+    encoding: Encoding,
+    max_bytes: usize,
+    too_large: impl FnOnce(usize) -> RequestError,
+) -> Result<T, RequestError> {
+    if payload.len() > max_bytes {
+        return Err(too_large(payload.len()));
+    }
+    tokio::task::spawn_blocking(move || decode_request(&payload.to_bytes(), encoding))
+        .await
+        .map_err(|e| RequestError::Internal(format!("decoding the request: {e}")))?
+}
+
 /// A reply's bytes.
 pub fn encode_reply<T: Serialize>(value: &T, encoding: Encoding) -> Result<Vec<u8>, RequestError> {
     encode(value, encoding).map_err(|e| RequestError::Internal(format!("encoding the reply: {e}")))

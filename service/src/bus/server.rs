@@ -14,7 +14,7 @@ use zenoh::query::Query;
 use zenoh::sample::Sample;
 
 use super::events::{count_refusal, publish, publish_refusal};
-use super::payload::{decode_request, encode_reply, encoding_of, error_payload, zenoh_encoding};
+use super::payload::{decode_request_aside, encode_reply, encoding_of, error_payload, zenoh_encoding};
 use super::session::BusError;
 use crate::daemon::{RequestError, Scenes};
 
@@ -89,6 +89,7 @@ pub async fn serve(
     )
     .await?;
 
+    let max_bytes = usize::try_from(options.max_bytes).unwrap_or(usize::MAX);
     let status_key = keys::daemon_status(daemon_id);
     let token_key = keys::daemon_token(daemon_id);
     let mut subscribers = Vec::new();
@@ -133,7 +134,7 @@ pub async fn serve(
                     s = sub.recv_async() => match s { Ok(s) => s, Err(_) => break },
                     () = stop.cancelled() => break,
                 };
-                on_put(&scenes, &session, part, &sample, &queries).await;
+                on_put(&scenes, &session, part, &sample, &queries, max_bytes).await;
             }
             if let Err(e) = sub.undeclare().await {
                 tracing::warn!("undeclaring a subscriber: {e}");
@@ -149,7 +150,7 @@ pub async fn serve(
                     () = stop.cancelled() => break,
                 };
                 let scenes = scenes.clone();
-                queries.spawn(async move { on_query(&scenes, query).await });
+                queries.spawn(async move { on_query(&scenes, query, max_bytes).await });
             }
             if let Err(e) = q.undeclare().await {
                 tracing::warn!("undeclaring a queryable: {e}");
@@ -183,12 +184,32 @@ pub async fn serve(
 /// in JSON fit in well under this.
 pub const MAX_EXECUTED_BYTES: usize = 256 << 10;
 
+/// The largest world, reset or status request accepted, bytes (each is a few bytes).
+pub const MAX_SMALL_REQUEST_BYTES: usize = 4 << 10;
+
+fn cloud_too_large(what: &'static str, max_bytes: usize) -> impl FnOnce(usize) -> RequestError {
+    move |bytes| {
+        RequestError::CloudTooLarge(format!(
+            "{what} of {bytes} bytes is over the {max_bytes}-byte limit (limits.max_points)"
+        ))
+    }
+}
+
+fn too_large(what: &'static str, max_bytes: usize) -> impl FnOnce(usize) -> RequestError {
+    move |bytes| {
+        RequestError::InvalidParameter(format!(
+            "{what} of {bytes} bytes is over the {max_bytes}-byte limit"
+        ))
+    }
+}
+
 async fn on_put(
     scenes: &Arc<Scenes>,
     session: &Session,
     part: SceneKey,
     sample: &Sample,
     tasks: &TaskTracker,
+    max_bytes: usize,
 ) {
     let key = sample.key_expr().as_str().to_string();
     let Some((scene, _)) = keys::parse(&key) else {
@@ -196,26 +217,29 @@ async fn on_put(
         tracing::debug!("put on {key}: not a scene key");
         return;
     };
-    let bytes = sample.payload().to_bytes();
-    // Queued here, in arrival order; the outcome is awaited aside (the scene publishes
-    // its own refusals as events, this only counts them).
-    let queued = encoding_of(Some(sample.encoding())).and_then(|enc| match part {
-        SceneKey::Observation => decode_request::<ObservationPut>(&bytes, enc)
-            .and_then(|put| scenes.observe(&scene, put))
-            .map(|pending| count_refusal(scenes, tasks, pending)),
-        SceneKey::Executed if bytes.len() > MAX_EXECUTED_BYTES => {
-            Err(RequestError::InvalidParameter(format!(
-                "an executed report of {} bytes is over the {MAX_EXECUTED_BYTES}-byte limit",
-                bytes.len()
-            )))
+    // Decoded aside, and queued here in arrival order; the outcome is awaited aside (the
+    // scene publishes its own refusals as events, this only counts them).
+    let payload = sample.payload().clone();
+    let queued = match (encoding_of(Some(sample.encoding())), part) {
+        (Err(e), _) => Err(e),
+        (Ok(enc), SceneKey::Observation) => {
+            let limit = cloud_too_large("an observation", max_bytes);
+            decode_request_aside::<ObservationPut>(payload, enc, max_bytes, limit)
+                .await
+                .and_then(|put| scenes.observe(&scene, put))
+                .map(|pending| count_refusal(scenes, tasks, pending))
         }
-        SceneKey::Executed => decode_request::<ExecutedPut>(&bytes, enc)
-            .and_then(|put| scenes.executed(&scene, put))
-            .map(|pending| count_refusal(scenes, tasks, pending)),
-        SceneKey::Plan | SceneKey::World | SceneKey::Reset | SceneKey::Events => {
+        (Ok(enc), SceneKey::Executed) => {
+            let limit = too_large("an executed report", MAX_EXECUTED_BYTES);
+            decode_request_aside::<ExecutedPut>(payload, enc, MAX_EXECUTED_BYTES, limit)
+                .await
+                .and_then(|put| scenes.executed(&scene, put))
+                .map(|pending| count_refusal(scenes, tasks, pending))
+        }
+        (Ok(_), SceneKey::Plan | SceneKey::World | SceneKey::Reset | SceneKey::Events) => {
             Err(RequestError::Key(key.clone()))
         }
-    });
+    };
     // A refused put has no reply: it becomes an error event on the scene.
     if let Err(e) = queued {
         tracing::debug!("put on {key} refused: {e}");
@@ -223,7 +247,7 @@ async fn on_put(
     }
 }
 
-async fn on_query(scenes: &Scenes, query: Query) {
+async fn on_query(scenes: &Scenes, query: Query, max_bytes: usize) {
     let key = query.key_expr().as_str().to_string();
     let encoding = match encoding_of(query.encoding()) {
         Ok(e) => e,
@@ -233,11 +257,8 @@ async fn on_query(scenes: &Scenes, query: Query) {
             return;
         }
     };
-    let bytes = query
-        .payload()
-        .map(|p| p.to_bytes().into_owned())
-        .unwrap_or_default();
-    let result = answer(scenes, &key, &bytes, encoding).await;
+    let payload = query.payload().cloned().unwrap_or_default();
+    let result = answer(scenes, &key, payload, encoding, max_bytes).await;
     match result {
         Ok(payload) => {
             if let Err(e) = query
@@ -269,24 +290,38 @@ async fn reply_err(query: &Query, e: &RequestError, encoding: Encoding) {
 async fn answer(
     scenes: &Scenes,
     key: &str,
-    bytes: &[u8],
+    payload: zenoh::bytes::ZBytes,
     encoding: Encoding,
+    max_bytes: usize,
 ) -> Result<Vec<u8>, RequestError> {
+    let small = |what| too_large(what, MAX_SMALL_REQUEST_BYTES);
     if key.starts_with(keys::DAEMONS) {
+        if payload.len() > MAX_SMALL_REQUEST_BYTES {
+            return Err(small("a status request")(payload.len()));
+        }
         return encode_reply(&scenes.status(), encoding);
     }
     let (scene, part) = keys::parse(key).ok_or_else(|| RequestError::Key(key.to_string()))?;
     match part {
         SceneKey::Plan => {
-            let request: PlanRequest = decode_request(bytes, encoding)?;
+            let limit = cloud_too_large("a plan request", max_bytes);
+            let request: PlanRequest = decode_request_aside(payload, encoding, max_bytes, limit).await?;
             encode_reply(&scenes.plan(&scene, request).await?, encoding)
         }
         SceneKey::World => {
-            let request: WorldRequest = decode_request(bytes, encoding)?;
-            encode_reply(&scenes.world(&scene, request.snapshot).await?, encoding)
+            let limit = small("a world request");
+            let request: WorldRequest =
+                decode_request_aside(payload, encoding, MAX_SMALL_REQUEST_BYTES, limit).await?;
+            let reply = scenes.world(&scene, request.snapshot).await?;
+            // A snapshot's encoding is megabytes: aside too.
+            tokio::task::spawn_blocking(move || encode_reply(&reply, encoding))
+                .await
+                .map_err(|e| RequestError::Internal(format!("encoding the reply: {e}")))?
         }
         SceneKey::Reset => {
-            let _: rummage_schemas::bus::ResetRequest = decode_request(bytes, encoding)?;
+            let limit = small("a reset request");
+            let _: rummage_schemas::bus::ResetRequest =
+                decode_request_aside(payload, encoding, MAX_SMALL_REQUEST_BYTES, limit).await?;
             encode_reply(&scenes.reset(&scene).await?, encoding)
         }
         SceneKey::Observation | SceneKey::Executed | SceneKey::Events => {

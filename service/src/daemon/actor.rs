@@ -56,9 +56,19 @@ pub struct SceneContext {
     /// runs at most this many at once, so parallel scenes share the cores instead of
     /// oversubscribing them (and each blocking thread's allocations stay bounded).
     pub cpu: Arc<tokio::sync::Semaphore>,
-    /// Runs on the engine thread before each observation is integrated: a seam for tests
-    /// (one that panics shows that an engine panic loses nothing). `None` in the daemon.
-    pub observe_hook: Option<fn(&ObservationPut)>,
+    /// Seams for tests on the engine thread; none in the daemon.
+    pub hooks: EngineHooks,
+}
+
+/// Functions run on the engine thread before a request's engine work: seams for tests (one
+/// that panics shows that an engine panic loses nothing; one that blocks shows that engine
+/// work never holds an async worker).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct EngineHooks {
+    /// Before each observation is integrated.
+    pub observe: Option<fn(&ObservationPut)>,
+    /// Before each executed report is applied.
+    pub executed: Option<fn(&ExecutedPut)>,
 }
 
 /// Milliseconds since the Unix epoch.
@@ -108,42 +118,65 @@ impl Actor {
         e
     }
 
-    async fn persist(&self) -> Result<(), RequestError> {
+    /// Stores the scene's record (or removes it, once the scene holds nothing). The record
+    /// is built on the blocking pool too: it encodes the whole world model.
+    async fn persist(&mut self) -> Result<(), RequestError> {
         let store = self.cx.store.clone();
+        let stored = self
+            .on_blocking(false, move |scene| {
+                let id = scene.id().to_string();
+                match scene.record() {
+                    Some(r) => store.put(&r),
+                    None => store.remove(&id).map(|_| ()),
+                }
+            })
+            .await?;
+        stored.map_err(|e| RequestError::Storage(e.to_string()))
+    }
+
+    /// Runs `work` on the scene on the blocking pool (under a CPU permit if `cpu`), never on
+    /// an async worker: the scene travels there and back. If the engine panics, the scene
+    /// is restored as it was stored and the request gets the `internal` error.
+    async fn on_blocking<R: Send + 'static>(
+        &mut self,
+        cpu: bool,
+        work: impl FnOnce(&mut Scene) -> R + Send + 'static,
+    ) -> Result<R, RequestError> {
         let id = self.scene.id().to_string();
-        let record = self.scene.record();
-        tokio::task::spawn_blocking(move || match record {
-            Some(r) => store.put(&r),
-            None => store.remove(&id).map(|_| ()),
+        let mut scene = std::mem::replace(&mut self.scene, Scene::new(&id));
+        let permit = if cpu {
+            Some(self.cx.cpu.clone().acquire_owned().await)
+        } else {
+            None
+        };
+        let joined = tokio::task::spawn_blocking(move || {
+            let _permit = permit;
+            let r = work(&mut scene);
+            (scene, r)
         })
-        .await
-        .map_err(|e| RequestError::Internal(e.to_string()))?
-        .map_err(|e| RequestError::Storage(e.to_string()))
+        .await;
+        match joined {
+            Ok((scene, r)) => {
+                self.scene = scene;
+                Ok(r)
+            }
+            Err(e) => Err(self.recover(e).await),
+        }
     }
 
     async fn observe(&mut self, put: Box<ObservationPut>) -> Result<Integrated, RequestError> {
         let limits = self.cx.limits;
-        // Perception and integration take milliseconds of CPU: off the executor. The scene
-        // travels to the blocking thread and back (a failed observation changes nothing).
-        let id = self.scene.id().to_string();
-        let mut scene = std::mem::replace(&mut self.scene, Scene::new(&id));
-        let permit = self.cx.cpu.clone().acquire_owned().await;
-        let hook = self.cx.observe_hook;
-        let joined = tokio::task::spawn_blocking(move || {
-            let _permit = permit;
-            if let Some(hook) = hook {
-                hook(&put);
-            }
-            let r = scene.observe(&put, &limits);
-            (scene, r)
-        })
-        .await;
-        let (scene, result) = match joined {
-            Ok(done) => done,
-            Err(e) => return Err(self.recover(e).await),
-        };
-        self.scene = scene;
-        let done = result?;
+        // Perception and integration take milliseconds of CPU: off the executor (a failed
+        // observation changes nothing).
+        let hook = self.cx.hooks.observe;
+        let done = self
+            .on_blocking(true, move |scene| {
+                if let Some(hook) = hook {
+                    hook(&put);
+                }
+                scene.observe(&put, &limits)
+            })
+            .await??;
         self.persist().await?;
         self.cx.stats.count(Counter::Observation);
         self.sequence.send_replace(self.scene.last_sequence());
@@ -159,10 +192,7 @@ impl Actor {
     /// request (every acknowledged change is stored), and the `internal` error to answer.
     async fn recover(&mut self, panic: tokio::task::JoinError) -> RequestError {
         let id = self.scene.id().to_string();
-        tracing::error!(
-            scene = id.as_str(),
-            "the engine failed on an observation: {panic}"
-        );
+        tracing::error!(scene = id.as_str(), "the engine failed on a request: {panic}");
         let store = self.cx.store.clone();
         let key = id.clone();
         let stored = tokio::task::spawn_blocking(move || store.get(&key)).await;
@@ -183,7 +213,7 @@ impl Actor {
             }
         }
         RequestError::Internal(format!(
-            "the engine failed on this observation ({panic}); the scene is as it was before it"
+            "the engine failed on this request ({panic}); the scene is as it was before it"
         ))
     }
 
@@ -248,23 +278,29 @@ impl Actor {
         Ok(self.scene.plan_reply(iteration, report))
     }
 
-    async fn executed(&mut self, put: &ExecutedPut) -> Result<u32, RequestError> {
+    async fn executed(&mut self, put: Box<ExecutedPut>) -> Result<u32, RequestError> {
         let failed_before = self.scene.failed_moves();
-        let applied = self.scene.executed(put)?;
+        let iteration = put.iteration;
+        let hook = self.cx.hooks.executed;
+        let applied = self
+            .on_blocking(true, move |scene| {
+                if let Some(hook) = hook {
+                    hook(&put);
+                }
+                scene.executed(&put)
+            })
+            .await??;
         if self.scene.failed_moves() != failed_before {
             tracing::info!(
                 scene = self.scene.id(),
-                iteration = put.iteration,
+                iteration,
                 remembered = self.scene.failed_moves(),
                 "a move failed; it is not planned again"
             );
         }
         self.persist().await?;
         self.cx.stats.count(Counter::Executed);
-        self.emit(EventKind::Executed {
-            iteration: put.iteration,
-            applied,
-        });
+        self.emit(EventKind::Executed { iteration, applied });
         Ok(applied)
     }
 
@@ -283,16 +319,18 @@ impl Actor {
         })
     }
 
-    fn world(&self, snapshot: bool) -> Result<WorldReply, RequestError> {
+    async fn world(&mut self, snapshot: bool) -> Result<WorldReply, RequestError> {
         if !self.scene.is_mapped() {
             return Err(RequestError::UnknownScene(self.scene.id().to_string()));
         }
         self.cx.stats.count(Counter::World);
-        Ok(WorldReply {
+        // A snapshot encodes the whole world model: off the executor too.
+        self.on_blocking(false, move |scene| WorldReply {
             version: PROTOCOL_VERSION,
-            summary: self.scene.summary(),
-            snapshot: if snapshot { self.scene.snapshot() } else { None },
+            summary: scene.summary(),
+            snapshot: if snapshot { scene.snapshot() } else { None },
         })
+        .await
     }
 
     async fn handle(&mut self, command: Command) {
@@ -326,9 +364,12 @@ impl Actor {
                 let r = self.plan(*request).await.map_err(|e| self.refused(e));
                 answer(Some(reply), r);
             }
-            Command::World(snapshot, reply) => answer(Some(reply), self.world(snapshot)),
+            Command::World(snapshot, reply) => {
+                let r = self.world(snapshot).await;
+                answer(Some(reply), r);
+            }
             Command::Executed(put, reply) => {
-                let r = self.executed(&put).await.map_err(|e| self.refused(e));
+                let r = self.executed(put).await.map_err(|e| self.refused(e));
                 answer(reply, r);
             }
             Command::Reset(reply) => {

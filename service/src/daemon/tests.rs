@@ -242,6 +242,7 @@ mod engine_panic {
     //! stay as they were, and the request is answered with the `internal` error.
 
     use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, Ordering};
     use std::time::Duration;
 
     use rummage_engine::math::Point3;
@@ -320,7 +321,10 @@ mod engine_panic {
             },
             shutdown: CancellationToken::new(),
             cpu: Arc::new(tokio::sync::Semaphore::new(2)),
-            observe_hook: Some(panic_on_666),
+            hooks: crate::daemon::actor::EngineHooks {
+                observe: Some(panic_on_666),
+                ..Default::default()
+            },
         };
         let config = ScenesConfig {
             id: "test".into(),
@@ -372,7 +376,7 @@ mod engine_panic {
             limits: ObservationLimits::default(),
             shutdown: CancellationToken::new(),
             cpu: Arc::new(tokio::sync::Semaphore::new(2)),
-            observe_hook: None,
+            hooks: Default::default(),
         };
         let config = ScenesConfig {
             id: "test".into(),
@@ -473,6 +477,77 @@ mod engine_panic {
         assert_eq!(names, ["second", "third"]);
     }
 
+    /// The gate an executed report waits at on the engine thread (item 6's test), and what
+    /// the report saw there.
+    static GATE: (std::sync::Mutex<bool>, std::sync::Condvar) =
+        (std::sync::Mutex::new(false), std::sync::Condvar::new());
+    static AT_GATE: AtomicBool = AtomicBool::new(false);
+    static GATE_TIMED_OUT: AtomicBool = AtomicBool::new(false);
+
+    /// The executed hook: waits (at most 10 s) until the test opens [`GATE`].
+    fn wait_at_the_gate(_: &rummage_schemas::bus::ExecutedPut) {
+        AT_GATE.store(true, Ordering::SeqCst);
+        let (open, changed) = &GATE;
+        let guard = open.lock().unwrap_or_else(|p| p.into_inner());
+        let (_guard, waited) = changed
+            .wait_timeout_while(guard, Duration::from_secs(10), |open| !*open)
+            .unwrap_or_else(|p| p.into_inner());
+        if waited.timed_out() {
+            GATE_TIMED_OUT.store(true, Ordering::SeqCst);
+        }
+    }
+
+    /// Item 6: a scene's executed report is applied on the blocking pool, never on an async
+    /// worker, so other scenes answer while it runs. On one async thread (this test's
+    /// runtime) a report applied in place would hold that thread until the gate timed out.
+    #[tokio::test(flavor = "current_thread")]
+    async fn issue_17_an_executed_report_never_holds_an_async_worker() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Arc::new(SceneStore::open(dir.path()).unwrap());
+        let (events, _) = tokio::sync::mpsc::channel(64);
+        let cx = SceneContext {
+            store,
+            stats: Arc::new(Stats::default()),
+            events,
+            limits: ObservationLimits::default(),
+            shutdown: CancellationToken::new(),
+            cpu: Arc::new(tokio::sync::Semaphore::new(2)),
+            hooks: crate::daemon::actor::EngineHooks {
+                executed: Some(wait_at_the_gate),
+                ..Default::default()
+            },
+        };
+        let config = ScenesConfig {
+            id: "test".into(),
+            mailbox: 8,
+            max_scenes: 4,
+            observation_wait: Duration::from_secs(30),
+        };
+        let scenes = Scenes::new(config, cx, TaskTracker::new(), Vec::new());
+        let (held, free) = (SceneId::new("held").unwrap(), SceneId::new("free").unwrap());
+        for id in [&held, &free] {
+            Scenes::outcome(scenes.observe(id, observation(1)).unwrap())
+                .await
+                .unwrap();
+        }
+        let pending = scenes
+            .executed(&held, super::report(0, Vec::new(), Vec::new()))
+            .unwrap();
+        while !AT_GATE.load(Ordering::SeqCst) {
+            tokio::time::sleep(Duration::from_millis(10)).await;
+        }
+        let world = scenes.world(&free, false).await.unwrap();
+        assert_eq!(world.summary.last_sequence, Some(1));
+        assert!(
+            !GATE_TIMED_OUT.load(Ordering::SeqCst),
+            "the other scene answered only after the report let go of the async thread"
+        );
+        *GATE.0.lock().unwrap() = true;
+        GATE.1.notify_all();
+        // The report itself is answered: an empty one applies nothing.
+        assert_eq!(Scenes::outcome(pending).await.unwrap(), 0);
+    }
+
     /// Flips one bit inside the stored record of `scene` (past its tag and checksum).
     fn flip_a_bit(dir: &std::path::Path, scene: &str) {
         use redb::ReadableTable;
@@ -529,7 +604,7 @@ mod engine_panic {
             limits: ObservationLimits::default(),
             shutdown: CancellationToken::new(),
             cpu: Arc::new(tokio::sync::Semaphore::new(2)),
-            observe_hook: None,
+            hooks: Default::default(),
         };
         let config = ScenesConfig {
             id: "test".into(),
