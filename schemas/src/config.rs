@@ -90,6 +90,11 @@ pub struct LimitsConfig {
     /// On shutdown, how long in-flight work may take before it is cancelled,
     /// milliseconds (default 5,000).
     pub shutdown_grace_ms: u64,
+    /// Memory the clouds queued in all scenes may hold, MiB (default 1,024): a cloud past
+    /// it is refused as `busy`.
+    pub queued_mib: u64,
+    /// Memory the clouds queued in one scene may hold, MiB (default 256).
+    pub scene_queued_mib: u64,
 }
 
 /// The world model.
@@ -140,6 +145,8 @@ impl Default for LimitsConfig {
             mailbox: 32,
             observation_wait_ms: 5_000,
             shutdown_grace_ms: 5_000,
+            queued_mib: 1_024,
+            scene_queued_mib: 256,
         }
     }
 }

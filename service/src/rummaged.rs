@@ -31,6 +31,11 @@ pub enum DaemonError {
     Bus(#[from] BusError),
 }
 
+/// `n` MiB in bytes (saturating).
+fn mib(n: u64) -> usize {
+    usize::try_from(n.saturating_mul(1 << 20)).unwrap_or(usize::MAX)
+}
+
 /// Where state goes when the configuration names no directory.
 pub fn default_state_dir() -> PathBuf {
     dirs::state_dir()
@@ -109,6 +114,7 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
             id: id.to_string(),
             mailbox: config.limits.mailbox,
             max_scenes: config.limits.max_scenes,
+            queued_bytes: (mib(config.limits.queued_mib), mib(config.limits.scene_queued_mib)),
             observation_wait: Duration::from_millis(config.limits.observation_wait_ms),
         },
         cx,

@@ -13,6 +13,7 @@ use rummage_schemas::bus::{
 use tokio::sync::{mpsc, oneshot, watch};
 use tokio_util::sync::CancellationToken;
 
+use super::budget::{Charge, SceneBudget};
 use super::error::RequestError;
 use super::scene::Scene;
 use super::stats::{Counter, Stats};
@@ -27,10 +28,10 @@ pub type Reply<T> = oneshot::Sender<Result<T, RequestError>>;
 /// A request to a scene.
 #[derive(Debug)]
 pub enum Command {
-    /// Integrate an observation.
-    Observe(Box<ObservationPut>, Option<Reply<Integrated>>),
+    /// Integrate an observation (its cloud charged to the budgets until it is done).
+    Observe(Box<ObservationPut>, Option<Reply<Integrated>>, Charge),
     /// Plan (integrating the request's observation first, if it has one).
-    Plan(Box<PlanRequest>, Reply<PlanReply>),
+    Plan(Box<PlanRequest>, Reply<PlanReply>, Charge),
     /// Summarize.
     World(bool, Reply<WorldReply>),
     /// Apply an executed report.
@@ -356,11 +357,11 @@ impl Actor {
             }
         }
         match command {
-            Command::Observe(put, reply) => {
+            Command::Observe(put, reply, _charge) => {
                 let r = self.observe(put).await.map_err(|e| self.refused(e));
                 answer(reply, r);
             }
-            Command::Plan(request, reply) => {
+            Command::Plan(request, reply, _charge) => {
                 let r = self.plan(*request).await.map_err(|e| self.refused(e));
                 answer(Some(reply), r);
             }
@@ -386,12 +387,12 @@ fn refuse(command: Command, why: impl Fn() -> RequestError) {
         let _ = reply.send(Err(e));
     }
     match command {
-        Command::Observe(_, Some(r)) => send(r, why()),
-        Command::Plan(_, r) => send(r, why()),
+        Command::Observe(_, Some(r), _) => send(r, why()),
+        Command::Plan(_, r, _) => send(r, why()),
         Command::World(_, r) => send(r, why()),
         Command::Executed(_, Some(r)) => send(r, why()),
         Command::Reset(r) => send(r, why()),
-        Command::Observe(_, None) | Command::Executed(_, None) => {}
+        Command::Observe(_, None, _) | Command::Executed(_, None) => {}
     }
 }
 
@@ -410,6 +411,8 @@ const IDLE_CHECK: Duration = Duration::from_secs(1);
 pub struct SceneHandle {
     tx: mpsc::Sender<Command>,
     sequence: watch::Receiver<Option<u64>>,
+    /// The scene's share of the memory budget for queued clouds.
+    pub budget: SceneBudget,
 }
 
 impl SceneHandle {
@@ -422,6 +425,7 @@ impl SceneHandle {
         mailbox: usize,
         tracker: &tokio_util::task::TaskTracker,
         retire: Retire,
+        budget: SceneBudget,
     ) -> Self {
         let (tx, mut rx) = mpsc::channel(mailbox.max(1));
         let (sequence, sequence_rx) = watch::channel(scene.last_sequence());
@@ -461,6 +465,7 @@ impl SceneHandle {
         Self {
             tx,
             sequence: sequence_rx,
+            budget,
         }
     }
 

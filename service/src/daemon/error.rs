@@ -48,6 +48,20 @@ pub enum RequestError {
     /// The scene's mailbox is full.
     #[error("scene {0:?} is busy (its mailbox is full); try again")]
     Busy(String),
+    /// The clouds queued would take more memory than a budget allows.
+    #[error(
+        "scene {scene:?} is busy: a cloud of {bytes} bytes is over {whose} budget of {budget} bytes of queued clouds; try again"
+    )]
+    OverBudget {
+        /// The scene.
+        scene: String,
+        /// The cloud's bytes.
+        bytes: usize,
+        /// Which budget: "the scene's" or "the daemon's".
+        whose: &'static str,
+        /// That budget, bytes.
+        budget: usize,
+    },
     /// The daemon already holds its most scenes, and this one is new.
     #[error("scene {scene:?} is refused: the daemon holds its maximum of {max} scenes")]
     TooManyScenes {
@@ -110,7 +124,7 @@ impl RequestError {
             Self::ObservationTimeout { .. } => ErrorCode::ObservationTimeout,
             Self::Perception(_) => ErrorCode::Perception,
             Self::Deadline(_) => ErrorCode::Deadline,
-            Self::Busy(_) | Self::TooManyScenes { .. } => ErrorCode::Busy,
+            Self::Busy(_) | Self::TooManyScenes { .. } | Self::OverBudget { .. } => ErrorCode::Busy,
             Self::ShuttingDown => ErrorCode::ShuttingDown,
             Self::Storage(_) => ErrorCode::Storage,
             Self::Internal(_) => ErrorCode::Internal,

@@ -2,6 +2,7 @@
 
 mod actor;
 mod args;
+mod budget;
 mod error;
 mod scene;
 mod scenes;

@@ -14,6 +14,7 @@ use tokio::sync::oneshot;
 use tokio_util::task::TaskTracker;
 
 use super::actor::{Command, SceneContext, SceneHandle};
+use super::budget::{Budget, Charge};
 use super::error::RequestError;
 use super::scene::Scene;
 use super::stats::Counter;
@@ -27,6 +28,7 @@ pub struct Scenes {
     tracker: TaskTracker,
     mailbox: usize,
     max_scenes: usize,
+    budget: Budget,
     observation_wait: Duration,
     id: String,
     started: Instant,
@@ -43,6 +45,8 @@ pub struct ScenesConfig {
     pub mailbox: usize,
     /// Most scenes.
     pub max_scenes: usize,
+    /// Bytes of queued clouds: in all scenes, and in one.
+    pub queued_bytes: (usize, usize),
     /// Longest wait for a named observation.
     pub observation_wait: Duration,
 }
@@ -93,6 +97,7 @@ impl Scenes {
             tracker,
             mailbox: config.mailbox,
             max_scenes: config.max_scenes,
+            budget: Budget::new(config.queued_bytes.0, config.queued_bytes.1),
             observation_wait: config.observation_wait,
             id: config.id,
             started: Instant::now(),
@@ -135,6 +140,7 @@ impl Scenes {
             self.mailbox,
             &self.tracker,
             retire,
+            self.budget.scene(),
         );
         map.insert(id, (handle.clone(), brief));
         handle
@@ -190,8 +196,11 @@ impl Scenes {
     /// error event.
     pub fn observe(&self, id: &SceneId, put: ObservationPut) -> Result<Pending<Integrated>, RequestError> {
         let handle = self.get_or_start(id)?;
+        let charge = self
+            .budget
+            .charge(id.as_str(), &handle.budget, put.cloud.data.len())?;
         let (tx, rx) = oneshot::channel();
-        handle.send(id.as_str(), Command::Observe(Box::new(put), Some(tx)))?;
+        handle.send(id.as_str(), Command::Observe(Box::new(put), Some(tx), charge))?;
         Ok(rx)
     }
 
@@ -214,8 +223,14 @@ impl Scenes {
                 .min(Duration::from_millis(u64::from(request.deadline_ms)));
             handle.wait_for(wanted, wait).await?;
         }
+        let charge = match &request.observation {
+            Some(put) => self
+                .budget
+                .charge(id.as_str(), &handle.budget, put.cloud.data.len())?,
+            None => Charge::none(),
+        };
         let (tx, rx) = oneshot::channel();
-        handle.send(id.as_str(), Command::Plan(Box::new(request), tx))?;
+        handle.send(id.as_str(), Command::Plan(Box::new(request), tx, charge))?;
         receive(rx).await
     }
 

@@ -330,6 +330,7 @@ mod engine_panic {
             id: "test".into(),
             mailbox: 8,
             max_scenes: 4,
+            queued_bytes: (1 << 30, 1 << 28),
             observation_wait: Duration::from_secs(30),
         };
         let scenes = Scenes::new(config, cx, TaskTracker::new(), Vec::new());
@@ -382,6 +383,7 @@ mod engine_panic {
             id: "test".into(),
             mailbox: 8,
             max_scenes,
+            queued_bytes: (1 << 30, 1 << 28),
             observation_wait: wait,
         };
         Scenes::new(config, cx, TaskTracker::new(), Vec::new())
@@ -521,6 +523,7 @@ mod engine_panic {
             id: "test".into(),
             mailbox: 8,
             max_scenes: 4,
+            queued_bytes: (1 << 30, 1 << 28),
             observation_wait: Duration::from_secs(30),
         };
         let scenes = Scenes::new(config, cx, TaskTracker::new(), Vec::new());
@@ -546,6 +549,77 @@ mod engine_panic {
         GATE.1.notify_all();
         // The report itself is answered: an empty one applies nothing.
         assert_eq!(Scenes::outcome(pending).await.unwrap(), 0);
+    }
+
+    /// Item 9: the clouds queued are bounded by bytes, per scene and in all, and a cloud
+    /// past either budget is refused as `busy`; the budget comes back once a cloud is done.
+    /// On one async thread the scenes cannot take a cloud off their queue between the
+    /// puts below, so what is queued is exactly what was put.
+    #[tokio::test(flavor = "current_thread")]
+    async fn issue_17_queued_clouds_are_bounded_by_bytes_per_scene_and_in_all() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Arc::new(SceneStore::open(dir.path()).unwrap());
+        let cloud = observation(1).cloud.data.len();
+        let (events, _) = tokio::sync::mpsc::channel(64);
+        let cx = SceneContext {
+            store,
+            stats: Arc::new(Stats::default()),
+            events,
+            limits: ObservationLimits::default(),
+            shutdown: CancellationToken::new(),
+            cpu: Arc::new(tokio::sync::Semaphore::new(2)),
+            hooks: Default::default(),
+        };
+        let config = ScenesConfig {
+            id: "test".into(),
+            mailbox: 32,
+            max_scenes: 4,
+            queued_bytes: (cloud * 3, cloud * 2),
+            observation_wait: Duration::from_secs(30),
+        };
+        let scenes = Scenes::new(config, cx, TaskTracker::new(), Vec::new());
+        let (a, b) = (SceneId::new("a").unwrap(), SceneId::new("b").unwrap());
+        let a1 = scenes.observe(&a, observation(1)).unwrap();
+        let a2 = scenes.observe(&a, observation(2)).unwrap();
+        let e = scenes.observe(&a, observation(3)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                RequestError::OverBudget {
+                    whose: "the scene's",
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert_eq!(e.code(), rummage_schemas::bus::ErrorCode::Busy);
+        let b1 = scenes.observe(&b, observation(1)).unwrap();
+        let e = scenes.observe(&b, observation(2)).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                RequestError::OverBudget {
+                    whose: "the daemon's",
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        // A plan that brings a cloud is charged the same way.
+        let brings = rummage_schemas::bus::PlanRequest {
+            observation: Some(observation(2)),
+            ..rummage_schemas::bus::PlanRequest::for_target([0.04, 0.04, 0.1])
+        };
+        let e = scenes.plan(&b, brings).await.unwrap_err();
+        assert!(matches!(e, RequestError::OverBudget { .. }), "{e:?}");
+        for pending in [a1, a2, b1] {
+            Scenes::outcome(pending).await.unwrap();
+        }
+        // Integrated clouds hold nothing of the budgets.
+        let a3 = scenes.observe(&a, observation(3)).unwrap();
+        let b2 = scenes.observe(&b, observation(2)).unwrap();
+        Scenes::outcome(a3).await.unwrap();
+        Scenes::outcome(b2).await.unwrap();
     }
 
     /// Flips one bit inside the stored record of `scene` (past its tag and checksum).
@@ -610,6 +684,7 @@ mod engine_panic {
             id: "test".into(),
             mailbox: 8,
             max_scenes: 4,
+            queued_bytes: (1 << 30, 1 << 28),
             observation_wait: Duration::from_secs(30),
         };
         let id = SceneId::new("shelf").unwrap();
