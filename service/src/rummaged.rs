@@ -104,9 +104,7 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
             max_range: world.max_range,
         },
         shutdown: scene_shutdown.clone(),
-        cpu: Arc::new(tokio::sync::Semaphore::new(
-            std::thread::available_parallelism().map_or(2, |n| n.get()),
-        )),
+        cpu: crate::daemon::Cores::new(std::thread::available_parallelism().map_or(2, |n| n.get())),
         hooks: Default::default(),
     };
     let scenes = Arc::new(Scenes::with_quarantined(

@@ -14,6 +14,7 @@ use tokio::sync::{mpsc, oneshot, watch};
 use tokio_util::sync::CancellationToken;
 
 use super::budget::{Charge, SceneBudget};
+use super::cores::{Cores, is_heavy};
 use super::error::RequestError;
 use super::scene::Scene;
 use super::stats::{Counter, Stats};
@@ -55,8 +56,9 @@ pub struct SceneContext {
     pub shutdown: CancellationToken,
     /// One permit per core: engine work (perception, integration, planning) of all scenes
     /// runs at most this many at once, so parallel scenes share the cores instead of
-    /// oversubscribing them (and each blocking thread's allocations stay bounded).
-    pub cpu: Arc<tokio::sync::Semaphore>,
+    /// oversubscribing them (and each blocking thread's allocations stay bounded); heavy
+    /// plans get one core fewer, so light work always finds one.
+    pub cpu: Cores,
     /// Seams for tests on the engine thread; none in the daemon.
     pub hooks: EngineHooks,
 }
@@ -146,7 +148,7 @@ impl Actor {
         let id = self.scene.id().to_string();
         let mut scene = std::mem::replace(&mut self.scene, Scene::new(&id));
         let permit = if cpu {
-            Some(self.cx.cpu.clone().acquire_owned().await)
+            Some(self.cx.cpu.acquire(false).await)
         } else {
             None
         };
@@ -243,9 +245,10 @@ impl Actor {
             .with_deadline(started + deadline.mul_f64(0.8));
         let left = deadline.saturating_sub(started.elapsed());
         let cpu = self.cx.cpu.clone();
+        let heavy = is_heavy(&request);
         let run = async move {
             // Waiting for a core counts against the deadline.
-            let permit = cpu.acquire_owned().await;
+            let permit = cpu.acquire(heavy).await;
             tokio::task::spawn_blocking(move || {
                 let _permit = permit;
                 job.run()

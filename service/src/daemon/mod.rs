@@ -3,7 +3,10 @@
 mod actor;
 mod args;
 mod budget;
+mod cores;
 mod error;
+#[cfg(test)]
+mod load_tests;
 mod scene;
 mod scenes;
 mod stats;
@@ -13,6 +16,7 @@ mod tests;
 pub(crate) use actor::SceneContext;
 pub use actor::now_ms;
 pub use args::{DaemonArgs, config_toml};
+pub(crate) use cores::Cores;
 pub use error::RequestError;
 pub use rummage_engine::scene::{Integrated, ObservationLimits, PlanJob};
 pub use scene::{MAX_REPORT_MOVES, Scene};

@@ -237,7 +237,7 @@ fn issue_14_outcomes_for_another_plan_or_action_are_refused() {
     assert_eq!(scene.executed(&report(1, vec![outcome(0)], Vec::new())), Ok(1));
 }
 
-mod engine_panic {
+pub(crate) mod engine_panic {
     //! An engine panic during an observation (issue 15): the scene and its stored record
     //! stay as they were, and the request is answered with the `internal` error.
 
@@ -267,7 +267,7 @@ mod engine_panic {
     }
 
     /// A shelf board with two boxes, seen from above and in front.
-    fn observation(sequence: u64) -> ObservationPut {
+    pub(crate) fn observation(sequence: u64) -> ObservationPut {
         let pose = camera(Point3::new(0.0, -0.5, 0.45), 30.0, 0.0);
         let scene = [
             board(1.2, 1.2),
@@ -320,7 +320,7 @@ mod engine_panic {
                 max_range: 1.5,
             },
             shutdown: CancellationToken::new(),
-            cpu: Arc::new(tokio::sync::Semaphore::new(2)),
+            cpu: crate::daemon::Cores::new(2),
             hooks: crate::daemon::actor::EngineHooks {
                 observe: Some(panic_on_666),
                 ..Default::default()
@@ -368,7 +368,7 @@ mod engine_panic {
     }
 
     /// Scenes over `store`, at most `max_scenes`, waiting `wait` for a named observation.
-    fn scenes_of(store: Arc<SceneStore>, max_scenes: usize, wait: Duration) -> Scenes {
+    pub(crate) fn scenes_of(store: Arc<SceneStore>, max_scenes: usize, wait: Duration) -> Scenes {
         let (events, _) = tokio::sync::mpsc::channel(64);
         let cx = SceneContext {
             store,
@@ -376,7 +376,7 @@ mod engine_panic {
             events,
             limits: ObservationLimits::default(),
             shutdown: CancellationToken::new(),
-            cpu: Arc::new(tokio::sync::Semaphore::new(2)),
+            cpu: crate::daemon::Cores::new(2),
             hooks: Default::default(),
         };
         let config = ScenesConfig {
@@ -513,7 +513,7 @@ mod engine_panic {
             events,
             limits: ObservationLimits::default(),
             shutdown: CancellationToken::new(),
-            cpu: Arc::new(tokio::sync::Semaphore::new(2)),
+            cpu: crate::daemon::Cores::new(2),
             hooks: crate::daemon::actor::EngineHooks {
                 executed: Some(wait_at_the_gate),
                 ..Default::default()
@@ -567,7 +567,7 @@ mod engine_panic {
             events,
             limits: ObservationLimits::default(),
             shutdown: CancellationToken::new(),
-            cpu: Arc::new(tokio::sync::Semaphore::new(2)),
+            cpu: crate::daemon::Cores::new(2),
             hooks: Default::default(),
         };
         let config = ScenesConfig {
@@ -677,7 +677,7 @@ mod engine_panic {
             events,
             limits: ObservationLimits::default(),
             shutdown: CancellationToken::new(),
-            cpu: Arc::new(tokio::sync::Semaphore::new(2)),
+            cpu: crate::daemon::Cores::new(2),
             hooks: Default::default(),
         };
         let config = ScenesConfig {

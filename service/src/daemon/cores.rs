@@ -1,0 +1,101 @@
+//! The cores the engine runs on, shared fairly: one permit per core for all engine work,
+//! and one core fewer for heavy plans, so that however many heavy plans come, one core is
+//! always left for the observations and light plans of every other scene.
+
+use std::sync::Arc;
+
+use rummage_schemas::bus::PlanRequest;
+use rummage_schemas::plan::PlanStrategy;
+use tokio::sync::{OwnedSemaphorePermit, Semaphore};
+
+/// A plan is heavy when its target samples × destinations × longest horizon pass this: four
+/// times the default request (20,000 × 50 × 3). Its time grows about with that product.
+pub const HEAVY_PLAN_WORK: u64 = 12_000_000;
+
+/// Whether `request` is heavy work: past [`HEAVY_PLAN_WORK`], or the belief strategy (whose
+/// rollouts cost what the scene holds, not what the request asks).
+pub fn is_heavy(request: &PlanRequest) -> bool {
+    let work = u64::from(request.target_samples)
+        .saturating_mul(u64::from(request.placement_samples))
+        .saturating_mul(u64::from(request.max_horizon));
+    work > HEAVY_PLAN_WORK || request.strategy == PlanStrategy::Belief
+}
+
+/// The permits.
+#[derive(Debug, Clone)]
+pub struct Cores {
+    all: Arc<Semaphore>,
+    heavy: Arc<Semaphore>,
+}
+
+/// Held while engine work runs; dropping it gives the core back.
+#[derive(Debug)]
+pub struct CorePermit {
+    _core: OwnedSemaphorePermit,
+    _heavy: Option<OwnedSemaphorePermit>,
+}
+
+impl Cores {
+    /// `n` cores (at least one); heavy plans get `n - 1` of them (at least one).
+    pub fn new(n: usize) -> Self {
+        let n = n.max(1);
+        Self {
+            all: Arc::new(Semaphore::new(n)),
+            heavy: Arc::new(Semaphore::new((n - 1).max(1))),
+        }
+    }
+
+    /// Waits for a core, for heavy work (a heavy plan waits for its share first).
+    pub async fn acquire(&self, heavy: bool) -> CorePermit {
+        let heavy = if heavy {
+            self.heavy.clone().acquire_owned().await.ok()
+        } else {
+            None
+        };
+        // Neither semaphore is ever closed, so acquiring only waits.
+        let core = loop {
+            if let Ok(p) = self.all.clone().acquire_owned().await {
+                break p;
+            }
+            tokio::task::yield_now().await;
+        };
+        CorePermit {
+            _core: core,
+            _heavy: heavy,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn big_requests_and_belief_are_heavy() {
+        let light = PlanRequest::for_target([0.04, 0.04, 0.1]);
+        assert!(!is_heavy(&light), "the default request is light");
+        let big = PlanRequest {
+            target_samples: 200_000,
+            placement_samples: 1_000,
+            max_horizon: 4,
+            ..light.clone()
+        };
+        assert!(is_heavy(&big));
+        let belief = PlanRequest {
+            strategy: PlanStrategy::Belief,
+            ..light
+        };
+        assert!(is_heavy(&belief));
+    }
+
+    #[tokio::test(flavor = "current_thread")]
+    async fn heavy_work_leaves_a_core_for_light_work() {
+        let cores = Cores::new(2);
+        let _first = cores.acquire(true).await;
+        // A second heavy plan waits; light work still gets the other core.
+        let second = tokio::time::timeout(std::time::Duration::from_millis(50), cores.acquire(true)).await;
+        assert!(second.is_err(), "a second heavy plan got a core");
+        let light = tokio::time::timeout(std::time::Duration::from_millis(50), cores.acquire(false)).await;
+        assert!(light.is_ok(), "light work found no core");
+    }
+}
