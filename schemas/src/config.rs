@@ -90,6 +90,10 @@ pub struct LimitsConfig {
     /// On shutdown, how long in-flight work may take before it is cancelled,
     /// milliseconds (default 5,000).
     pub shutdown_grace_ms: u64,
+    /// After how long without observations an older sequence number is taken as its
+    /// source starting over (a restarted robot, a clock stepped back), milliseconds
+    /// (default 5,000); within it, an old number is refused.
+    pub sequence_restart_ms: u64,
     /// Memory the clouds queued in all scenes may hold, MiB (default 1,024): a cloud past
     /// it is refused as `busy`.
     pub queued_mib: u64,
@@ -145,6 +149,7 @@ impl Default for LimitsConfig {
             mailbox: 32,
             observation_wait_ms: 5_000,
             shutdown_grace_ms: 5_000,
+            sequence_restart_ms: 5_000,
             queued_mib: 1_024,
             scene_queued_mib: 256,
         }

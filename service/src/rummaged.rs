@@ -104,6 +104,7 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
             max_range: world.max_range,
         },
         shutdown: scene_shutdown.clone(),
+        sequence_restart: Duration::from_millis(config.limits.sequence_restart_ms),
         cpu: crate::daemon::Cores::new(std::thread::available_parallelism().map_or(2, |n| n.get())),
         hooks: Default::default(),
     };

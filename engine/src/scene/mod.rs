@@ -9,5 +9,5 @@ mod state;
 
 pub use error::SceneError;
 pub use job::{PlanJob, PlanSettings};
-pub use observe::{Integrated, Observation, ObservationLimits};
+pub use observe::{Integrated, Observation, ObservationLimits, SequenceRule};
 pub use state::{MAX_FAILED_MOVES, Mapped, ObjectMove, Scene};

@@ -6,11 +6,25 @@ use std::time::Duration;
 use crate::math::Isometry3;
 use crate::perception::{Intrinsics, RawCloud, Workspace};
 
+/// How an observation's sequence number must follow the scene's latest.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum SequenceRule {
+    /// After the latest: an older or repeated observation is refused.
+    #[default]
+    After,
+    /// Any number: its source started its sequence over (a robot restarted, or its clock
+    /// stepped back), and the scene's ordering goes on from this one. The caller decides
+    /// when that is sound.
+    StartOver,
+}
+
 /// A cloud from the scene's camera.
 #[derive(Debug, Clone)]
 pub struct Observation<'a> {
     /// Increases per scene.
     pub sequence: u64,
+    /// How `sequence` must follow the scene's latest.
+    pub sequence_rule: SequenceRule,
     /// The points, camera frame (x right, y down, z forward).
     pub cloud: RawCloud<'a>,
     /// The camera in a world frame whose +z is up; `None`: a fixed camera whose "up" is its

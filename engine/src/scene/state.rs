@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use super::error::SceneError;
 use super::job::{PlanJob, PlanSettings};
-use super::observe::{Integrated, Observation, ObservationLimits};
+use super::observe::{Integrated, Observation, ObservationLimits, SequenceRule};
 use crate::math::{Isometry3, Point2, Point3, Vector3};
 use crate::perception::{
     Intrinsics, ObjectBox, PerceptionConfig, Workspace, decode, estimate_intrinsics, perceive_decoded,
@@ -122,7 +122,9 @@ impl Scene {
         obs: &Observation<'_>,
         limits: &ObservationLimits,
     ) -> Result<Integrated, SceneError> {
-        self.check_sequence(obs.sequence)?;
+        if obs.sequence_rule == SequenceRule::After {
+            self.check_sequence(obs.sequence)?;
+        }
         let config = PerceptionConfig {
             max_points: limits.max_points,
             workspace: obs.workspace.unwrap_or(Workspace::Auto {

@@ -28,6 +28,7 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
     let file = read_cloud(&args.file, 5_000_000)?;
     let observation = Observation {
         sequence: 1,
+        sequence_rule: Default::default(),
         cloud: raw_cloud(&file.cloud),
         world_from_camera: None,
         intrinsics: None,

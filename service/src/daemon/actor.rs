@@ -52,6 +52,9 @@ pub struct SceneContext {
     pub events: mpsc::Sender<Event>,
     /// Observation limits.
     pub limits: ObservationLimits,
+    /// After how long without observations an older sequence number starts the scene's
+    /// sequence over.
+    pub sequence_restart: Duration,
     /// Cancelled on shutdown.
     pub shutdown: CancellationToken,
     /// One permit per core: engine work (perception, integration, planning) of all scenes
@@ -168,7 +171,7 @@ impl Actor {
     }
 
     async fn observe(&mut self, put: Box<ObservationPut>) -> Result<Integrated, RequestError> {
-        let limits = self.cx.limits;
+        let (limits, start_over_after) = (self.cx.limits, self.cx.sequence_restart);
         // Perception and integration take milliseconds of CPU: off the executor (a failed
         // observation changes nothing).
         let hook = self.cx.hooks.observe;
@@ -177,7 +180,7 @@ impl Actor {
                 if let Some(hook) = hook {
                     hook(&put);
                 }
-                scene.observe(&put, &limits)
+                scene.observe(&put, &limits, start_over_after)
             })
             .await??;
         self.persist().await?;

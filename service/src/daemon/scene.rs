@@ -4,9 +4,11 @@
 //! the store keeps [`Scene::record`], and a restart restores it.
 
 use std::sync::Arc;
+use std::time::{Duration, Instant};
 
 use rummage_engine::scene::{
-    Integrated, Mapped, ObjectMove, ObservationLimits, PlanJob, PlanSettings, SceneError,
+    Integrated, Mapped, ObjectMove, Observation, ObservationLimits, PlanJob, PlanSettings, SceneError,
+    SequenceRule,
 };
 use rummage_schemas::PROTOCOL_VERSION;
 use rummage_schemas::bus::{ExecutedPut, ObservationPut, PlanRequest, SceneSummary};
@@ -34,6 +36,9 @@ pub struct Scene {
     executed_iteration: Option<u64>,
     /// The action indices of `executed_iteration`'s plan already applied, sorted.
     executed_actions: Vec<u32>,
+    /// When the latest observation was integrated (or the scene restored): an older
+    /// sequence number is taken as its source starting over only after a quiet gap.
+    last_integrated: Option<Instant>,
 }
 
 fn perception_error(e: PerceptionError) -> RequestError {
@@ -54,6 +59,7 @@ impl Scene {
             last_plan: None,
             executed_iteration: None,
             executed_actions: Vec::new(),
+            last_integrated: None,
         }
     }
 
@@ -95,17 +101,44 @@ impl Scene {
     }
 
     /// Integrates one observation (the first one fixes the model frame and bounds).
+    ///
+    /// Its sequence number must be after the latest, except when the scene has been quiet
+    /// for `start_over_after`: then an older number is its source starting over (a robot
+    /// restarted with a new sequence, or its clock, a ROS 2 header stamp, stepped back),
+    /// and ordering goes on from it, logged as a warning. Within the gap an old number is
+    /// refused, so a repeated or late put changes nothing.
     pub fn observe(
         &mut self,
         put: &ObservationPut,
         limits: &ObservationLimits,
+        start_over_after: Duration,
     ) -> Result<Integrated, RequestError> {
         // An old sequence number is refused before anything else of the observation.
-        self.engine
-            .check_sequence(put.sequence)
-            .map_err(|e| self.refused(e))?;
-        let obs = observation(put).map_err(|e| RequestError::InvalidParameter(e.to_string()))?;
-        self.engine.observe(&obs, limits).map_err(|e| self.refused(e))
+        let rule = match self.engine.check_sequence(put.sequence) {
+            Ok(()) => SequenceRule::After,
+            Err(_)
+                if self
+                    .last_integrated
+                    .is_some_and(|t| t.elapsed() >= start_over_after) =>
+            {
+                tracing::warn!(
+                    scene = self.id.as_str(),
+                    sequence = put.sequence,
+                    latest = self.engine.last_sequence(),
+                    "an older sequence number after {} ms without observations: its source started over",
+                    start_over_after.as_millis()
+                );
+                SequenceRule::StartOver
+            }
+            Err(e) => return Err(self.refused(e)),
+        };
+        let obs = Observation {
+            sequence_rule: rule,
+            ..observation(put).map_err(|e| RequestError::InvalidParameter(e.to_string()))?
+        };
+        let done = self.engine.observe(&obs, limits).map_err(|e| self.refused(e))?;
+        self.last_integrated = Some(Instant::now());
+        Ok(done)
     }
 
     /// The job that plans `request` on the current state.
@@ -342,6 +375,7 @@ impl Scene {
             last_plan: record.last_plan.clone(),
             executed_iteration: record.executed_iteration,
             executed_actions: record.executed_actions.clone(),
+            last_integrated: Some(Instant::now()),
         })
     }
 }

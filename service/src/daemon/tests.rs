@@ -319,6 +319,7 @@ pub(crate) mod engine_panic {
                 margin: 0.01,
                 max_range: 1.5,
             },
+            sequence_restart: Duration::from_secs(5),
             shutdown: CancellationToken::new(),
             cpu: crate::daemon::Cores::new(2),
             hooks: crate::daemon::actor::EngineHooks {
@@ -367,26 +368,41 @@ pub(crate) mod engine_panic {
         assert_eq!((stored.observations, stored.last_sequence), (2, Some(2)));
     }
 
-    /// Scenes over `store`, at most `max_scenes`, waiting `wait` for a named observation.
-    pub(crate) fn scenes_of(store: Arc<SceneStore>, max_scenes: usize, wait: Duration) -> Scenes {
+    /// What the test scenes share: `store`, the default limits, two cores, no hooks.
+    pub(crate) fn context(store: Arc<SceneStore>) -> SceneContext {
         let (events, _) = tokio::sync::mpsc::channel(64);
-        let cx = SceneContext {
+        SceneContext {
             store,
             stats: Arc::new(Stats::default()),
             events,
             limits: ObservationLimits::default(),
+            sequence_restart: Duration::from_secs(5),
             shutdown: CancellationToken::new(),
             cpu: crate::daemon::Cores::new(2),
             hooks: Default::default(),
-        };
-        let config = ScenesConfig {
+        }
+    }
+
+    /// At most `max_scenes`, waiting `wait` for a named observation, 8 requests a scene,
+    /// 1 GiB of queued clouds (256 MiB a scene).
+    pub(crate) fn scenes_config(max_scenes: usize, wait: Duration) -> ScenesConfig {
+        ScenesConfig {
             id: "test".into(),
             mailbox: 8,
             max_scenes,
             queued_bytes: (1 << 30, 1 << 28),
             observation_wait: wait,
-        };
-        Scenes::new(config, cx, TaskTracker::new(), Vec::new())
+        }
+    }
+
+    /// Scenes over `store`, at most `max_scenes`, waiting `wait` for a named observation.
+    pub(crate) fn scenes_of(store: Arc<SceneStore>, max_scenes: usize, wait: Duration) -> Scenes {
+        Scenes::new(
+            scenes_config(max_scenes, wait),
+            context(store),
+            TaskTracker::new(),
+            Vec::new(),
+        )
     }
 
     /// Observes `sequence` into scene `name`, waiting for up to 5 s (the slots of scenes
@@ -506,27 +522,19 @@ pub(crate) mod engine_panic {
     async fn issue_17_an_executed_report_never_holds_an_async_worker() {
         let dir = tempfile::tempdir().unwrap();
         let store = Arc::new(SceneStore::open(dir.path()).unwrap());
-        let (events, _) = tokio::sync::mpsc::channel(64);
         let cx = SceneContext {
-            store,
-            stats: Arc::new(Stats::default()),
-            events,
-            limits: ObservationLimits::default(),
-            shutdown: CancellationToken::new(),
-            cpu: crate::daemon::Cores::new(2),
             hooks: crate::daemon::actor::EngineHooks {
                 executed: Some(wait_at_the_gate),
                 ..Default::default()
             },
+            ..context(store)
         };
-        let config = ScenesConfig {
-            id: "test".into(),
-            mailbox: 8,
-            max_scenes: 4,
-            queued_bytes: (1 << 30, 1 << 28),
-            observation_wait: Duration::from_secs(30),
-        };
-        let scenes = Scenes::new(config, cx, TaskTracker::new(), Vec::new());
+        let scenes = Scenes::new(
+            scenes_config(4, Duration::from_secs(30)),
+            cx,
+            TaskTracker::new(),
+            Vec::new(),
+        );
         let (held, free) = (SceneId::new("held").unwrap(), SceneId::new("free").unwrap());
         for id in [&held, &free] {
             Scenes::outcome(scenes.observe(id, observation(1)).unwrap())
@@ -560,24 +568,12 @@ pub(crate) mod engine_panic {
         let dir = tempfile::tempdir().unwrap();
         let store = Arc::new(SceneStore::open(dir.path()).unwrap());
         let cloud = observation(1).cloud.data.len();
-        let (events, _) = tokio::sync::mpsc::channel(64);
-        let cx = SceneContext {
-            store,
-            stats: Arc::new(Stats::default()),
-            events,
-            limits: ObservationLimits::default(),
-            shutdown: CancellationToken::new(),
-            cpu: crate::daemon::Cores::new(2),
-            hooks: Default::default(),
-        };
         let config = ScenesConfig {
-            id: "test".into(),
             mailbox: 32,
-            max_scenes: 4,
             queued_bytes: (cloud * 3, cloud * 2),
-            observation_wait: Duration::from_secs(30),
+            ..scenes_config(4, Duration::from_secs(30))
         };
-        let scenes = Scenes::new(config, cx, TaskTracker::new(), Vec::new());
+        let scenes = Scenes::new(config, context(store), TaskTracker::new(), Vec::new());
         let (a, b) = (SceneId::new("a").unwrap(), SceneId::new("b").unwrap());
         let a1 = scenes.observe(&a, observation(1)).unwrap();
         let a2 = scenes.observe(&a, observation(2)).unwrap();
@@ -622,6 +618,43 @@ pub(crate) mod engine_panic {
         Scenes::outcome(b2).await.unwrap();
     }
 
+    /// Item 13: a source whose sequence goes back (a robot restarted, its clock stepped
+    /// back) is refused while it streams on, and taken as starting over once the scene has
+    /// been quiet for `limits.sequence_restart_ms`; it is not locked out until a reset.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn issue_17_a_source_that_starts_its_sequence_over_is_not_locked_out() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Arc::new(SceneStore::open(dir.path()).unwrap());
+        let cx = SceneContext {
+            sequence_restart: Duration::from_millis(300),
+            ..context(store)
+        };
+        let scenes = Scenes::new(
+            scenes_config(4, Duration::from_secs(30)),
+            cx,
+            TaskTracker::new(),
+            Vec::new(),
+        );
+        let id = SceneId::new("restarted").unwrap();
+        let observe = |sequence| Scenes::outcome(scenes.observe(&id, observation(sequence)).unwrap());
+        observe(1_000).await.unwrap();
+        // Right after, an older number is a late or repeated put: refused.
+        let e = observe(5).await.unwrap_err();
+        assert!(matches!(e, RequestError::InvalidParameter(_)), "{e:?}");
+        // After a quiet gap it is the source starting over.
+        tokio::time::sleep(Duration::from_millis(400)).await;
+        observe(5).await.expect("taken as a restart");
+        let world = scenes.world(&id, false).await.unwrap();
+        assert_eq!(
+            (world.summary.last_sequence, world.summary.observations),
+            (Some(5), 2),
+            "the world model is kept"
+        );
+        // And ordering goes on from the new sequence.
+        assert!(observe(4).await.is_err());
+        observe(6).await.unwrap();
+    }
+
     /// Flips one bit inside the stored record of `scene` (past its tag and checksum).
     fn flip_a_bit(dir: &std::path::Path, scene: &str) {
         use redb::ReadableTable;
@@ -648,7 +681,7 @@ pub(crate) mod engine_panic {
             let scene = crate::daemon::Scene::new("shelf");
             let mut scene = scene;
             let limits = ObservationLimits::default();
-            scene.observe(&observation(1), &limits).unwrap();
+            scene.observe(&observation(1), &limits, Duration::MAX).unwrap();
             store.put(&scene.record().unwrap()).unwrap();
         }
         flip_a_bit(dir.path(), "shelf");
@@ -676,6 +709,7 @@ pub(crate) mod engine_panic {
             stats: Arc::new(Stats::default()),
             events,
             limits: ObservationLimits::default(),
+            sequence_restart: Duration::from_secs(5),
             shutdown: CancellationToken::new(),
             cpu: crate::daemon::Cores::new(2),
             hooks: Default::default(),

@@ -2,7 +2,7 @@
 //! library, like any robot), or the same scene code in process (the studies measure
 //! planning, not transport).
 
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use rummage_client::{Client, SceneId};
 use rummage_schemas::bus::{ExecutedPut, ObservationPut, PlanReply, PlanRequest};
@@ -69,13 +69,13 @@ impl InProcessPlanner {
         let started = Instant::now();
         check_plan(request).map_err(|e| e.to_string())?;
         self.scene
-            .observe(observation, &self.limits)
+            .observe(observation, &self.limits, Duration::MAX)
             .map_err(|e| e.to_string())?;
         let mut job = self
             .scene
             .plan_job(request)
             .map_err(|e| e.to_string())?
-            .with_deadline(started + std::time::Duration::from_millis(u64::from(request.deadline_ms)));
+            .with_deadline(started + Duration::from_millis(u64::from(request.deadline_ms)));
         if let Some(strategy) = self.strategy {
             job = job.with_strategy(strategy);
         }

@@ -61,6 +61,7 @@ pub fn observation(put: &ObservationPut) -> Result<Observation<'_>, ObservationE
     };
     Ok(Observation {
         sequence: put.sequence,
+        sequence_rule: Default::default(),
         cloud: raw_cloud(&put.cloud),
         world_from_camera,
         intrinsics,
