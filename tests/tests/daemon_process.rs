@@ -87,3 +87,66 @@ async fn issue_6_idle_under_30_mb_and_ten_scenes_at_1_cm_under_200_mb() {
     client.close().await.unwrap();
     assert_eq!(daemon.interrupt(), Some(0));
 }
+
+/// Issue 17, item 14: memory taken by a burst comes back. 300 refused payloads of 1 MB
+/// each: with glibc's malloc the daemon stayed about 150 MB larger for good; with jemalloc
+/// and its background purging it is back within a few tens of MB in seconds.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn issue_17_memory_taken_by_a_burst_comes_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let daemon = Process::start(port, dir.path(), "burst");
+    wait_for_daemon(&endpoint(port), "burst", Duration::from_secs(30)).await;
+    let pid = daemon.child.id();
+    let raw = rummage_tests::daemon::raw_session(&endpoint(port)).await;
+    let publisher = raw
+        .declare_publisher("rummage/burst/observation")
+        .encoding(zenoh::bytes::Encoding::APPLICATION_JSON)
+        .congestion_control(zenoh::qos::CongestionControl::Block)
+        .await
+        .unwrap();
+    let matched = std::time::Instant::now();
+    while !publisher.matching_status().await.unwrap().matching() {
+        assert!(
+            matched.elapsed() < Duration::from_secs(10),
+            "the daemon never subscribed"
+        );
+        tokio::time::sleep(Duration::from_millis(10)).await;
+    }
+    // Valid JSON with our version and a sequence that is a 1 MB string: refused on decode.
+    let body = format!(
+        "{{\"version\":{},\"sequence\":\"{}\"}}",
+        rummage_client::schemas::PROTOCOL_VERSION,
+        "x".repeat(1_000_000)
+    );
+    let mut events = raw.declare_subscriber("rummage/burst/events").await.unwrap();
+    let idle = rss_mb(pid);
+    for _ in 0..300 {
+        publisher.put(body.clone()).await.unwrap();
+    }
+    // Every put was refused (300 error events), so the daemon has seen them all.
+    for k in 0..300 {
+        let got = tokio::time::timeout(Duration::from_secs(60), events.recv_async()).await;
+        assert!(matches!(got, Ok(Ok(_))), "error event {k} of 300 never came");
+    }
+    let peak = rss_mb(pid);
+    let started = std::time::Instant::now();
+    let settled = loop {
+        let now = rss_mb(pid);
+        if now < idle + 40.0 || started.elapsed() > Duration::from_secs(30) {
+            break now;
+        }
+        tokio::time::sleep(Duration::from_millis(500)).await;
+    };
+    eprintln!(
+        "rummaged RSS: idle {idle:.1} MB, after the burst {peak:.1} MB, {:.1} s later {settled:.1} MB",
+        started.elapsed().as_secs_f64()
+    );
+    assert!(
+        settled < idle + 40.0,
+        "RSS stayed at {settled:.1} MB after the burst (idle {idle:.1} MB)"
+    );
+    drop(events);
+    raw.close().await.unwrap();
+    assert_eq!(daemon.interrupt(), Some(0));
+}

@@ -9,6 +9,21 @@ use rummage_service::rummaged::run;
 use tokio_util::sync::CancellationToken;
 use tracing_subscriber::EnvFilter;
 
+/// jemalloc, so that memory freed after a burst goes back to the system: with glibc's
+/// malloc, a flood of 300 payloads of 1 MB left the daemon 150 MB larger for good.
+#[cfg(all(target_os = "linux", not(target_env = "musl")))]
+#[global_allocator]
+static ALLOCATOR: tikv_jemallocator::Jemalloc = tikv_jemallocator::Jemalloc;
+
+/// jemalloc's background thread purges freed pages within seconds even while the daemon
+/// is idle (without it, pages go back only when later allocations pass by).
+fn purge_in_the_background() {
+    #[cfg(all(target_os = "linux", not(target_env = "musl")))]
+    if let Err(e) = tikv_jemalloc_ctl::background_thread::write(true) {
+        tracing::warn!("jemalloc's background purging is off ({e}): freed memory returns more slowly");
+    }
+}
+
 fn main() -> ExitCode {
     let args = DaemonArgs::parse();
     tracing_subscriber::fmt()
@@ -16,6 +31,7 @@ fn main() -> ExitCode {
         .with_writer(std::io::stderr)
         .with_ansi(rummage_service::log_colour())
         .init();
+    purge_in_the_background();
     let config = match args.config() {
         Ok(c) => c,
         Err(e) => {
