@@ -119,7 +119,7 @@ async fn issue_17_memory_taken_by_a_burst_comes_back() {
         rummage_client::schemas::PROTOCOL_VERSION,
         "x".repeat(1_000_000)
     );
-    let mut events = raw.declare_subscriber("rummage/burst/events").await.unwrap();
+    let events = raw.declare_subscriber("rummage/burst/events").await.unwrap();
     let idle = rss_mb(pid);
     for _ in 0..300 {
         publisher.put(body.clone()).await.unwrap();
