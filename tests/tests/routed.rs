@@ -110,3 +110,77 @@ async fn issue_8_two_daemons_behind_a_router_own_their_scenes_by_key() {
     drop(kitchen);
     router.close().await.unwrap();
 }
+
+/// Issue 17: the router is recreated (closed, and a new one opened on the same endpoint).
+/// Both daemons and the client reconnect by themselves within a bounded time, their
+/// declarations are made again (no stale state: puts, queries and liveliness all reach
+/// the daemons), and no acknowledged observation is lost.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn issue_17_the_daemons_and_a_client_carry_on_after_the_router_restarts() {
+    let dir = tempfile::tempdir().unwrap();
+    let port = free_port();
+    let router_session = router(port).await;
+    let kitchen = daemon(dir.path(), "kitchen", "kitchen-*", port);
+    let pantry = daemon(dir.path(), "pantry", "pantry-*", port);
+    let client = Client::connect(client_config(&endpoint(port))).await.unwrap();
+    let both_up = async || {
+        let seen = daemons_seen(&client).await;
+        seen.iter().any(|d| d == "kitchen") && seen.iter().any(|d| d == "pantry")
+    };
+    wait_until("both daemons up", Duration::from_secs(60), both_up).await;
+    let scenes = [
+        SceneId::new("kitchen-fridge").unwrap(),
+        SceneId::new("pantry-shelf").unwrap(),
+    ];
+    for scene in &scenes {
+        client
+            .observe_and_plan(scene, fixture_observation(1), small_plan())
+            .await
+            .unwrap();
+    }
+
+    router_session.close().await.unwrap();
+    wait_until(
+        "both daemons gone from the client's view",
+        Duration::from_secs(30),
+        async || daemons_seen(&client).await.is_empty(),
+    )
+    .await;
+    let restarted = Instant::now();
+    let router_session = router(port).await;
+    wait_until("both daemons back", Duration::from_secs(60), both_up).await;
+    eprintln!(
+        "both daemons seen again {:?} after the router restarted",
+        restarted.elapsed()
+    );
+
+    for scene in &scenes {
+        // The acknowledged observation is still there, and new work goes through: a put
+        // (the daemon's subscription was declared again) and a query.
+        let world = client.world(scene, false).await.unwrap();
+        assert_eq!(world.summary.last_sequence, Some(1), "{scene}");
+        client.observe(scene, &fixture_observation(2)).await.unwrap();
+        // (A put and a query travel apart: the put is integrated before the plan is sent.)
+        wait_until("the put integrated", Duration::from_secs(60), async || {
+            client
+                .world(scene, false)
+                .await
+                .is_ok_and(|w| w.summary.last_sequence == Some(2))
+        })
+        .await;
+        let reply = client
+            .observe_and_plan(scene, fixture_observation(3), small_plan())
+            .await
+            .unwrap();
+        assert_eq!(reply.plan.status, PlanStatus::Planned, "{scene}");
+        let world = client.world(scene, false).await.unwrap();
+        assert_eq!(
+            (world.summary.observations, world.summary.last_sequence),
+            (3, Some(3)),
+            "{scene}"
+        );
+    }
+    client.close().await.unwrap();
+    drop((kitchen, pantry));
+    router_session.close().await.unwrap();
+}
