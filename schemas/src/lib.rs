@@ -7,6 +7,7 @@
 
 pub mod bus;
 mod bytes;
+mod cdr_lengths;
 pub mod cloud;
 pub mod codec;
 pub mod config;

@@ -144,6 +144,8 @@ impl RosPointCloud2 {
     /// Decodes a CDR payload (with its 4-byte encapsulation header), reading at most
     /// `max_bytes`.
     pub fn from_cdr(payload: &[u8], max_bytes: u64) -> Result<Self, Ros2Error> {
+        // Every length must fit in the payload before `cdr` allocates it.
+        crate::cdr_lengths::check_point_cloud2(payload).map_err(|e| Ros2Error::Cdr(e.to_string()))?;
         cdr::deserialize_from(payload, cdr::Bounded(max_bytes)).map_err(|e| Ros2Error::Cdr(e.to_string()))
     }
 
@@ -282,6 +284,19 @@ mod tests {
         assert!(RosPointCloud2::from_cdr(&bytes[..bytes.len() - 3], 1 << 20).is_err());
         assert!(RosPointCloud2::from_cdr(&bytes, 16).is_err());
         assert!(RosPointCloud2::from_cdr(b"nonsense", 1 << 20).is_err());
+    }
+
+    /// Found by the `ros2_cdr` fuzz target: a payload whose byte sequence claims 4 GiB made
+    /// the `cdr` crate allocate it before reading; every length is now checked first.
+    #[test]
+    fn issue_17_a_cdr_length_past_the_payload_is_refused_before_any_allocation() {
+        let mut payload = small().to_cdr().unwrap();
+        // The data sequence's length prefix sits 4 bytes before the data and its flag.
+        let data = small().data.len();
+        let at = payload.len() - 1 - data - 4;
+        payload[at..at + 4].copy_from_slice(&u32::MAX.to_le_bytes());
+        let e = RosPointCloud2::from_cdr(&payload, u64::MAX).unwrap_err();
+        assert!(e.to_string().contains("data runs past the end"), "{e}");
     }
 
     #[test]

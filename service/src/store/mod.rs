@@ -2,4 +2,4 @@
 
 mod scenes;
 
-pub use scenes::{RecordError, SceneStore, StoreError, Unreadable};
+pub use scenes::{RecordError, SceneStore, StoreError, Unreadable, decode_stored, encode_stored};

@@ -44,9 +44,14 @@ pub enum RecordError {
     Decode(#[from] rummage_schemas::CodecError),
 }
 
+/// The bytes the store keeps for `record`: framed with its checksum.
+pub fn encode_stored(record: &SceneRecord) -> Result<Vec<u8>, StoreError> {
+    Ok(framed(&encode(record, Encoding::Bincode)?))
+}
+
 /// A stored value: checked (and then decoded) when it carries a checksum, decoded as an
 /// older unchecked record when it does not.
-fn decode_stored(bytes: &[u8]) -> Result<SceneRecord, RecordError> {
+pub fn decode_stored(bytes: &[u8]) -> Result<SceneRecord, RecordError> {
     let Some(rest) = bytes.strip_prefix(CHECKED) else {
         return Ok(decode_record(bytes)?);
     };
@@ -199,7 +204,7 @@ impl SceneStore {
 
     /// Writes one scene's record, durably.
     pub fn put(&self, record: &SceneRecord) -> Result<(), StoreError> {
-        let bytes = framed(&encode(record, Encoding::Bincode)?);
+        let bytes = encode_stored(record)?;
         let txn = self.db.begin_write().map_err(db_error)?;
         {
             let mut table = txn.open_table(SCENES).map_err(db_error)?;
