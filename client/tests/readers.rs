@@ -216,3 +216,17 @@ fn bad_ply_files_are_typed_errors() {
     ));
     assert!(read_cloud_file("SCAN.PLY", ok.as_bytes(), 10).is_ok());
 }
+
+/// Found by the `cloud_file` fuzz target: a PCD header whose COUNT claims a point of
+/// gigabytes (`COUNT 1 177777777777777 7 11`, WIDTH 2 × HEIGHT 2) made the ASCII reader
+/// reserve 9.9 GB before reading a line. Now the point size is bounded and checked.
+#[test]
+fn issue_17_a_pcd_header_claiming_gigabytes_is_refused_before_allocating() {
+    let header = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z rgb\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 177777777777777 7 11\nWIDTH 2\nHEIGHT 2\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 4\nDATA ascii\n0\n";
+    let e = read_cloud_file("huge.pcd", header.as_bytes(), 100_000).unwrap_err();
+    assert!(matches!(e, CloudFileError::Inconsistent { .. }), "{e}");
+    // A wide but honest point (33 floats, an FPFH signature) still reads.
+    let fpfh = "# .PCD v0.7\nVERSION 0.7\nFIELDS x y z fpfh\nSIZE 4 4 4 4\nTYPE F F F F\nCOUNT 1 1 1 33\nWIDTH 1\nHEIGHT 1\nVIEWPOINT 0 0 0 1 0 0 0\nPOINTS 1\nDATA ascii\n0 0 1 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n";
+    let file = read_cloud_file("fpfh.pcd", fpfh.as_bytes(), 100_000).unwrap();
+    assert_eq!(file.cloud.point_step, 4 * 36);
+}

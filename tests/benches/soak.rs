@@ -75,7 +75,10 @@ async fn drive(endpoint: String, scene: SceneId, stop: Arc<AtomicBool>, seen: Ar
             },
         };
         sequence += 1;
-        match c.observe_and_plan(&scene, fixture_observation(sequence), request.clone()).await {
+        match c
+            .observe_and_plan(&scene, fixture_observation(sequence), request.clone())
+            .await
+        {
             Ok(_) => {
                 let mut s = seen.lock().await;
                 s.acknowledged = Some(sequence);
@@ -93,10 +96,16 @@ async fn drive(endpoint: String, scene: SceneId, stop: Arc<AtomicBool>, seen: Ar
 }
 
 fn main() {
-    let args: Vec<String> = std::env::args().skip(1).filter(|a| !a.starts_with("--")).collect();
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
     let minutes: f64 = args.first().and_then(|a| a.parse().ok()).unwrap_or(10.0);
     let scenes: usize = args.get(1).and_then(|a| a.parse().ok()).unwrap_or(16);
-    let runtime = tokio::runtime::Builder::new_multi_thread().enable_all().build().unwrap();
+    let runtime = tokio::runtime::Builder::new_multi_thread()
+        .enable_all()
+        .build()
+        .unwrap();
     runtime.block_on(async move {
         let dir = tempfile::tempdir().unwrap();
         let port = free_port();

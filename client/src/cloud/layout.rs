@@ -3,6 +3,11 @@
 use super::error::CloudFileError;
 use crate::schemas::cloud::{PointCloud2, PointField, datatype};
 
+/// The most bytes one point may take: wider than any point type PCL defines (a VFH
+/// signature of 308 floats is 1,232 bytes), and small enough that a header cannot claim
+/// gigabytes with a few digits (the `cloud_file` fuzz target found `COUNT 1 177777777777777`).
+pub const MAX_POINT_BYTES: u32 = 4_096;
+
 /// Packed fields of one point.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Layout {
@@ -16,7 +21,8 @@ pub(crate) fn field_bytes(field: &PointField) -> usize {
 }
 
 impl Layout {
-    /// Packs `(name, datatype, count)` fields in order; x, y and z must be among them.
+    /// Packs `(name, datatype, count)` fields in order; x, y and z must be among them, and a
+    /// point may take at most [`MAX_POINT_BYTES`].
     pub fn new(format: &'static str, fields: Vec<(String, u8, u32)>) -> Result<Self, CloudFileError> {
         let mut offset = 0u32;
         let mut packed = Vec::with_capacity(fields.len());
@@ -38,6 +44,12 @@ impl Layout {
                     message: "point size overflows".into(),
                 }
             })?;
+        }
+        if offset > MAX_POINT_BYTES {
+            return Err(CloudFileError::Inconsistent {
+                format,
+                message: format!("a point of {offset} bytes is over the {MAX_POINT_BYTES}-byte limit"),
+            });
         }
         if ["x", "y", "z"]
             .iter()

@@ -71,11 +71,18 @@ pub fn read_pcd(bytes: &[u8], max_points: usize) -> Result<PcdCloud, CloudFileEr
     let fields = meta
         .field_defs
         .iter()
-        .map(|f| Ok((f.name.clone(), datatype_of(f.kind, &f.name)?, f.count as u32)))
+        .map(|f| {
+            let count = u32::try_from(f.count).map_err(|_| CloudFileError::Inconsistent {
+                format: FORMAT,
+                message: format!("field {} has COUNT {}", f.name, f.count),
+            })?;
+            Ok((f.name.clone(), datatype_of(f.kind, &f.name)?, count))
+        })
         .collect::<Result<Vec<_>, CloudFileError>>()?;
     let layout = Layout::new(FORMAT, fields)?;
     let step = layout.point_step as usize;
-    let data_len = points * step;
+    // At most MAX_POINT_BYTES a point and the caller's most points: no overflow.
+    let data_len = points.saturating_mul(step);
 
     let data = match meta.data {
         DataKind::Binary => {
@@ -114,7 +121,14 @@ fn decompress(body: &[u8], layout: &Layout, points: usize) -> Result<Vec<u8>, Cl
     };
     let (compressed, raw) = (word(0)?, word(4)?);
     let step = layout.point_step as usize;
-    if raw != points * step {
+    // LZF expands at most about 100-fold: a larger claim is not allocated.
+    if raw > compressed.saturating_mul(LZF_MAX_EXPANSION) {
+        return Err(CloudFileError::Inconsistent {
+            format: FORMAT,
+            message: format!("binary_compressed block claims {raw} bytes from {compressed}"),
+        });
+    }
+    if raw != points.saturating_mul(step) {
         return Err(CloudFileError::Inconsistent {
             format: FORMAT,
             message: format!(
@@ -147,9 +161,15 @@ fn decompress(body: &[u8], layout: &Layout, points: usize) -> Result<Vec<u8>, Cl
     Ok(data)
 }
 
+/// The most an LZF block expands: a back reference of at most 264 bytes takes 2 or 3.
+const LZF_MAX_EXPANSION: usize = 132;
+
 fn read_ascii(body: &[u8], layout: &Layout, points: usize) -> Result<Vec<u8>, CloudFileError> {
     let text = String::from_utf8_lossy(body);
-    let mut data = Vec::with_capacity(points * layout.point_step as usize);
+    // Reserve what the header says only as far as the text could hold it (a value is at
+    // least one character and a separator, at most 8 bytes): it grows as lines are read.
+    let claimed = points.saturating_mul(layout.point_step as usize);
+    let mut data = Vec::with_capacity(claimed.min(body.len().saturating_mul(4)));
     let mut lines = text.lines().filter(|l| !l.trim().is_empty());
     for line_no in 1..=points {
         let line = lines.next().ok_or(CloudFileError::Truncated {
