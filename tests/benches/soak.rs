@@ -29,9 +29,14 @@ struct Driven {
 }
 
 fn kind(e: &rummage_client::ClientError) -> String {
+    use rummage_client::ClientError as E;
     match e {
-        rummage_client::ClientError::Daemon { code, .. } => format!("daemon: {}", code.words()),
-        other => other.to_string().split(':').next().unwrap_or("").to_string(),
+        E::Daemon { code, .. } => format!("daemon: {}", code.words()),
+        E::NoDaemon { .. } => "no daemon".into(),
+        E::NoReply { .. } => "no reply".into(),
+        E::Untrusted { .. } => "untrusted".into(),
+        E::Zenoh(_) => "zenoh".into(),
+        E::Codec(_) => "codec".into(),
     }
 }
 
