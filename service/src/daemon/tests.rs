@@ -450,10 +450,20 @@ pub(crate) mod engine_panic {
             after_sequence: Some(5),
             ..rummage_schemas::bus::PlanRequest::for_target([0.04, 0.04, 0.1])
         };
-        let timed_out = scenes
-            .plan(&SceneId::new("waited").unwrap(), waiting)
-            .await
-            .unwrap_err();
+        // The refused name's task retires just after its reply, so this may briefly find
+        // the table full.
+        let started = std::time::Instant::now();
+        let timed_out = loop {
+            match scenes
+                .plan(&SceneId::new("waited").unwrap(), waiting.clone())
+                .await
+            {
+                Err(RequestError::TooManyScenes { .. }) if started.elapsed() < Duration::from_secs(5) => {
+                    tokio::time::sleep(Duration::from_millis(100)).await;
+                }
+                other => break other.unwrap_err(),
+            }
+        };
         assert!(
             matches!(timed_out, RequestError::ObservationTimeout { .. }),
             "{timed_out:?}"
@@ -463,12 +473,19 @@ pub(crate) mod engine_panic {
             observation: Some(bad),
             ..rummage_schemas::bus::PlanRequest::for_target([0.04, 0.04, 0.1])
         };
-        assert!(
-            scenes
-                .plan(&SceneId::new("brought").unwrap(), brought)
+        let started = std::time::Instant::now();
+        let brought = loop {
+            match scenes
+                .plan(&SceneId::new("brought").unwrap(), brought.clone())
                 .await
-                .is_err()
-        );
+            {
+                Err(RequestError::TooManyScenes { .. }) if started.elapsed() < Duration::from_secs(5) => {
+                    tokio::time::sleep(Duration::from_millis(100)).await;
+                }
+                other => break other,
+            }
+        };
+        assert!(matches!(brought, Err(RequestError::BadCloud(_))), "{brought:?}");
 
         // Three names without state, one scene with it, two slots: a new scene gets in.
         observe_when_a_slot_is_free(&scenes, "second", 1)
