@@ -28,6 +28,20 @@ pub struct DaemonConfig {
     /// Scenes fed by ROS 2 `PointCloud2` topics (`[[ros2]]` tables), besides the bus's
     /// own observation puts.
     pub ros2: Vec<Ros2Feed>,
+    /// What the daemon believes, for the Foxglove app: a live WebSocket, a recording, or
+    /// both (default neither).
+    pub foxglove: FoxgloveConfig,
+}
+
+/// The Foxglove view of every scene (the topics are in docs/foxglove.md).
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FoxgloveConfig {
+    /// Serve a Foxglove WebSocket (`foxglove.websocket.v1`) here, e.g. `127.0.0.1:8765`;
+    /// `None`: no server.
+    pub listen: Option<String>,
+    /// Record the same channels to this MCAP file (overwritten); `None`: no recording.
+    pub record: Option<PathBuf>,
 }
 
 /// One scene fed from a ROS 2 topic published through rmw_zenoh (or the
@@ -124,6 +138,7 @@ impl Default for DaemonConfig {
             limits: LimitsConfig::default(),
             world: WorldConfig::default(),
             ros2: Vec::new(),
+            foxglove: FoxgloveConfig::default(),
         }
     }
 }

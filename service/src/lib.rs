@@ -16,6 +16,7 @@ pub mod rummaged;
 pub mod sim;
 pub mod store;
 pub mod study;
+pub mod viz;
 pub mod wire;
 
 pub use logging::log_colour;

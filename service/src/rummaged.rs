@@ -15,6 +15,7 @@ use tokio_util::task::TaskTracker;
 use crate::bus::{BusError, open_session, serve};
 use crate::daemon::{Scene, SceneContext, Scenes, ScenesConfig, Stats};
 use crate::store::{SceneStore, StoreError};
+use crate::viz::Viz;
 use rummage_engine::scene::ObservationLimits;
 
 /// Why the daemon could not start (or stop cleanly).
@@ -29,6 +30,9 @@ pub enum DaemonError {
     /// Zenoh refused.
     #[error("{0}")]
     Bus(#[from] BusError),
+    /// The Foxglove view could not start or finish its recording.
+    #[error("{0}")]
+    Viz(#[from] crate::viz::VizError),
 }
 
 /// `n` MiB in bytes (saturating).
@@ -48,6 +52,32 @@ pub fn default_state_dir() -> PathBuf {
 /// bus, then stops taking requests, lets in-flight work finish within the grace period,
 /// and closes the session. Every acknowledged state was stored before its reply.
 pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<(), DaemonError> {
+    let viz = Viz::start(&config.foxglove).await?;
+    let served = run_with(config, shutdown, viz.clone()).await;
+    let closed = close_viz(viz).await;
+    served.and(closed.map_err(DaemonError::from))
+}
+
+/// Finishes the Foxglove view (its recording's index and footer) off the async workers.
+pub async fn close_viz(viz: Option<Viz>) -> Result<(), crate::viz::VizError> {
+    let Some(viz) = viz else { return Ok(()) };
+    match tokio::task::spawn_blocking(move || viz.close()).await {
+        Ok(r) => r,
+        Err(e) => {
+            tracing::error!("closing the Foxglove view failed: {e}");
+            Ok(())
+        }
+    }
+}
+
+/// [`run`] with a Foxglove view the caller started (and closes), as `rummage demo` does
+/// to show the simulator's truth beside the daemon's belief; the configuration's
+/// `[foxglove]` is not read.
+pub async fn run_with(
+    config: DaemonConfig,
+    shutdown: CancellationToken,
+    viz: Option<Viz>,
+) -> Result<(), DaemonError> {
     let id = SceneId::new(config.id.as_str()).map_err(|e| DaemonError::Config(format!("id: {e}")))?;
     let owned = rummage_schemas::keys::ScenePattern::new(&config.scenes)
         .map_err(|e| DaemonError::Config(format!("scenes {:?}: {e}", config.scenes)))?;
@@ -107,6 +137,7 @@ pub async fn run(config: DaemonConfig, shutdown: CancellationToken) -> Result<()
         sequence_restart: Duration::from_millis(config.limits.sequence_restart_ms),
         cpu: crate::daemon::Cores::new(std::thread::available_parallelism().map_or(2, |n| n.get())),
         hooks: Default::default(),
+        viz,
     };
     let scenes = Arc::new(Scenes::with_quarantined(
         ScenesConfig {

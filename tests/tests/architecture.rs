@@ -81,6 +81,25 @@ fn only_bus_touches_zenoh() {
     assert!(offences.is_empty(), "zenoh used outside bus/: {offences:#?}");
 }
 
+/// Only `viz/` touches the Foxglove SDK, in the service; the engine never (issue 18).
+#[test]
+fn issue_18_only_viz_touches_foxglove() {
+    let root = workspace_root();
+    let viz = root.join("service/src/viz");
+    let offences: Vec<String> = ["service/src", "engine/src", "schemas/src", "client/src"]
+        .iter()
+        .flat_map(|d| rust_files(&root.join(d)))
+        .filter(|f| !f.starts_with(&viz))
+        .flat_map(|f| {
+            code_lines(&f)
+                .into_iter()
+                .filter(|(_, l)| l.contains("foxglove::"))
+                .map(move |(n, _)| format!("{}:{n}", f.display()))
+        })
+        .collect();
+    assert!(offences.is_empty(), "foxglove used outside service/src/viz: {offences:#?}");
+}
+
 /// A `mod.rs` holds only `mod` and `pub use` lines (and docs); every file opens with `//!`.
 #[test]
 fn module_files_are_tidy() {

@@ -67,6 +67,53 @@ pub fn iteration_line(log: &IterationLog) -> String {
     )
 }
 
+/// A plan's actions for the `--json` line.
+fn plan_json(actions: &[rummage_schemas::plan::PlannedAction]) -> serde_json::Value {
+    actions
+        .iter()
+        .map(|a| {
+            serde_json::json!({
+                "object": a.object,
+                "kind": a.kind,
+                "from": [a.from.position[0], a.from.position[1]],
+                "to": [a.to.position[0], a.to.position[1]],
+            })
+        })
+        .collect()
+}
+
+/// The simulator's truth at an iteration's rendered frame.
+fn truth(scene: &str, log: &IterationLog) -> crate::viz::SimTruth {
+    use crate::sim::Solid;
+    use crate::viz::{TruthObject, TruthShape};
+    use rummage_engine::math::{Isometry3, Vector3};
+    crate::viz::SimTruth {
+        scene: scene.to_string(),
+        stamp_ns: crate::viz::now_ns(),
+        objects: log
+            .truth
+            .iter()
+            .enumerate()
+            .map(|(i, o)| {
+                let height = o.solid.height();
+                TruthObject {
+                    shape: match o.solid {
+                        Solid::Box(s) => TruthShape::Box(s),
+                        Solid::Cylinder { radius, height } => TruthShape::Cylinder { radius, height },
+                    },
+                    world_from_object: Isometry3::new(
+                        Vector3::new(o.position.x, o.position.y, height / 2.0),
+                        Vector3::z() * o.yaw,
+                    ),
+                    colour: o.colour,
+                    is_target: o.is_target,
+                    hidden: log.rendered.pixels_of(i) == 0,
+                }
+            })
+            .collect(),
+    }
+}
+
 struct Embedded {
     shutdown: CancellationToken,
     task: tokio::task::JoinHandle<Result<(), String>>,
@@ -94,6 +141,15 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
         ))
     })?;
 
+    // The Foxglove view, shared by the embedded daemon (its belief) and this loop (the
+    // simulator's truth).
+    let viz = runtime.block_on(crate::viz::Viz::start(&rummage_schemas::config::FoxgloveConfig {
+        listen: args.foxglove.clone(),
+        record: args.record.clone(),
+    }))?;
+    if let Some(port) = viz.as_ref().and_then(|v| v.port()) {
+        eprintln!("Foxglove: open ws://127.0.0.1:{port} in the app (docs/foxglove.md)");
+    }
     // The daemon: embedded unless --connect names one.
     let (endpoint_config, embedded) = if bus.connect.is_empty() {
         let state = tempfile::tempdir()?;
@@ -109,8 +165,9 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
         config.zenoh.gossip = false;
         let shutdown = CancellationToken::new();
         let token = shutdown.clone();
+        let daemon_viz = viz.clone();
         let task = runtime.spawn(async move {
-            crate::rummaged::run(config, token)
+            crate::rummaged::run_with(config, token, daemon_viz)
                 .await
                 .map_err(|e| e.to_string())
         });
@@ -149,6 +206,7 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
         Ok(client)
     })?;
     let scene = SceneId::new(format!("demo-{}", args.seed)).map_err(|e| CliError::Usage(e.to_string()))?;
+    let scene_name = scene.to_string();
     runtime.block_on(client.reset(&scene))?;
     let mut backend = BusPlanner::new(client.clone(), scene, runtime.handle().clone());
     let mut episode = Episode {
@@ -167,6 +225,12 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
         if !args.json {
             let _ = writeln!(out, "{}", iteration_line(log));
             let _ = out.flush();
+        }
+        if let Some(viz) = &viz {
+            viz.send(crate::viz::Frame::Truth(truth(&scene_name, log)));
+            if args.step_ms > 0 {
+                std::thread::sleep(Duration::from_millis(args.step_ms));
+            }
         }
         logs.push(log.clone());
     });
@@ -205,7 +269,8 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
             e.shutdown.cancel();
             let _ = tokio::time::timeout(Duration::from_secs(10), e.task).await;
         }
-    });
+        crate::rummaged::close_viz(viz).await
+    })?;
     // A search cut by its deadline may still hold a core: do not wait for it.
     runtime.shutdown_timeout(Duration::from_millis(100));
     let end = end.map_err(CliError::Usage)?;
@@ -221,6 +286,7 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
             "explored_fraction": end.explored_fraction,
             "plan_ms_median": median(&end.plan_ms),
             "wall_ms": wall_ms,
+            "plans": logs.iter().map(|l| plan_json(&l.reply.plan.actions)).collect::<Vec<_>>(),
         });
         writeln!(out, "{line}")?;
     } else {

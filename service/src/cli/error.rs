@@ -65,6 +65,9 @@ pub enum CliError {
     /// The arguments disagree with each other.
     #[error("{0}")]
     Usage(String),
+    /// The Foxglove view could not start or finish its recording.
+    #[error("{0}")]
+    Viz(#[from] crate::viz::VizError),
     /// An output file could not be written.
     #[error("cannot write {path}: {source}")]
     Unwritable {
@@ -116,6 +119,7 @@ impl CliError {
             | CliError::Output(_)
             | CliError::Json(_)
             | CliError::Unwritable { .. }
+            | CliError::Viz(_)
             | CliError::Octomap(_) => 1,
         }
     }

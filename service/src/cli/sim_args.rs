@@ -131,9 +131,22 @@ pub struct DemoArgs {
     #[arg(long, value_name = "DIR")]
     pub pictures: Option<PathBuf>,
     /// End with one JSON line: {"found","actions","iterations","explored_fraction",
-    /// "plan_ms_median","wall_ms"}.
+    /// "plan_ms_median","wall_ms","plans"}; "plans" holds each iteration's planned
+    /// actions as {"object","kind","from","to"} (support-frame x, y).
     #[arg(long)]
     pub json: bool,
+    /// Serve the run live to the Foxglove app at ADDR [default ADDR: 127.0.0.1:8765]: the
+    /// daemon's belief under /rummage/<scene>/ and the simulator's truth under /sim/
+    /// (docs/foxglove.md).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = crate::viz::DEFAULT_LISTEN)]
+    pub foxglove: Option<String>,
+    /// Record the same channels to an MCAP file (overwritten).
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<std::path::PathBuf>,
+    /// With --foxglove, wait this long after each iteration so that a person can follow,
+    /// milliseconds.
+    #[arg(long, value_name = "MS", default_value_t = 0, requires = "foxglove")]
+    pub step_ms: u64,
 }
 
 /// A planner of the studies.

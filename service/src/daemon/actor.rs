@@ -19,6 +19,7 @@ use super::error::RequestError;
 use super::scene::Scene;
 use super::stats::{Counter, Stats};
 use crate::store::SceneStore;
+use crate::viz::{Frame, now_ns};
 use crate::wire::check_plan;
 use rummage_engine::scene::Integrated;
 use rummage_engine::scene::ObservationLimits;
@@ -64,6 +65,8 @@ pub struct SceneContext {
     pub cpu: Cores,
     /// Seams for tests on the engine thread; none in the daemon.
     pub hooks: EngineHooks,
+    /// The Foxglove view, when one is on: each request hands it a frame without waiting.
+    pub viz: Option<crate::viz::Viz>,
 }
 
 /// Functions run on the engine thread before a request's engine work: seams for tests (one
@@ -109,6 +112,9 @@ impl Actor {
             stamp_ms: now_ms(),
             event,
         };
+        if let Some(viz) = &self.cx.viz {
+            viz.send(Frame::Event(event.clone()));
+        }
         if self.cx.events.try_send(event).is_err() {
             tracing::warn!("event queue full or closed; an event was dropped");
         }
@@ -175,14 +181,15 @@ impl Actor {
         // Perception and integration take milliseconds of CPU: off the executor (a failed
         // observation changes nothing).
         let hook = self.cx.hooks.observe;
-        let done = self
+        let (done, put) = self
             .on_blocking(true, move |scene| {
                 if let Some(hook) = hook {
                     hook(&put);
                 }
-                scene.observe(&put, &limits, start_over_after)
+                (scene.observe(&put, &limits, start_over_after), put)
             })
-            .await??;
+            .await?;
+        let done = done?;
         self.persist().await?;
         self.cx.stats.count(Counter::Observation);
         self.sequence.send_replace(self.scene.last_sequence());
@@ -191,6 +198,17 @@ impl Actor {
             objects: done.objects,
             changed_voxels: done.changed,
         });
+        if let Some(viz) = &self.cx.viz
+            && let Some(mapped) = self.scene.mapped()
+        {
+            viz.send(Frame::Observed {
+                scene: self.scene.id().to_string(),
+                stamp_ns: now_ns(),
+                put,
+                mapped: mapped.clone(),
+                integrated: done,
+            });
+        }
         Ok(done)
     }
 
@@ -282,7 +300,19 @@ impl Actor {
                 object: report.target_object,
             });
         }
-        Ok(self.scene.plan_reply(iteration, report))
+        let reply = self.scene.plan_reply(iteration, report);
+        if let Some(viz) = &self.cx.viz
+            && let Some(mapped) = self.scene.mapped()
+        {
+            viz.send(Frame::Planned {
+                scene: self.scene.id().to_string(),
+                stamp_ns: now_ns(),
+                mapped: mapped.clone(),
+                reply: Box::new(reply.clone()),
+                samples: plan.samples,
+            });
+        }
+        Ok(reply)
     }
 
     async fn executed(&mut self, put: Box<ExecutedPut>) -> Result<u32, RequestError> {
@@ -307,6 +337,15 @@ impl Actor {
         }
         self.persist().await?;
         self.cx.stats.count(Counter::Executed);
+        if let Some(viz) = &self.cx.viz
+            && let Some(mapped) = self.scene.mapped()
+        {
+            viz.send(Frame::Moved {
+                scene: self.scene.id().to_string(),
+                stamp_ns: now_ns(),
+                mapped: mapped.clone(),
+            });
+        }
         self.emit(EventKind::Executed { iteration, applied });
         Ok(applied)
     }

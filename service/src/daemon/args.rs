@@ -45,6 +45,14 @@ pub struct DaemonArgs {
     /// scene). Behind one router, each daemon owns its scenes by key.
     #[arg(long, value_name = "GLOB")]
     pub scenes: Option<String>,
+    /// Serve a Foxglove WebSocket of every scene (cloud, world, objects, samples, plan,
+    /// status) at ADDR [default ADDR: 127.0.0.1:8765]; open it in the Foxglove app as
+    /// ws://ADDR (docs/foxglove.md).
+    #[arg(long, value_name = "ADDR", num_args = 0..=1, default_missing_value = "127.0.0.1:8765")]
+    pub foxglove: Option<String>,
+    /// Record the same channels to an MCAP file (overwritten), for the Foxglove app later.
+    #[arg(long, value_name = "FILE.mcap")]
+    pub record: Option<PathBuf>,
     /// Print the configuration these arguments give, as TOML, and exit.
     #[arg(long)]
     pub print_config: bool,
@@ -82,6 +90,12 @@ impl DaemonArgs {
         if let Some(scenes) = &self.scenes {
             config.scenes = scenes.clone();
         }
+        if let Some(addr) = &self.foxglove {
+            config.foxglove.listen = Some(addr.clone());
+        }
+        if let Some(file) = &self.record {
+            config.foxglove.record = Some(file.clone());
+        }
         Ok(config)
     }
 }
@@ -113,6 +127,25 @@ mod tests {
         assert_eq!(config.world.resolution, 0.02);
         assert!(!config.zenoh.multicast);
         assert_eq!(config.limits, DaemonConfig::default().limits);
+    }
+
+    #[test]
+    fn issue_18_foxglove_takes_a_default_address_and_a_recording() {
+        let bare = DaemonArgs::parse_from(["rummaged", "--foxglove"])
+            .config()
+            .unwrap();
+        assert_eq!(bare.foxglove.listen.as_deref(), Some("127.0.0.1:8765"));
+        assert_eq!(bare.foxglove.record, None);
+        let both = DaemonArgs::parse_from(["rummaged", "--foxglove", "0.0.0.0:9000", "--record", "r.mcap"])
+            .config()
+            .unwrap();
+        assert_eq!(both.foxglove.listen.as_deref(), Some("0.0.0.0:9000"));
+        assert_eq!(
+            both.foxglove.record.as_deref(),
+            Some(std::path::Path::new("r.mcap"))
+        );
+        let none = DaemonArgs::parse_from(["rummaged"]).config().unwrap();
+        assert_eq!(none.foxglove, Default::default());
     }
 
     #[test]

@@ -78,6 +78,11 @@ impl Scene {
         self.engine.mapped().map(|m| m.model_from_world.inverse())
     }
 
+    /// What it has seen, once it has.
+    pub fn mapped(&self) -> Option<&rummage_engine::scene::Mapped> {
+        self.engine.mapped()
+    }
+
     /// Plans made.
     pub fn iteration(&self) -> u64 {
         self.iteration

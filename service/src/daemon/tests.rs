@@ -326,6 +326,7 @@ pub(crate) mod engine_panic {
                 observe: Some(panic_on_666),
                 ..Default::default()
             },
+            viz: None,
         };
         let config = ScenesConfig {
             id: "test".into(),
@@ -380,6 +381,7 @@ pub(crate) mod engine_panic {
             shutdown: CancellationToken::new(),
             cpu: crate::daemon::Cores::new(2),
             hooks: Default::default(),
+            viz: None,
         }
     }
 
@@ -730,6 +732,7 @@ pub(crate) mod engine_panic {
             shutdown: CancellationToken::new(),
             cpu: crate::daemon::Cores::new(2),
             hooks: Default::default(),
+            viz: None,
         };
         let config = ScenesConfig {
             id: "test".into(),

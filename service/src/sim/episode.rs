@@ -66,6 +66,9 @@ pub struct IterationLog {
     pub report: Option<ExecutedPut>,
     /// The target where it stood when the frame was rendered (ground truth).
     pub target: super::shelf::SimObject,
+    /// Every object where it stood when the frame was rendered (ground truth), in the
+    /// order `rendered`'s labels number them.
+    pub truth: Vec<super::shelf::SimObject>,
 }
 
 /// How a run ended.
@@ -190,6 +193,7 @@ impl Episode {
                 request: self.config.request.clone(),
                 report: None,
                 target: self.shelf.objects[target].clone(),
+                truth: self.shelf.objects.clone(),
             };
             if reply.plan.status == PlanStatus::TargetVisible {
                 end.found = true;
