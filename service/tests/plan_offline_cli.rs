@@ -109,3 +109,65 @@ fn plan_offline_bad_input_is_one_line_and_exit_code_2() {
         assert_bad_input(&args, needle);
     }
 }
+
+/// `--record` writes one frame of everything the daemon's Foxglove view shows: every
+/// topic once, decodable, the plan's arrows one per action of the JSON report.
+#[test]
+fn issue_18_plan_offline_records_one_frame_of_everything() {
+    use foxglove::Decode;
+    let file = fixture("floor_laptop_box.pcd");
+    let dir = tempfile::tempdir().unwrap();
+    let recording = dir.path().join("out.mcap");
+    let out = rummage(&[
+        "plan-offline",
+        &file,
+        "--target-size",
+        "0.04,0.04,0.1",
+        "--max-range",
+        "1.1",
+        "--target-samples",
+        "4000",
+        "--json",
+        "--record",
+        recording.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let bytes = std::fs::read(&recording).unwrap();
+    let mut topics = std::collections::BTreeMap::new();
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        *topics.entry(m.channel.topic.clone()).or_insert(0) += 1;
+        if m.channel.topic.ends_with("/plan") {
+            let plan = foxglove::messages::SceneUpdate::decode(&m.data[..]).unwrap();
+            assert_eq!(plan.entities.len(), r["actions"].as_array().unwrap().len());
+            assert!(
+                plan.entities
+                    .iter()
+                    .all(|e| e.arrows.len() == 1 && e.cubes.len() == 1)
+            );
+        }
+        if m.channel.topic.ends_with("/world") {
+            let grid = foxglove::messages::VoxelGrid::decode(&m.data[..]).unwrap();
+            let cells = (grid.data.len() / grid.cell_stride as usize) as u32;
+            assert_eq!(cells % (grid.row_count * grid.column_count), 0);
+            let opaque = grid.data.chunks(4).filter(|c| c[3] == 255).count();
+            assert!(opaque > 1000, "{opaque} occupied voxels");
+        }
+    }
+    let names: Vec<String> = [
+        "cloud",
+        "world",
+        "objects",
+        "samples",
+        "plan",
+        "status",
+        "transforms",
+    ]
+    .iter()
+    .map(|t| format!("/rummage/plan-offline/{t}"))
+    .collect();
+    for name in &names {
+        assert!(topics.get(name).copied().unwrap_or(0) >= 1, "{name}: {topics:?}");
+    }
+}

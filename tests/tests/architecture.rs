@@ -97,7 +97,10 @@ fn issue_18_only_viz_touches_foxglove() {
                 .map(move |(n, _)| format!("{}:{n}", f.display()))
         })
         .collect();
-    assert!(offences.is_empty(), "foxglove used outside service/src/viz: {offences:#?}");
+    assert!(
+        offences.is_empty(),
+        "foxglove used outside service/src/viz: {offences:#?}"
+    );
 }
 
 /// A `mod.rs` holds only `mod` and `pub use` lines (and docs); every file opens with `//!`.

@@ -345,3 +345,42 @@ async fn issue_18_a_foxglove_client_sees_a_scenes_cloud_objects_and_plan() {
     client.close().await.unwrap();
     daemon.stop().await;
 }
+
+/// The layout in deploy/foxglove opens a 3D panel and a log panel on topics the view
+/// publishes (the demo's scene), following the support frame.
+#[test]
+fn issue_18_the_layout_shows_the_views_topics() {
+    let text =
+        std::fs::read_to_string(rummage_tests::workspace_root().join("deploy/foxglove/rummage-layout.json"))
+            .unwrap();
+    let layout: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let panels = layout["configById"].as_object().unwrap();
+    let three_d = panels
+        .iter()
+        .find(|(id, _)| id.starts_with("3D!"))
+        .expect("a 3D panel")
+        .1;
+    let log = panels
+        .iter()
+        .find(|(id, _)| id.starts_with("Log!"))
+        .expect("a log panel")
+        .1;
+    let published: Vec<String> = SCENE_TOPICS
+        .iter()
+        .map(|(t, _)| format!("/rummage/demo-1/{t}"))
+        .chain(["/sim/objects".to_string(), "/sim/target".to_string()])
+        .collect();
+    let shown = three_d["topics"].as_object().unwrap();
+    for topic in shown.keys() {
+        assert!(published.contains(topic), "{topic} is not published");
+    }
+    for t in ["cloud", "world", "objects", "samples", "plan"] {
+        assert_eq!(shown[&format!("/rummage/demo-1/{t}")]["visible"], true, "{t}");
+    }
+    assert_eq!(three_d["followTf"], "demo-1/support");
+    assert_eq!(log["topicToRender"], "/rummage/demo-1/status");
+    for side in ["first", "second"] {
+        let id = layout["layout"][side].as_str().unwrap();
+        assert!(panels.contains_key(id), "{id}");
+    }
+}

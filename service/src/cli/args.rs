@@ -142,6 +142,11 @@ pub struct PlanOfflineArgs {
     /// the plan), and the moves as numbered arrows, as PNG.
     #[arg(long, value_name = "OUT.png")]
     pub picture: Option<std::path::PathBuf>,
+    /// Write the scene as the daemon's Foxglove view shows it (cloud, world, objects,
+    /// samples, plan, status, transforms under /rummage/plan-offline/) to an MCAP file
+    /// (overwritten), for the Foxglove app (docs/foxglove.md).
+    #[arg(long, value_name = "OUT.mcap")]
+    pub record: Option<std::path::PathBuf>,
     /// Print the report as one JSON object.
     #[arg(long)]
     pub json: bool,

@@ -17,6 +17,65 @@ use crate::planner::shelf::{ShelfParams, ShelfPlan, TargetSpec};
 use crate::wire::{millis, plan_report, raw_cloud};
 use rummage_engine::scene::{Observation, ObservationLimits, PlanSettings, Scene};
 
+/// The scene name of a `plan-offline` recording.
+const RECORDED_SCENE: &str = "plan-offline";
+
+/// Writes one frame of everything the daemon's view would show for this cloud and plan.
+fn record(
+    path: &std::path::Path,
+    cloud: rummage_schemas::cloud::PointCloud2,
+    scene: &Scene,
+    integrated: rummage_engine::scene::Integrated,
+    plan: &ShelfPlan,
+    report: &rummage_schemas::plan::PlanReport,
+) -> Result<(), CliError> {
+    use crate::viz::{Frame, Viz, now_ns};
+    use rummage_schemas::PROTOCOL_VERSION;
+    let Some(mapped) = scene.mapped() else {
+        return Ok(());
+    };
+    let runtime = tokio::runtime::Builder::new_current_thread().build()?;
+    let config = rummage_schemas::config::FoxgloveConfig {
+        listen: None,
+        record: Some(path.to_path_buf()),
+    };
+    let Some(viz) = runtime.block_on(Viz::start(&config))? else {
+        return Ok(());
+    };
+    let stamp_ns = now_ns();
+    viz.send(Frame::Observed {
+        scene: RECORDED_SCENE.into(),
+        stamp_ns,
+        put: Box::new(rummage_schemas::bus::ObservationPut {
+            version: PROTOCOL_VERSION,
+            sequence: 1,
+            stamp_ns: 0,
+            cloud,
+            world_from_camera: None,
+            intrinsics: None,
+            workspace: None,
+        }),
+        mapped: mapped.clone(),
+        integrated,
+    });
+    viz.send(Frame::Planned {
+        scene: RECORDED_SCENE.into(),
+        stamp_ns,
+        mapped: mapped.clone(),
+        reply: Box::new(rummage_schemas::bus::PlanReply {
+            version: PROTOCOL_VERSION,
+            scene: RECORDED_SCENE.into(),
+            iteration: 1,
+            observation_sequence: 1,
+            world_from_support: crate::wire::pose3(&mapped.model_from_world.inverse()),
+            plan: report.clone(),
+        }),
+        samples: plan.samples.clone(),
+    });
+    viz.close()?;
+    Ok(())
+}
+
 /// Runs `rummage plan-offline`.
 pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if args.max_horizon < args.horizon {
@@ -61,6 +120,7 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
     };
     let mut times: [Vec<f64>; 5] = Default::default();
     let mut last: Option<ShelfPlan> = None;
+    let mut scene_of_last = None;
     for _ in 0..args.repeat.max(1) {
         // A fresh scene each time: every repeat perceives, maps and plans from scratch.
         let t0 = Instant::now();
@@ -86,10 +146,12 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
             times[k].push(ms);
         }
         last = Some(plan);
+        scene_of_last = Some((scene, integrated));
     }
     let Some(plan) = last else {
         return Ok(());
     };
+    let recorded = args.record.as_ref().map(|path| (path, scene_of_last.take()));
     let [perceive, map, sample, search, total] = times.map(|t| median(&t));
     let report = plan_report(
         &plan,
@@ -101,6 +163,9 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
             total,
         },
     );
+    if let Some((path, Some((scene, integrated)))) = recorded {
+        record(path, file.cloud, &scene, integrated, &plan, &report)?;
+    }
     if args.json {
         json_line(out, &report)?;
         return Ok(());
