@@ -1,6 +1,7 @@
 //! The round trip a robot waits for (issue 6): observe `floor_laptop_box.pcd` and get an
 //! H = 1 plan (k_t 20,000, k_v 50) from an in-process daemon over loopback TCP, through
-//! the Rust client. Goal: under 100 ms end to end (median).
+//! the Rust client. Goal: under 100 ms end to end (median). Beside it, the same round trip
+//! with the daemon recording its Foxglove view to MCAP (issue 18: within 10%).
 
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
@@ -12,14 +13,30 @@ use rummage_client::{Client, SceneId};
 use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port};
 
 fn round_trip(c: &mut Criterion) {
+    let mut group = c.benchmark_group("round_trip");
+    group.sample_size(20).measurement_time(Duration::from_secs(20));
+    bench_daemon(&mut group, "observe_and_plan_h1_floor_laptop_box", false);
+    bench_daemon(&mut group, "observe_and_plan_h1_floor_laptop_box_recording", true);
+    group.finish();
+}
+
+fn bench_daemon(
+    group: &mut criterion::BenchmarkGroup<'_, criterion::measurement::WallTime>,
+    name: &str,
+    record: bool,
+) {
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
         .build()
         .unwrap_or_else(|e| panic!("tokio: {e}"));
     let dir = tempfile::tempdir().unwrap_or_else(|e| panic!("tempdir: {e}"));
+    let mut cfg = config(free_port(), dir.path());
+    if record {
+        cfg.foxglove.record = Some(dir.path().join("round_trip.mcap"));
+    }
     let (daemon, client) = runtime.block_on(async {
-        let daemon = InProcess::start(config(free_port(), dir.path())).await;
+        let daemon = InProcess::start(cfg).await;
         let client = Client::connect(client_config(&daemon.endpoint))
             .await
             .unwrap_or_else(|e| panic!("client: {e}"));
@@ -33,9 +50,7 @@ fn round_trip(c: &mut Criterion) {
         ..PlanRequest::for_target([0.04, 0.04, 0.1])
     };
     let sequence = AtomicU64::new(1);
-    let mut group = c.benchmark_group("round_trip");
-    group.sample_size(20).measurement_time(Duration::from_secs(20));
-    group.bench_function("observe_and_plan_h1_floor_laptop_box", |b| {
+    group.bench_function(name, |b| {
         b.iter(|| {
             let mut observation = template.clone();
             observation.sequence = sequence.fetch_add(1, Ordering::Relaxed);
@@ -45,7 +60,6 @@ fn round_trip(c: &mut Criterion) {
             assert_eq!(reply.plan.status, PlanStatus::Planned);
         });
     });
-    group.finish();
     runtime.block_on(async {
         let _ = client.close().await;
         daemon.stop().await;

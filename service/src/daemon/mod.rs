@@ -11,7 +11,7 @@ mod scene;
 mod scenes;
 mod stats;
 #[cfg(test)]
-mod tests;
+pub(crate) mod tests;
 
 pub(crate) use actor::SceneContext;
 pub use actor::now_ms;

@@ -50,6 +50,19 @@ pub enum Frame {
     Truth(SimTruth),
 }
 
+impl Frame {
+    /// Roughly the memory it holds while queued: its cloud and the world models it keeps
+    /// alive (a scene's next change copies a model a frame still shares).
+    pub fn weight(&self) -> usize {
+        match self {
+            Frame::Observed { put, mapped, .. } => put.cloud.data.len() + mapped.world.memory_bytes(),
+            Frame::Planned { mapped, samples, .. } => mapped.world.memory_bytes() + samples.len() * 12,
+            Frame::Moved { mapped, .. } => mapped.world.memory_bytes(),
+            Frame::Event(_) | Frame::Truth(_) => 1024,
+        }
+    }
+}
+
 /// The simulator's truth at one rendered frame, for `rummage demo`.
 #[derive(Debug, Clone)]
 pub struct SimTruth {

@@ -8,7 +8,7 @@ use std::collections::HashMap;
 use std::fs::File;
 use std::io::BufWriter;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::mpsc::{Receiver, SyncSender, TrySendError, sync_channel};
 use std::sync::{Arc, Mutex};
 
@@ -27,6 +27,8 @@ use super::{entities, status, world};
 pub const DEFAULT_LISTEN: &str = "127.0.0.1:8765";
 /// Frames waiting for the converting thread; past it, new frames are dropped.
 const QUEUE: usize = 64;
+/// Memory the waiting frames may hold ([`Frame::weight`]); past it, new frames are dropped.
+const QUEUE_BYTES: usize = 128 << 20;
 /// Scenes with channels at once; the least recently shown one's channels close first.
 const MAX_SCENES: usize = 256;
 /// Messages each WebSocket client may have waiting; past it, its oldest are dropped.
@@ -39,6 +41,8 @@ pub struct VizStats {
     pub shown: AtomicU64,
     /// Frames dropped because the converting thread was behind.
     pub dropped: AtomicU64,
+    /// What the waiting frames hold, bytes ([`Frame::weight`]).
+    queued_bytes: AtomicUsize,
 }
 
 type Recording = McapWriterHandle<BufWriter<File>>;
@@ -46,7 +50,7 @@ type Recording = McapWriterHandle<BufWriter<File>>;
 struct Inner {
     /// Kept until the sinks are closed.
     _context: Arc<Context>,
-    tx: Mutex<Option<SyncSender<Frame>>>,
+    tx: Mutex<Option<SyncSender<(Frame, usize)>>>,
     worker: Mutex<Option<std::thread::JoinHandle<()>>>,
     server: Mutex<Option<WebSocketServerHandle>>,
     recording: Mutex<Option<(PathBuf, Recording)>>,
@@ -164,19 +168,33 @@ impl Viz {
         &self.inner.stats
     }
 
-    /// Hands a frame to the converting thread without waiting: dropped if it is behind.
+    /// Hands a frame to the converting thread without waiting: dropped if it is behind
+    /// (64 frames, or 128 MiB of clouds and models, wait already).
     pub fn send(&self, frame: Frame) {
+        let stats = &self.inner.stats;
+        let weight = frame.weight();
+        let queued = stats.queued_bytes.fetch_add(weight, Ordering::Relaxed);
         let tx = lock(&self.inner.tx);
-        let Some(tx) = tx.as_ref() else { return };
-        match tx.try_send(frame) {
-            Ok(()) => {}
-            Err(TrySendError::Full(_)) => {
-                let n = self.inner.stats.dropped.fetch_add(1, Ordering::Relaxed);
+        let Some(tx) = tx.as_ref() else {
+            stats.queued_bytes.fetch_sub(weight, Ordering::Relaxed);
+            return;
+        };
+        let sent = if queued + weight > QUEUE_BYTES && queued > 0 {
+            Err(TrySendError::Full(frame))
+        } else {
+            tx.try_send((frame, weight)).map_err(|e| match e {
+                TrySendError::Full((f, _)) => TrySendError::Full(f),
+                TrySendError::Disconnected((f, _)) => TrySendError::Disconnected(f),
+            })
+        };
+        if let Err(e) = sent {
+            stats.queued_bytes.fetch_sub(weight, Ordering::Relaxed);
+            if matches!(e, TrySendError::Full(_)) {
+                let n = stats.dropped.fetch_add(1, Ordering::Relaxed);
                 if n.is_power_of_two() {
                     tracing::warn!("the Foxglove view is behind: {} frame(s) dropped so far", n + 1);
                 }
             }
-            Err(TrySendError::Disconnected(_)) => {}
         }
     }
 
@@ -367,15 +385,16 @@ impl Converter<'_> {
 }
 
 /// The converting thread: until every sender is gone.
-fn convert_frames(context: &Arc<Context>, rx: &Receiver<Frame>, stats: &VizStats) {
+fn convert_frames(context: &Arc<Context>, rx: &Receiver<(Frame, usize)>, stats: &VizStats) {
     let mut converter = Converter {
         context,
         scenes: HashMap::new(),
         sim: None,
         clock: 0,
     };
-    while let Ok(frame) = rx.recv() {
+    while let Ok((frame, weight)) = rx.recv() {
         converter.convert(frame);
+        stats.queued_bytes.fetch_sub(weight, Ordering::Relaxed);
         stats.shown.fetch_add(1, Ordering::Relaxed);
     }
 }
@@ -383,6 +402,57 @@ fn convert_frames(context: &Arc<Context>, rx: &Receiver<Frame>, stats: &VizStats
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A viewer that cannot keep up costs the scenes nothing: frames past the queue are
+    /// dropped and counted, never waited for, and every frame is either shown or dropped.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn issue_18_a_view_that_falls_behind_drops_frames_and_never_waits() {
+        use crate::daemon::tests::engine_panic::observation;
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("flood.mcap");
+        let config = FoxgloveConfig {
+            listen: None,
+            record: Some(path.clone()),
+        };
+        let viz = Viz::start(&config).await.unwrap().unwrap();
+        let mut scene = crate::daemon::Scene::new("flood");
+        let put = observation(1);
+        let integrated = scene
+            .observe(&put, &Default::default(), std::time::Duration::from_secs(5))
+            .unwrap();
+        let mapped = scene.mapped().unwrap().clone();
+        const SENT: u64 = 2_000;
+        for _ in 0..SENT {
+            viz.send(Frame::Observed {
+                scene: "flood".into(),
+                stamp_ns: 1,
+                put: Box::new(put.clone()),
+                mapped: mapped.clone(),
+                integrated,
+            });
+        }
+        let closing = viz.clone();
+        tokio::task::spawn_blocking(move || closing.close())
+            .await
+            .unwrap()
+            .unwrap();
+        let (shown, dropped) = (
+            viz.stats().shown.load(Ordering::Relaxed),
+            viz.stats().dropped.load(Ordering::Relaxed),
+        );
+        assert!(dropped > 0, "{shown} shown");
+        assert_eq!(shown + dropped, SENT);
+        assert_eq!(viz.stats().queued_bytes.load(Ordering::Relaxed), 0);
+        let bytes = std::fs::read(&path).unwrap();
+        let clouds = mcap::MessageStream::new(&bytes)
+            .unwrap()
+            .filter(|m| {
+                m.as_ref()
+                    .is_ok_and(|m| m.channel.topic == "/rummage/flood/cloud")
+            })
+            .count() as u64;
+        assert_eq!(clouds, shown, "one cloud per frame shown");
+    }
 
     #[test]
     fn issue_18_listen_addresses_are_host_and_port() {
