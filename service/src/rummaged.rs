@@ -132,6 +132,7 @@ pub async fn run_with(
             resolution: world.resolution,
             margin: world.margin,
             max_range: world.max_range,
+            incremental: true,
         },
         shutdown: scene_shutdown.clone(),
         sequence_restart: Duration::from_millis(config.limits.sequence_restart_ms),

@@ -6,6 +6,8 @@ mod error;
 mod job;
 mod observe;
 mod state;
+#[cfg(test)]
+mod tests;
 
 pub use error::SceneError;
 pub use job::{PlanJob, PlanSettings};

@@ -47,16 +47,20 @@ pub struct ObservationLimits {
     pub margin: f32,
     /// Range of the automatic workspace, metres.
     pub max_range: f32,
+    /// A later cloud from the same camera integrates only the tiles whose depth changed
+    /// and those a reported move touched (true); false: every cloud in full.
+    pub incremental: bool,
 }
 
 impl Default for ObservationLimits {
-    /// 5 million points, 1 cm voxels, a 1 cm margin, 1.5 m of range.
+    /// 5 million points, 1 cm voxels, a 1 cm margin, 1.5 m of range, incremental.
     fn default() -> Self {
         Self {
             max_points: 5_000_000,
             resolution: 0.01,
             margin: 0.01,
             max_range: 1.5,
+            incremental: true,
         }
     }
 }

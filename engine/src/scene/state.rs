@@ -12,7 +12,9 @@ use crate::perception::{
     Intrinsics, ObjectBox, PerceptionConfig, Workspace, decode, estimate_intrinsics, perceive_decoded,
 };
 use crate::planner::shelf::FailedMove;
-use crate::world::{SensorModel, UprightBox, WorldModel, frame_of, integrate};
+use crate::world::{
+    Changes, DepthReference, SensorModel, UprightBox, WorldModel, frame_of, integrate, integrate_tiles,
+};
 
 /// Failed moves a scene remembers (the oldest are forgotten first).
 pub const MAX_FAILED_MOVES: usize = 64;
@@ -54,6 +56,12 @@ pub struct Scene {
     mapped: Option<Mapped>,
     observations: u64,
     last_sequence: Option<u64>,
+    /// The depth the latest camera integrated, tile by tile (not stored: after a restore
+    /// the next cloud is integrated in full).
+    reference: Option<DepthReference>,
+    /// The boxes moves have touched since the latest observation (where they were and
+    /// where they went): their tiles are integrated again whatever the depth says.
+    pub(super) moved: Vec<UprightBox>,
 }
 
 /// `support_from_camera` of a later cloud re-expressed in the model frame: the objects'
@@ -81,6 +89,44 @@ fn rebase(objects: &mut [ObjectBox], extent: &mut (Point2, Point2), model_from_s
     *extent = (min, max);
 }
 
+/// Integrates a later cloud: only the tiles that changed since what this camera last
+/// integrated and those the moves since touched, when `incremental` and the camera is the
+/// same one; in full otherwise. Leaves the reference at what is now integrated.
+fn integrate_again(
+    world: &mut WorldModel,
+    cloud: &crate::perception::CameraCloud,
+    model_from_camera: &Isometry3,
+    k: &Intrinsics,
+    sensor: &SensorModel,
+    (reference, moved): (&mut Option<DepthReference>, &mut Vec<UprightBox>),
+    incremental: bool,
+) -> Changes {
+    let mask = reference
+        .as_ref()
+        .filter(|_| incremental)
+        .and_then(|r| r.changed_tiles(cloud, k, model_from_camera, sensor, world.resolution()));
+    let changes = match mask {
+        Some(mut mask) => {
+            let camera_from_model = model_from_camera.inverse();
+            for shape in moved.iter() {
+                mask.mark_box(k, &camera_from_model, shape);
+            }
+            let changes = integrate_tiles(world, cloud, model_from_camera, k, sensor, &mask);
+            if let Some(r) = reference.as_mut() {
+                r.update(cloud, &mask);
+            }
+            changes
+        }
+        None => {
+            let changes = integrate(world, cloud, model_from_camera, Some(k), sensor);
+            *reference = DepthReference::new(cloud, k, model_from_camera);
+            changes
+        }
+    };
+    moved.clear();
+    changes
+}
+
 impl Scene {
     /// A scene as it was: what it had seen, how many observations, the latest one's
     /// sequence number.
@@ -89,6 +135,8 @@ impl Scene {
             mapped,
             observations,
             last_sequence,
+            reference: None,
+            moved: Vec::new(),
         }
     }
 
@@ -157,6 +205,8 @@ impl Scene {
                 let mut world = WorldModel::new(frame.min, frame.max, limits.resolution)?;
                 let model_from_camera = frame.model_from_camera[0];
                 let changed = integrate(&mut world, &cloud, &model_from_camera, Some(&k), &sensor).changed();
+                self.reference = DepthReference::new(&cloud, &k, &model_from_camera);
+                self.moved.clear();
                 self.mapped = Some(Mapped {
                     model_from_world: model_from_camera * pose.inverse(),
                     model_from_camera,
@@ -175,7 +225,16 @@ impl Scene {
                 let mut extent = perception.extent;
                 rebase(&mut boxes, &mut extent, &model_from_support);
                 let world = Arc::make_mut(&mut m.world);
-                let changed = integrate(world, &cloud, &model_from_camera, Some(&k), &sensor).changed();
+                let changed = integrate_again(
+                    world,
+                    &cloud,
+                    &model_from_camera,
+                    &k,
+                    &sensor,
+                    (&mut self.reference, &mut self.moved),
+                    limits.incremental,
+                )
+                .changed();
                 m.model_from_camera = model_from_camera;
                 m.intrinsics = k;
                 m.objects = boxes;
@@ -233,6 +292,7 @@ impl Scene {
                 ..from
             };
             world.apply_move(&from, &moved);
+            self.moved.extend([from, moved]);
         }
         Ok(moves.len() as u32)
     }

@@ -7,6 +7,7 @@
 
 use super::bricks::{BRICK, BRICK_VOXELS};
 use super::model::WorldModel;
+use super::reference::TileMask;
 use super::state::VoxelState;
 use crate::math::{Isometry3, Point3, Vector3};
 use crate::perception::{CameraCloud, Intrinsics, estimate_intrinsics};
@@ -97,13 +98,32 @@ pub fn integrate(
     };
     match intrinsics {
         Some(k) if cloud.is_organized() && k.width == cloud.width && k.height == cloud.height => {
-            integrate_projective(model, cloud, model_from_camera, k, sensor)
+            integrate_projective(model, cloud, model_from_camera, k, sensor, None)
         }
         _ => integrate_rays(model, cloud, model_from_camera),
     }
 }
 
-const TILE: usize = 8;
+/// Integrates only what `cloud` shows in the tiles of `only`: every voxel whose image falls
+/// in other tiles is left as it is. The cloud must be organized with `k`'s size (as
+/// [`super::DepthReference`] checks); otherwise the whole cloud is integrated.
+pub fn integrate_tiles(
+    model: &mut WorldModel,
+    cloud: &CameraCloud,
+    model_from_camera: &Isometry3,
+    k: &Intrinsics,
+    sensor: &SensorModel,
+    only: &TileMask,
+) -> Changes {
+    if cloud.is_organized() && k.width == cloud.width && k.height == cloud.height {
+        integrate_projective(model, cloud, model_from_camera, k, sensor, Some(only))
+    } else {
+        integrate(model, cloud, model_from_camera, Some(k), sensor)
+    }
+}
+
+/// Pixels along each side of a depth tile.
+pub(crate) const TILE: usize = 8;
 const NEAR: f32 = 0.02;
 
 /// Per 8 x 8 pixel tile: nearest and farthest valid depth, and whether any pixel is NaN.
@@ -177,6 +197,8 @@ struct View<'a> {
     tiles: DepthTiles,
     sensor: &'a SensorModel,
     resolution: f32,
+    /// Only the voxels whose image falls in these tiles (all, when `None`).
+    only: Option<&'a TileMask>,
 }
 
 impl View<'_> {
@@ -218,6 +240,9 @@ impl View<'_> {
         let clamp = |x: f32, n: usize| ((x + 0.5).max(0.0) as usize).min(n - 1);
         let (u0, u1) = (clamp(umin, self.k.width), clamp(umax, self.k.width));
         let (v0, v1) = (clamp(vmin, self.k.height), clamp(vmax, self.k.height));
+        if self.only.is_some_and(|m| !m.any_in(u0, u1, v0, v1)) {
+            return Cube::Skip; // its image is where nothing changed
+        }
         let (dmin, dmax, holes) = self.tiles.over(u0, u1, v0, v1);
         if dmin.is_infinite() {
             return Cube::Skip; // every pixel there is NaN: no information
@@ -271,6 +296,7 @@ fn integrate_projective(
     model_from_camera: &Isometry3,
     k: &Intrinsics,
     sensor: &SensorModel,
+    only: Option<&TileMask>,
 ) -> Changes {
     let depth: Vec<f32> = cloud.points.iter().map(|p| p.z).collect();
     let camera_from_model = model_from_camera.inverse();
@@ -283,6 +309,7 @@ fn integrate_projective(
         depth,
         sensor,
         resolution: model.resolution,
+        only,
     };
     let rotation = view.camera_from_model.rotation.to_rotation_matrix();
     let res = model.resolution;

@@ -202,6 +202,10 @@ pub struct SimStudyArgs {
     /// demo --seed S --objects N`), whether the target was found, how the run ended.
     #[arg(long)]
     pub per_scene: bool,
+    /// Integrate every cloud in full, not only the image tiles that changed since the
+    /// camera's last cloud (to compare the two; the daemon integrates incrementally).
+    #[arg(long)]
+    pub full_integration: bool,
 }
 
 #[cfg(test)]

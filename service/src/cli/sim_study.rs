@@ -42,10 +42,11 @@ const BELIEF_HORIZON: usize = 6;
 const ORACLE_HORIZON: usize = 6;
 
 fn backend(planner: SimPlanner, args: &SimStudyArgs) -> InProcessPlanner {
-    match planner {
+    let backend = match planner {
         SimPlanner::Oracle => InProcessPlanner::oracle(ORACLE_HORIZON),
         _ => InProcessPlanner::new(strategy(planner, args)),
-    }
+    };
+    backend.with_incremental_integration(!args.full_integration)
 }
 
 /// `ends` against the oracle's runs of the same scenes.

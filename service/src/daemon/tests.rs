@@ -318,6 +318,7 @@ pub(crate) mod engine_panic {
                 resolution: 0.01,
                 margin: 0.01,
                 max_range: 1.5,
+                incremental: true,
             },
             sequence_restart: Duration::from_secs(5),
             shutdown: CancellationToken::new(),

@@ -45,6 +45,13 @@ impl InProcessPlanner {
         }
     }
 
+    /// Whether later clouds integrate only the tiles that changed (the daemon's way) or in
+    /// full.
+    pub fn with_incremental_integration(mut self, incremental: bool) -> Self {
+        self.limits.incremental = incremental;
+        self
+    }
+
     /// The studies' oracle, a yardstick: it knows where the target is, and plans the
     /// fewest moves that bring that pose into view (its one target sample is the truth: one
     /// move if one does it, else the shortest chain the search finds up to `cap`, else the

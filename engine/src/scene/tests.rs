@@ -1,0 +1,129 @@
+//! A later cloud of a fixed camera integrated by tiles (issue 19) leaves the world model
+//! exactly as integrating it in full does: when an object moved, and when a reported move
+//! did not happen.
+
+use crate::math::{Isometry3, Point2, Point3};
+use crate::perception::{Intrinsics, XyzRgbCloud};
+use crate::testing::scene::{Solid, block, board, camera, render};
+
+use super::{ObjectMove, Observation, ObservationLimits, Scene};
+
+const W: u32 = 320;
+const H: u32 = 240;
+
+fn pinhole() -> Intrinsics {
+    let f = 0.82 * W as f32;
+    Intrinsics {
+        width: W as usize,
+        height: H as usize,
+        fx: f,
+        fy: f,
+        cx: W as f32 / 2.0 - 0.5,
+        cy: H as f32 / 2.0 - 0.5,
+    }
+}
+
+fn pose() -> Isometry3 {
+    camera(Point3::new(0.0, -0.5, 0.45), 30.0, 0.0)
+}
+
+fn shelf(left_x: f32) -> Vec<Solid> {
+    vec![
+        board(1.2, 1.2),
+        block(left_x, 0.3, 0.06, 0.06, 0.12, [255, 0, 0]),
+        block(0.15, 0.3, 0.06, 0.06, 0.12, [0, 255, 0]),
+    ]
+}
+
+fn observe(scene: &mut Scene, cloud: &XyzRgbCloud, sequence: u64, incremental: bool) {
+    let obs = Observation {
+        sequence,
+        sequence_rule: Default::default(),
+        cloud: cloud.raw(),
+        world_from_camera: Some(pose()),
+        intrinsics: Some(pinhole()),
+        workspace: None,
+    };
+    let limits = ObservationLimits {
+        incremental,
+        ..ObservationLimits::default()
+    };
+    scene.observe(&obs, &limits).unwrap();
+}
+
+/// Voxels whose state differs between the two scenes' models (the same bounds).
+fn differing(a: &Scene, b: &Scene) -> usize {
+    let (a, b) = (&a.mapped().unwrap().world, &b.mapped().unwrap().world);
+    assert_eq!(a.dims(), b.dims());
+    let [nx, ny, nz] = a.dims();
+    let mut n = 0;
+    for z in 0..nz {
+        for y in 0..ny {
+            for x in 0..nx {
+                n += usize::from(a.state([x, y, z]) != b.state([x, y, z]));
+            }
+        }
+    }
+    n
+}
+
+#[test]
+fn issue_19_an_object_moved_integrates_the_same_by_tiles_as_in_full() {
+    let (first, second) = (
+        render(&shelf(-0.15), &pose(), W, H, false, 1),
+        render(&shelf(-0.3), &pose(), W, H, false, 2),
+    );
+    let (mut tiles, mut full) = (Scene::default(), Scene::default());
+    for (scene, incremental) in [(&mut tiles, true), (&mut full, false)] {
+        observe(scene, &first, 1, incremental);
+        observe(scene, &second, 2, incremental);
+    }
+    assert_eq!(differing(&tiles, &full), 0);
+    // The same cloud again changes nothing either way.
+    observe(&mut tiles, &second, 3, true);
+    assert_eq!(differing(&tiles, &full), 0);
+}
+
+#[test]
+fn issue_19_a_reported_move_that_did_not_happen_is_undone_by_tiles_as_in_full() {
+    let cloud = render(&shelf(-0.15), &pose(), W, H, false, 1);
+    let (mut tiles, mut full) = (Scene::default(), Scene::default());
+    for (scene, incremental) in [(&mut tiles, true), (&mut full, false)] {
+        observe(scene, &cloud, 1, incremental);
+        let object = scene.mapped().unwrap().objects[0].id;
+        // The report says the object went 20 cm to the side; the next cloud shows it
+        // where it was (the same depth image): its old box must be occupied again.
+        let to = scene.mapped().unwrap().objects[0].center.xy() + nalgebra::Vector2::new(-0.2, 0.0);
+        scene
+            .apply_moves(
+                &[ObjectMove {
+                    object,
+                    to: Point2::new(to.x, to.y),
+                    yaw: 0.0,
+                }],
+                Vec::new(),
+            )
+            .unwrap();
+        observe(scene, &cloud, 2, incremental);
+    }
+    assert_eq!(differing(&tiles, &full), 0);
+    // Without the move's tiles the depth alone says nothing changed: the freed box would
+    // stay free, and the models would differ.
+    let mut forgetful = Scene::default();
+    observe(&mut forgetful, &cloud, 1, true);
+    let object = forgetful.mapped().unwrap().objects[0].id;
+    let to = forgetful.mapped().unwrap().objects[0].center.xy() + nalgebra::Vector2::new(-0.2, 0.0);
+    forgetful
+        .apply_moves(
+            &[ObjectMove {
+                object,
+                to: Point2::new(to.x, to.y),
+                yaw: 0.0,
+            }],
+            Vec::new(),
+        )
+        .unwrap();
+    forgetful.moved.clear();
+    observe(&mut forgetful, &cloud, 2, true);
+    assert!(differing(&forgetful, &full) > 0);
+}

@@ -1,0 +1,285 @@
+//! What a fixed camera last integrated, tile by tile: the depth each 8 x 8 pixel tile was
+//! last integrated with, so that the next cloud from the same camera integrates only the
+//! tiles whose depth moved beyond the noise band, and those a reported move touched.
+//! Everything else in the image says again what the model already holds.
+
+use super::integrate::{SensorModel, TILE};
+use super::region::UprightBox;
+use crate::math::{Isometry3, Point3};
+use crate::perception::{CameraCloud, Intrinsics};
+
+/// Camera poses closer than this (metres, radians) are the same camera.
+const SAME_POSE: f32 = 1e-5;
+
+/// One flag per 8 x 8 pixel tile: integrate it or not.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TileMask {
+    cols: usize,
+    rows: usize,
+    dirty: Vec<bool>,
+}
+
+impl TileMask {
+    /// No tile of a `width` x `height` image.
+    pub fn none(width: usize, height: usize) -> Self {
+        let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
+        Self {
+            cols,
+            rows,
+            dirty: vec![false; cols * rows],
+        }
+    }
+
+    /// Tiles to integrate.
+    pub fn count(&self) -> usize {
+        self.dirty.iter().filter(|&&d| d).count()
+    }
+
+    /// Tiles of the image.
+    pub fn len(&self) -> usize {
+        self.dirty.len()
+    }
+
+    /// Whether the image has no tile.
+    pub fn is_empty(&self) -> bool {
+        self.dirty.is_empty()
+    }
+
+    fn mark_pixel(&mut self, u: usize, v: usize) {
+        let t = (v / TILE) * self.cols + u / TILE;
+        if let Some(d) = self.dirty.get_mut(t) {
+            *d = true;
+        }
+    }
+
+    /// Whether any tile over pixels `u0..=u1`, `v0..=v1` is to be integrated.
+    pub(crate) fn any_in(&self, u0: usize, u1: usize, v0: usize, v1: usize) -> bool {
+        (v0 / TILE..=(v1 / TILE).min(self.rows.saturating_sub(1))).any(|tv| {
+            (u0 / TILE..=(u1 / TILE).min(self.cols.saturating_sub(1)))
+                .any(|tu| self.dirty[tv * self.cols + tu])
+        })
+    }
+
+    /// Marks every tile the box's image covers (all of them when it reaches behind the
+    /// camera).
+    pub fn mark_box(&mut self, k: &Intrinsics, camera_from_model: &Isometry3, shape: &UprightBox) {
+        let (lo, hi) = shape.bounds();
+        let (mut umin, mut umax, mut vmin, mut vmax) =
+            (f32::INFINITY, f32::NEG_INFINITY, f32::INFINITY, f32::NEG_INFINITY);
+        for c in 0..8u32 {
+            let corner = Point3::new(
+                if c & 1 == 0 { lo.x } else { hi.x },
+                if c & 2 == 0 { lo.y } else { hi.y },
+                if c & 4 == 0 { lo.z } else { hi.z },
+            );
+            let p = camera_from_model * corner;
+            if p.z <= 0.02 {
+                self.dirty.fill(true);
+                return;
+            }
+            let (u, v) = (k.fx * p.x / p.z + k.cx, k.fy * p.y / p.z + k.cy);
+            umin = umin.min(u);
+            umax = umax.max(u);
+            vmin = vmin.min(v);
+            vmax = vmax.max(v);
+        }
+        let (w, h) = (k.width as f32, k.height as f32);
+        if umax < 0.0 || vmax < 0.0 || umin >= w || vmin >= h {
+            return;
+        }
+        let clamp = |x: f32, n: usize| (x.max(0.0) as usize).min(n - 1);
+        let (u0, u1) = (clamp(umin - 1.0, k.width), clamp(umax + 1.0, k.width));
+        let (v0, v1) = (clamp(vmin - 1.0, k.height), clamp(vmax + 1.0, k.height));
+        for v in (v0..=v1).step_by(TILE).chain([v1]) {
+            for u in (u0..=u1).step_by(TILE).chain([u1]) {
+                self.mark_pixel(u, v);
+            }
+        }
+    }
+}
+
+/// The depth image a camera last integrated, with that camera.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DepthReference {
+    intrinsics: Intrinsics,
+    model_from_camera: Isometry3,
+    /// Per pixel, the depth its tile was last integrated with (NaN: nothing seen).
+    depth: Vec<f32>,
+}
+
+fn same_pose(a: &Isometry3, b: &Isometry3) -> bool {
+    let d = a.inverse() * b;
+    d.translation.vector.norm() < SAME_POSE && d.rotation.angle() < SAME_POSE
+}
+
+impl DepthReference {
+    /// What integrating `cloud` in full leaves: every tile at its depth. `None` unless the
+    /// cloud is organized with `k`'s size (only projective integration goes by tiles).
+    pub fn new(cloud: &CameraCloud, k: &Intrinsics, model_from_camera: &Isometry3) -> Option<Self> {
+        (cloud.is_organized() && k.width == cloud.width && k.height == cloud.height).then(|| Self {
+            intrinsics: *k,
+            model_from_camera: *model_from_camera,
+            depth: cloud.points.iter().map(|p| p.z).collect(),
+        })
+    }
+
+    /// The tiles of `cloud` that differ from what was integrated: a pixel that became or
+    /// stopped being seen, or whose depth moved by more than the sensor's surface band at
+    /// `resolution`. `None` when the camera is not this one (another pose, pinhole or image
+    /// size): then the whole cloud is integrated.
+    pub fn changed_tiles(
+        &self,
+        cloud: &CameraCloud,
+        k: &Intrinsics,
+        model_from_camera: &Isometry3,
+        sensor: &SensorModel,
+        resolution: f32,
+    ) -> Option<TileMask> {
+        if *k != self.intrinsics
+            || !cloud.is_organized()
+            || cloud.width != k.width
+            || cloud.height != k.height
+            || cloud.points.len() != self.depth.len()
+            || !same_pose(model_from_camera, &self.model_from_camera)
+        {
+            return None;
+        }
+        let mut mask = TileMask::none(k.width, k.height);
+        for (i, (p, &was)) in cloud.points.iter().zip(&self.depth).enumerate() {
+            let now = p.z;
+            let moved = match (now.is_nan(), was.is_nan()) {
+                (true, true) => false,
+                (false, false) => (now - was).abs() > sensor.band(now.min(was), resolution),
+                _ => true,
+            };
+            if moved {
+                mask.mark_pixel(i % k.width, i / k.width);
+            }
+        }
+        Some(mask)
+    }
+
+    /// After integrating the tiles of `mask` from `cloud`: those tiles now hold its depth.
+    pub fn update(&mut self, cloud: &CameraCloud, mask: &TileMask) {
+        let width = self.intrinsics.width;
+        for (i, (p, d)) in cloud.points.iter().zip(self.depth.iter_mut()).enumerate() {
+            let (u, v) = (i % width, i / width);
+            if mask.dirty[(v / TILE) * mask.cols + u / TILE] {
+                *d = p.z;
+            }
+        }
+    }
+
+    /// The camera it was taken with.
+    pub fn camera_from_model(&self) -> Isometry3 {
+        self.model_from_camera.inverse()
+    }
+
+    /// Its pinhole.
+    pub fn intrinsics(&self) -> &Intrinsics {
+        &self.intrinsics
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Vector3;
+
+    fn flat(depth: f32, k: &Intrinsics) -> CameraCloud {
+        let points = (0..k.width * k.height)
+            .map(|i| {
+                let (u, v) = ((i % k.width) as f32, (i / k.width) as f32);
+                Point3::new((u - k.cx) * depth / k.fx, (v - k.cy) * depth / k.fy, depth)
+            })
+            .collect::<Vec<_>>();
+        CameraCloud {
+            width: k.width,
+            height: k.height,
+            valid: points.len(),
+            points,
+            colours: None,
+        }
+    }
+
+    #[test]
+    fn issue_19_only_tiles_whose_depth_moved_past_the_band_are_changed() {
+        let k = Intrinsics::KINECT;
+        let pose = Isometry3::identity();
+        let sensor = SensorModel::default();
+        let first = flat(0.8, &k);
+        let reference = DepthReference::new(&first, &k, &pose).unwrap();
+        let mut again = first.clone();
+        // Noise within the band changes nothing.
+        for p in again.points.iter_mut().step_by(7) {
+            p.z += 0.002;
+        }
+        assert_eq!(
+            reference
+                .changed_tiles(&again, &k, &pose, &sensor, 0.01)
+                .unwrap()
+                .count(),
+            0
+        );
+        // A pixel 5 cm nearer, one that lost its depth: two tiles.
+        again.points[100 * k.width + 100].z = 0.75;
+        again.points[300 * k.width + 500].z = f32::NAN;
+        let mask = reference.changed_tiles(&again, &k, &pose, &sensor, 0.01).unwrap();
+        assert_eq!(mask.count(), 2);
+        assert!(mask.any_in(96, 103, 96, 103) && !mask.any_in(0, 50, 0, 50));
+        // Another camera: a full integration.
+        let moved = Isometry3::translation(0.0, 0.0, 0.01);
+        assert!(
+            reference
+                .changed_tiles(&again, &k, &moved, &sensor, 0.01)
+                .is_none()
+        );
+    }
+
+    #[test]
+    fn issue_19_updated_tiles_take_the_new_depth_and_the_others_keep_theirs() {
+        let k = Intrinsics::KINECT;
+        let pose = Isometry3::identity();
+        let sensor = SensorModel::default();
+        let mut reference = DepthReference::new(&flat(0.8, &k), &k, &pose).unwrap();
+        // The whole image drifts by 5 mm a frame: within the band each time, so nothing
+        // is integrated, until it has drifted past the band from what was integrated.
+        let mut integrated_at = None;
+        for frame in 1..=4 {
+            let now = flat(0.8 + 0.005 * frame as f32, &k);
+            let mask = reference.changed_tiles(&now, &k, &pose, &sensor, 0.01).unwrap();
+            if mask.count() > 0 {
+                integrated_at.get_or_insert(frame);
+                reference.update(&now, &mask);
+            }
+        }
+        assert_eq!(
+            integrated_at,
+            Some(2),
+            "0.010 m from the first depth is past the band"
+        );
+    }
+
+    #[test]
+    fn issue_19_a_moved_box_marks_the_tiles_it_covers() {
+        let k = Intrinsics::KINECT;
+        let camera_from_model = Isometry3::identity();
+        let mut mask = TileMask::none(k.width, k.height);
+        let shape = UprightBox {
+            center: Point3::new(0.0, 0.0, 1.0),
+            size: Vector3::new(0.1, 0.1, 0.1),
+            yaw: 0.0,
+        };
+        mask.mark_box(&k, &camera_from_model, &shape);
+        // About 0.1 m at 0.95-1.05 m: some 55 pixels, 7-8 tiles across, around the centre.
+        assert!((36..=100).contains(&mask.count()), "{}", mask.count());
+        assert!(mask.any_in(319, 320, 239, 240));
+        assert!(!mask.any_in(0, 100, 0, 100));
+        let behind = UprightBox {
+            center: Point3::new(0.0, 0.0, -1.0),
+            ..shape
+        };
+        mask.mark_box(&k, &camera_from_model, &behind);
+        assert_eq!(mask.count(), mask.len());
+    }
+}
