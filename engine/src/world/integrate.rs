@@ -36,6 +36,9 @@ impl Default for SensorModel {
     }
 }
 
+/// The surface band is never narrower than this many voxels (half a voxel diagonal).
+pub(crate) const LEAST_BAND_VOXELS: f32 = 0.87;
+
 impl SensorModel {
     /// Depth noise σ at depth `z`: σ = base + quadratic (z - at)².
     pub fn sigma(&self, z: f32) -> f32 {
@@ -45,7 +48,7 @@ impl SensorModel {
     /// Half-width of the occupied band at depth `z` for voxels of `resolution`: the noise
     /// band, and never less than half a voxel diagonal.
     pub fn band(&self, z: f32, resolution: f32) -> f32 {
-        (self.band_sigmas * self.sigma(z)).max(0.87 * resolution)
+        (self.band_sigmas * self.sigma(z)).max(LEAST_BAND_VOXELS * resolution)
     }
 }
 
@@ -145,16 +148,22 @@ impl DepthTiles {
             max: vec![f32::NEG_INFINITY; cols * rows],
             holes: vec![false; cols * rows],
         };
-        for v in 0..height {
-            for u in 0..width {
-                let t = (v / TILE) * cols + u / TILE;
-                let d = depth[v * width + u];
-                if d.is_nan() {
-                    tiles.holes[t] = true;
-                } else {
-                    tiles.min[t] = tiles.min[t].min(d);
-                    tiles.max[t] = tiles.max[t].max(d);
+        for (v, row) in depth.chunks_exact(width).enumerate().take(height) {
+            let first = (v / TILE) * cols;
+            for (tu, span) in row.chunks(TILE).enumerate() {
+                let t = first + tu;
+                let (mut lo, mut hi, mut hole) = (tiles.min[t], tiles.max[t], false);
+                for &d in span {
+                    if d.is_nan() {
+                        hole = true;
+                    } else {
+                        lo = lo.min(d);
+                        hi = hi.max(d);
+                    }
                 }
+                tiles.min[t] = lo;
+                tiles.max[t] = hi;
+                tiles.holes[t] |= hole;
             }
         }
         tiles
@@ -298,6 +307,9 @@ fn integrate_projective(
     sensor: &SensorModel,
     only: Option<&TileMask>,
 ) -> Changes {
+    if only.is_some_and(|m| m.count() == 0) {
+        return Changes::default(); // every cube's image is where nothing changed
+    }
     let depth: Vec<f32> = cloud.points.iter().map(|p| p.z).collect();
     let camera_from_model = model_from_camera.inverse();
     let view = View {

@@ -3,7 +3,7 @@
 //! tiles whose depth moved beyond the noise band, and those a reported move touched.
 //! Everything else in the image says again what the model already holds.
 
-use super::integrate::{SensorModel, TILE};
+use super::integrate::{LEAST_BAND_VOXELS, SensorModel, TILE};
 use super::region::UprightBox;
 use crate::math::{Isometry3, Point3};
 use crate::perception::{CameraCloud, Intrinsics};
@@ -145,15 +145,29 @@ impl DepthReference {
             return None;
         }
         let mut mask = TileMask::none(k.width, k.height);
-        for (i, (p, &was)) in cloud.points.iter().zip(&self.depth).enumerate() {
-            let now = p.z;
-            let moved = match (now.is_nan(), was.is_nan()) {
-                (true, true) => false,
-                (false, false) => (now - was).abs() > sensor.band(now.min(was), resolution),
-                _ => true,
-            };
-            if moved {
-                mask.mark_pixel(i % k.width, i / k.width);
+        let least_band = LEAST_BAND_VOXELS * resolution;
+        let rows = cloud
+            .points
+            .chunks_exact(k.width)
+            .zip(self.depth.chunks_exact(k.width));
+        for (v, (now_row, was_row)) in rows.enumerate() {
+            let first = (v / TILE) * mask.cols;
+            for (tu, (now, was)) in now_row.chunks(TILE).zip(was_row.chunks(TILE)).enumerate() {
+                let dirty = &mut mask.dirty[first + tu];
+                if *dirty {
+                    continue; // an earlier row of the tile moved
+                }
+                *dirty = now.iter().zip(was).any(|(p, &was)| {
+                    let now = p.z;
+                    let moved = (now - was).abs();
+                    if moved <= least_band {
+                        false // within every band (the common case: noise)
+                    } else if moved.is_nan() {
+                        now.is_nan() != was.is_nan()
+                    } else {
+                        moved > sensor.band(now.min(was), resolution)
+                    }
+                });
             }
         }
         Some(mask)
@@ -162,10 +176,18 @@ impl DepthReference {
     /// After integrating the tiles of `mask` from `cloud`: those tiles now hold its depth.
     pub fn update(&mut self, cloud: &CameraCloud, mask: &TileMask) {
         let width = self.intrinsics.width;
-        for (i, (p, d)) in cloud.points.iter().zip(self.depth.iter_mut()).enumerate() {
-            let (u, v) = (i % width, i / width);
-            if mask.dirty[(v / TILE) * mask.cols + u / TILE] {
-                *d = p.z;
+        let rows = cloud
+            .points
+            .chunks_exact(width)
+            .zip(self.depth.chunks_exact_mut(width));
+        for (v, (now_row, row)) in rows.enumerate() {
+            let first = (v / TILE) * mask.cols;
+            for (tu, (now, kept)) in now_row.chunks(TILE).zip(row.chunks_mut(TILE)).enumerate() {
+                if mask.dirty[first + tu] {
+                    for (d, p) in kept.iter_mut().zip(now) {
+                        *d = p.z;
+                    }
+                }
             }
         }
     }
