@@ -40,8 +40,16 @@ fn main() -> ExitCode {
         }
     };
     if args.print_config {
-        print!("{}", config_toml(&config));
-        return ExitCode::SUCCESS;
+        return match config_toml(&config) {
+            Ok(text) => {
+                print!("{text}");
+                ExitCode::SUCCESS
+            }
+            Err(e) => {
+                eprintln!("error: the configuration cannot be written as TOML: {e}");
+                ExitCode::FAILURE
+            }
+        };
     }
     let runtime = match tokio::runtime::Builder::new_multi_thread().enable_all().build() {
         Ok(r) => r,

@@ -100,9 +100,9 @@ impl DaemonArgs {
     }
 }
 
-/// The configuration as TOML.
-pub fn config_toml(config: &DaemonConfig) -> String {
-    toml::to_string_pretty(config).unwrap_or_default()
+/// The configuration as TOML (an error, not an empty text, if it cannot be written).
+pub fn config_toml(config: &DaemonConfig) -> Result<String, toml::ser::Error> {
+    toml::to_string_pretty(config)
 }
 
 #[cfg(test)]
@@ -150,7 +150,7 @@ mod tests {
 
     #[test]
     fn the_printed_defaults_read_back() {
-        let text = config_toml(&DaemonConfig::default());
+        let text = config_toml(&DaemonConfig::default()).unwrap();
         let back: DaemonConfig = toml::from_str(&text).unwrap();
         assert_eq!(back, DaemonConfig::default());
         assert!(toml::from_str::<DaemonConfig>("bogus = 1").is_err());
