@@ -2,6 +2,8 @@
 
 Reads a PCD file (ascii, binary or binary_compressed) into the PointCloud2 layout the
 daemon takes, sends it as an observation and asks for a plan, in one query.
+Observations may also go as bincode (`observe(..., encoding="bincode")`), which skips the
+base64 and JSON text of the cloud (docs/schema/bincode.md has the layout).
 Needs eclipse-zenoh (same 1.10 line as the daemon) and numpy.
 """
 
@@ -17,6 +19,7 @@ import zenoh
 
 PROTOCOL_VERSION = 3
 JSON = zenoh.Encoding.APPLICATION_JSON
+BINCODE = zenoh.Encoding.APPLICATION_OCTET_STREAM
 
 _PCD_TYPES = {("F", 4): (7, "<f4"), ("F", 8): (8, "<f8"), ("U", 1): (2, "u1"), ("U", 2): (4, "<u2"),
               ("U", 4): (6, "<u4"), ("I", 1): (1, "i1"), ("I", 2): (3, "<i2"), ("I", 4): (5, "<i4")}
@@ -68,8 +71,9 @@ def _lzf_decompress(data: bytes, size: int) -> bytes:
     return bytes(out)
 
 
-def read_pcd(path: str) -> dict:
-    """A PCD file as a PointCloud2 dict (the JSON form of the daemon's cloud)."""
+def read_pcd(path: str, raw_data: bool = False) -> dict:
+    """A PCD file as a PointCloud2 dict (the JSON form of the daemon's cloud); with
+    `raw_data`, its `data` stays bytes (for `encode_observation`), else base64 text."""
     with open(path, "rb") as f:
         raw = f.read()
     header, pos = {}, 0
@@ -121,7 +125,48 @@ def read_pcd(path: str) -> dict:
     data = np.ascontiguousarray(arr).tobytes()
     return {"height": height, "width": width, "fields": fields, "is_bigendian": False,
             "point_step": offset, "row_step": offset * width,
-            "data": base64.b64encode(data).decode("ascii"), "is_dense": False}
+            "data": data if raw_data else base64.b64encode(data).decode("ascii"), "is_dense": False}
+
+
+def _varint(n: int) -> bytes:
+    """bincode 2's unsigned varint: one byte below 251, else a marker and 2, 4 or 8 bytes."""
+    if n < 0:
+        raise ValueError(f"{n} is negative")
+    if n < 251:
+        return bytes([n])
+    if n < 1 << 16:
+        return b"\xfb" + struct.pack("<H", n)
+    if n < 1 << 32:
+        return b"\xfc" + struct.pack("<I", n)
+    if n < 1 << 64:
+        return b"\xfd" + struct.pack("<Q", n)
+    raise ValueError(f"{n} does not fit 64 bits")
+
+
+def _option(value, encode) -> bytes:
+    return b"\x00" if value is None else b"\x01" + encode(value)
+
+
+def encode_observation(obs: dict) -> bytes:
+    """An ObservationPut dict (cloud `data` as bytes or base64 text) in bincode, as the
+    daemon decodes `application/octet-stream` (docs/schema/bincode.md, ObservationPut)."""
+    cloud = obs["cloud"]
+    data = cloud["data"]
+    if isinstance(data, str):
+        data = base64.b64decode(data)
+    out = [_varint(obs["version"]), _varint(obs["sequence"]), _varint(obs["stamp_ns"]),
+           _varint(cloud["height"]), _varint(cloud["width"]), _varint(len(cloud["fields"]))]
+    for f in cloud["fields"]:
+        name = f["name"].encode()
+        out += [_varint(len(name)), name, _varint(f["offset"]), bytes([f["datatype"]]), _varint(f["count"])]
+    out += [bytes([bool(cloud["is_bigendian"])]), _varint(cloud["point_step"]), _varint(cloud["row_step"]),
+            _varint(len(data)), bytes(data), bytes([bool(cloud["is_dense"])])]
+    out.append(_option(obs.get("world_from_camera"), lambda p: struct.pack(
+        "<7d", *p["translation"], *p["rotation_xyzw"])))
+    out.append(_option(obs.get("intrinsics"), lambda k: _varint(k["width"]) + _varint(k["height"])
+                       + struct.pack("<4f", k["fx"], k["fy"], k["cx"], k["cy"])))
+    out.append(_option(obs.get("workspace"), lambda w: struct.pack("<6f", *w["min"], *w["max"])))
+    return b"".join(out)
 
 
 def observation(cloud: dict, sequence: int) -> dict:
@@ -195,25 +240,31 @@ class Client:
             raise Untrusted(f"{untrusted} replies on {key} came from no known daemon, and were dropped")
         raise TimeoutError(f"no daemon answered on {key} within {timeout} s")
 
-    def _put(self, key: str, message: dict):
-        """Sends a put once a daemon's subscription matches `key` (at most the timeout)."""
-        publisher = self.session.declare_publisher(key, encoding=JSON)
+    def _put(self, key: str, message: dict | bytes):
+        """Sends a put once a daemon's subscription matches `key` (at most the timeout):
+        a dict as JSON, bytes as bincode."""
+        binary = isinstance(message, (bytes, bytearray))
+        publisher = self.session.declare_publisher(key, encoding=BINCODE if binary else JSON)
         try:
             deadline = time.monotonic() + self.timeout
             while not publisher.matching_status.matching:
                 if time.monotonic() > deadline:
                     raise NoDaemon(f"no daemon subscribes to {key} (waited {self.timeout} s)")
                 time.sleep(0.01)
-            publisher.put(json.dumps(message).encode())
+            publisher.put(bytes(message) if binary else json.dumps(message).encode())
         finally:
             publisher.undeclare()
 
-    def observe(self, scene: str, obs: dict, wait: bool = False) -> dict | None:
-        """Sends an observation. With `wait`, returns the daemon's `observation_integrated`
-        event for it, or raises `RummageError` with the code of its `error` event."""
+    def observe(self, scene: str, obs: dict, wait: bool = False, encoding: str = "json") -> dict | None:
+        """Sends an observation, as JSON or (`encoding="bincode"`) bincode. With `wait`,
+        returns the daemon's `observation_integrated` event for it, or raises
+        `RummageError` with the code of its `error` event."""
         key = f"rummage/{scene}/observation"
+        if encoding not in ("json", "bincode"):
+            raise ValueError(f"encoding {encoding!r} is neither 'json' nor 'bincode'")
+        payload = encode_observation(obs) if encoding == "bincode" else obs
         if not wait:
-            self._put(key, obs)
+            self._put(key, payload)
             return None
         events = self.session.declare_subscriber(f"rummage/{scene}/events")
         try:
@@ -222,7 +273,7 @@ class Client:
             # daemon's events for this scene come here. It also tells which observation
             # the scene held before this one.
             before = self._last_sequence(scene)
-            self._put(key, obs)
+            self._put(key, payload)
             deadline = time.monotonic() + self.timeout
             next_check = time.monotonic() + 1.0
             while time.monotonic() < deadline:

@@ -165,3 +165,71 @@ async fn issue_17_python_client_takes_replies_only_from_a_daemon_session() {
     .await;
     assert_eq!(String::from_utf8_lossy(&stdout).trim(), "ok");
 }
+
+/// The Python client's bincode observation (issue 19) is the message its JSON says, byte
+/// for byte as the daemon's codec writes it, options and all; and the daemon integrates one
+/// sent that way and plans on it.
+const BINCODE_OBSERVATION: &str = r#"
+import base64, json, sys, rummage_client as rc
+cloud = rc.read_pcd(sys.argv[2], raw_data=True)
+obs = rc.observation(cloud, 7)
+obs["stamp_ns"] = 1234567890123
+obs["world_from_camera"] = {"translation": [0.0, -0.55, 0.35], "rotation_xyzw": [0.0, 0.0, 0.0, 1.0]}
+obs["intrinsics"] = {"width": 640, "height": 480, "fx": 525.0, "fy": 525.0, "cx": 319.5, "cy": 239.5}
+obs["workspace"] = {"min": [-0.5, -0.1, 0.3], "max": [0.5, 0.4, 1.1]}
+with open(sys.argv[3], "wb") as f:
+    f.write(rc.encode_observation(obs))
+as_json = dict(obs, cloud=dict(cloud, data=base64.b64encode(cloud["data"]).decode("ascii")))
+with open(sys.argv[4], "w") as f:
+    json.dump(as_json, f)
+client = rc.Client([sys.argv[1]], timeout=60.0)
+done = client.observe("bincode", rc.observation(cloud, 1), wait=True, encoding="bincode")
+assert done["sequence"] == 1, done
+reply = client.plan("bincode", dict(rc.plan_request([0.04, 0.04, 0.1], target_samples=2000,
+                                                     placement_samples=10, deadline_ms=60000),
+                                    after_sequence=1))
+assert reply["observation_sequence"] == 1, reply
+client.close()
+print(reply["plan"]["status"])
+"#;
+
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn issue_19_python_client_sends_observations_as_bincode() {
+    use rummage_client::schemas::bus::ObservationPut;
+    use rummage_client::schemas::codec::{Encoding, decode, encode};
+    let Some(python) = python() else { return };
+    let out = tempfile::tempdir().unwrap();
+    let (bin, json) = (out.path().join("obs.bin"), out.path().join("obs.json"));
+    let (b, j) = (bin.clone(), json.clone());
+    let stdout = run_against_daemon(python, "for-python-bincode", None, move |endpoint| {
+        vec![
+            "-c".into(),
+            BINCODE_OBSERVATION.into(),
+            endpoint.into(),
+            fixtures().join("real/floor_laptop_box.pcd").into(),
+            b.into(),
+            j.into(),
+        ]
+    })
+    .await;
+    let status = String::from_utf8_lossy(&stdout).trim().to_string();
+    assert!(
+        ["planned", "explored", "target_visible"].contains(&status.as_str()),
+        "{status}"
+    );
+    let bytes = std::fs::read(&bin).unwrap();
+    let from_bincode: ObservationPut =
+        decode(&bytes, Encoding::Bincode).expect("the daemon's codec reads it");
+    let from_json: ObservationPut = decode(&std::fs::read(&json).unwrap(), Encoding::Json).unwrap();
+    assert_eq!(from_bincode, from_json);
+    assert_eq!(
+        encode(&from_json, Encoding::Bincode).unwrap(),
+        bytes,
+        "byte for byte"
+    );
+    assert_eq!(
+        from_bincode.cloud.data.len(),
+        640 * 480 * from_bincode.cloud.point_step as usize
+    );
+    assert!(from_bincode.world_from_camera.is_some() && from_bincode.workspace.is_some());
+}
