@@ -1,7 +1,9 @@
 //! What recording the Foxglove view costs a robot's round trip (issue 18): two in-process
 //! daemons, one plain and one recording to MCAP, asked in turn (A, B, A, B, ...) to observe
 //! `floor_laptop_box.pcd` and plan at H = 1, so that both see the same machine; prints each
-//! one's median and 90th percentile and their ratio. Goal: the recording within 10%.
+//! one's median and 90th percentile and their ratio, and the daemon's own total from the
+//! replies (the rest is the client, the transfer and the daemon's decoding). Goal: the
+//! recording within 10%.
 //!
 //! `cargo bench -p rummage-tests --bench viz_overhead -- [ROUNDS]` (default 200).
 
@@ -53,6 +55,7 @@ fn main() {
         ..PlanRequest::for_target([0.04, 0.04, 0.1])
     };
     let mut times = [Vec::new(), Vec::new()];
+    let mut daemon_totals = [Vec::new(), Vec::new()];
     // Two warm-up rounds, then the measured ones.
     for round in 0..rounds + 2 {
         for (k, (_, client)) in daemons.iter().enumerate() {
@@ -66,6 +69,7 @@ fn main() {
             assert_eq!(reply.plan.status, PlanStatus::Planned);
             if round >= 2 {
                 times[k].push(ms);
+                daemon_totals[k].push(reply.plan.timings_ms.total);
             }
         }
     }
@@ -80,11 +84,14 @@ fn main() {
         let t = &mut times[k];
         t.sort_by(f64::total_cmp);
         medians[k] = quantile(t, 0.5);
+        let d = &mut daemon_totals[k];
+        d.sort_by(f64::total_cmp);
         println!(
-            "{name:>9}: median {:.1} ms, p90 {:.1} ms over {} round trips",
+            "{name:>9}: median {:.1} ms, p90 {:.1} ms over {} round trips; the daemon's own total: median {:.1} ms",
             medians[k],
             quantile(t, 0.9),
-            t.len()
+            t.len(),
+            quantile(d, 0.5)
         );
     }
     let bytes = std::fs::metadata(&recording).map(|m| m.len()).unwrap_or(0);
