@@ -177,9 +177,19 @@ impl Actor {
     }
 
     async fn observe(&mut self, put: Box<ObservationPut>) -> Result<Integrated, RequestError> {
+        let (done, put) = self.integrate(put).await?;
+        self.persist().await?;
+        self.integrated(done, put);
+        Ok(done)
+    }
+
+    /// Integrates an observation, not yet stored (a refused observation changes nothing).
+    async fn integrate(
+        &mut self,
+        put: Box<ObservationPut>,
+    ) -> Result<(Integrated, Box<ObservationPut>), RequestError> {
         let (limits, start_over_after) = (self.cx.limits, self.cx.sequence_restart);
-        // Perception and integration take milliseconds of CPU: off the executor (a failed
-        // observation changes nothing).
+        // Perception and integration take milliseconds of CPU: off the executor.
         let hook = self.cx.hooks.observe;
         let (done, put) = self
             .on_blocking(true, move |scene| {
@@ -189,8 +199,12 @@ impl Actor {
                 (scene.observe(&put, &limits, start_over_after), put)
             })
             .await?;
-        let done = done?;
-        self.persist().await?;
+        Ok((done?, put))
+    }
+
+    /// Once an integrated observation is stored: counted, its sequence told to the plans
+    /// waiting for it, its event, its frame for the view.
+    fn integrated(&mut self, done: Integrated, put: Box<ObservationPut>) {
         self.cx.stats.count(Counter::Observation);
         self.sequence.send_replace(self.scene.last_sequence());
         self.emit(EventKind::ObservationIntegrated {
@@ -209,7 +223,6 @@ impl Actor {
                 integrated: done,
             });
         }
-        Ok(done)
     }
 
     /// After the engine panicked on a scene it held: the scene as it was stored before this
@@ -241,13 +254,62 @@ impl Actor {
         ))
     }
 
+    /// Plans, integrating the request's observation first: the observation and the plan
+    /// are stored once, after both (or after the observation alone if the plan fails), and
+    /// before the reply acknowledges either.
     async fn plan(&mut self, mut request: PlanRequest) -> Result<PlanReply, RequestError> {
         let started = Instant::now();
         check_plan(&request).map_err(|e| RequestError::InvalidParameter(e.to_string()))?;
-        let observed = match request.observation.take() {
-            Some(put) => Some(self.observe(Box::new(put)).await?),
+        let integrated = match request.observation.take() {
+            Some(put) => Some(self.integrate(Box::new(put)).await?),
             None => None,
         };
+        let planned = self
+            .plan_now(request, started, integrated.as_ref().map(|(done, _)| done))
+            .await;
+        if integrated.is_some() || planned.is_ok() {
+            self.persist().await?;
+        }
+        if let Some((done, put)) = integrated {
+            self.integrated(done, put);
+        }
+        let (reply, samples) = planned?;
+        self.cx.stats.count(Counter::Plan);
+        self.cx.stats.plan_latency(started.elapsed().as_secs_f64() * 1e3);
+        let report = &reply.plan;
+        self.emit(EventKind::PlanMade {
+            iteration: reply.iteration,
+            status: report.status,
+            actions: report.actions.len() as u32,
+            info_gain: report.info_gain,
+        });
+        if report.status == PlanStatus::TargetVisible {
+            self.emit(EventKind::TargetFound {
+                object: report.target_object,
+            });
+        }
+        if let Some(viz) = &self.cx.viz
+            && let Some(mapped) = self.scene.mapped()
+        {
+            viz.send(Frame::Planned {
+                scene: self.scene.id().to_string(),
+                stamp_ns: now_ns(),
+                mapped: mapped.clone(),
+                reply: Box::new(reply.clone()),
+                samples,
+            });
+        }
+        Ok(reply)
+    }
+
+    /// The plan on the scene as it is, committed (not yet stored), and its samples for the
+    /// view.
+    async fn plan_now(
+        &mut self,
+        request: PlanRequest,
+        started: Instant,
+        observed: Option<&Integrated>,
+    ) -> Result<(PlanReply, Vec<(rummage_engine::math::Point2, bool)>), RequestError> {
         if let Some(wanted) = request.after_sequence
             && self.scene.last_sequence().is_none_or(|s| s < wanted)
         {
@@ -285,34 +347,8 @@ impl Actor {
             () = self.cx.shutdown.cancelled() => return Err(RequestError::ShuttingDown),
         };
         let total_ms = started.elapsed().as_secs_f64() * 1e3;
-        let (iteration, report) = self.scene.commit_plan(&plan, total_ms, observed.as_ref());
-        self.persist().await?;
-        self.cx.stats.count(Counter::Plan);
-        self.cx.stats.plan_latency(total_ms);
-        self.emit(EventKind::PlanMade {
-            iteration,
-            status: report.status,
-            actions: report.actions.len() as u32,
-            info_gain: report.info_gain,
-        });
-        if report.status == PlanStatus::TargetVisible {
-            self.emit(EventKind::TargetFound {
-                object: report.target_object,
-            });
-        }
-        let reply = self.scene.plan_reply(iteration, report);
-        if let Some(viz) = &self.cx.viz
-            && let Some(mapped) = self.scene.mapped()
-        {
-            viz.send(Frame::Planned {
-                scene: self.scene.id().to_string(),
-                stamp_ns: now_ns(),
-                mapped: mapped.clone(),
-                reply: Box::new(reply.clone()),
-                samples: plan.samples,
-            });
-        }
-        Ok(reply)
+        let (iteration, report) = self.scene.commit_plan(&plan, total_ms, observed);
+        Ok((self.scene.plan_reply(iteration, report), plan.samples))
     }
 
     async fn executed(&mut self, put: Box<ExecutedPut>) -> Result<u32, RequestError> {

@@ -638,6 +638,53 @@ pub(crate) mod engine_panic {
         Scenes::outcome(b2).await.unwrap();
     }
 
+    /// A plan's own observation and the plan are stored in one write after both (issue
+    /// 19); when the plan fails after the observation was integrated (its deadline), the
+    /// observation is stored all the same before the error reply.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn issue_19_a_plans_observation_is_stored_with_it_or_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Arc::new(SceneStore::open(dir.path()).unwrap());
+        let scenes = scenes_of(store.clone(), 4, Duration::from_secs(30));
+        let id = SceneId::new("stored").unwrap();
+        let planned = scenes
+            .plan(
+                &id,
+                rummage_schemas::bus::PlanRequest {
+                    observation: Some(observation(1)),
+                    target_samples: 500,
+                    placement_samples: 5,
+                    deadline_ms: 60_000,
+                    ..rummage_schemas::bus::PlanRequest::for_target([0.04, 0.04, 0.1])
+                },
+            )
+            .await
+            .unwrap();
+        let record = store.get("stored").unwrap().unwrap();
+        assert_eq!(
+            (record.last_sequence, record.iteration),
+            (Some(1), planned.iteration)
+        );
+        // A deadline of 1 ms cannot be met: the reply is an error, the observation stays.
+        let late = scenes
+            .plan(
+                &id,
+                rummage_schemas::bus::PlanRequest {
+                    observation: Some(observation(2)),
+                    deadline_ms: 1,
+                    ..rummage_schemas::bus::PlanRequest::for_target([0.04, 0.04, 0.1])
+                },
+            )
+            .await
+            .unwrap_err();
+        assert!(matches!(late, RequestError::Deadline(1)), "{late:?}");
+        let record = store.get("stored").unwrap().unwrap();
+        assert_eq!(
+            (record.last_sequence, record.iteration),
+            (Some(2), planned.iteration)
+        );
+    }
+
     /// Item 13: a source whose sequence goes back (a robot restarted, its clock stepped
     /// back) is refused while it streams on, and taken as starting over once the scene has
     /// been quiet for `limits.sequence_restart_ms`; it is not locked out until a reset.
