@@ -7,10 +7,10 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use std::time::Duration;
 
 use criterion::{Criterion, criterion_group, criterion_main};
+use rummage_client::SceneId;
 use rummage_client::schemas::bus::PlanRequest;
 use rummage_client::schemas::plan::PlanStatus;
-use rummage_client::{Client, SceneId};
-use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port};
+use rummage_tests::daemon::{InProcess, config, fixture_observation, free_port};
 
 fn round_trip(c: &mut Criterion) {
     let mut group = c.benchmark_group("round_trip");
@@ -35,13 +35,7 @@ fn bench_daemon(
     if record {
         cfg.foxglove.record = Some(dir.path().join("round_trip.mcap"));
     }
-    let (daemon, client) = runtime.block_on(async {
-        let daemon = InProcess::start(cfg).await;
-        let client = Client::connect(client_config(&daemon.endpoint))
-            .await
-            .unwrap_or_else(|e| panic!("client: {e}"));
-        (daemon, client)
-    });
+    let (daemon, client) = runtime.block_on(InProcess::start_with_client(cfg));
     let scene = SceneId::new("bench").unwrap_or_else(|e| panic!("{e}"));
     let template = fixture_observation(0);
     let request = PlanRequest {

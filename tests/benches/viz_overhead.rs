@@ -9,10 +9,10 @@
 
 use std::time::{Duration, Instant};
 
+use rummage_client::SceneId;
 use rummage_client::schemas::bus::PlanRequest;
 use rummage_client::schemas::plan::PlanStatus;
-use rummage_client::{Client, SceneId};
-use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port};
+use rummage_tests::daemon::{InProcess, config, fixture_observation, free_port};
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
     sorted[((sorted.len() - 1) as f64 * q).round() as usize]
@@ -39,11 +39,7 @@ fn main() {
             if record {
                 cfg.foxglove.record = Some(recording.clone());
             }
-            let daemon = InProcess::start(cfg).await;
-            let client = Client::connect(client_config(&daemon.endpoint))
-                .await
-                .unwrap_or_else(|e| panic!("client: {e}"));
-            out.push((daemon, client));
+            out.push(InProcess::start_with_client(cfg).await);
         }
         out
     });

@@ -79,6 +79,15 @@ impl InProcess {
         daemon
     }
 
+    /// Starts `config`, waits until it answers, and connects a client to it.
+    pub async fn start_with_client(config: DaemonConfig) -> (Self, Client) {
+        let daemon = Self::start(config).await;
+        let client = Client::connect(client_config(&daemon.endpoint))
+            .await
+            .unwrap_or_else(|e| panic!("client: {e}"));
+        (daemon, client)
+    }
+
     /// Starts `config` without waiting (a daemon only some clients may see).
     pub fn spawn(config: DaemonConfig) -> Self {
         let endpoint = config.zenoh.listen[0].clone();

@@ -80,3 +80,14 @@ pub fn rust_files(dir: &Path) -> Vec<PathBuf> {
 }
 
 pub mod daemon;
+
+/// The `--json` summary (the last line) of a `rummage demo` run that must have succeeded,
+/// and its whole output.
+#[allow(clippy::unwrap_used, clippy::expect_used)] // a test helper: fail loudly
+pub fn demo_summary(output: &std::process::Output) -> (serde_json::Value, String) {
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(output.status.success(), "demo failed: {stderr}");
+    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
+    let line = serde_json::from_str(stdout.lines().last().expect("a summary line")).expect("JSON");
+    (line, stdout)
+}

@@ -16,8 +16,8 @@ use std::time::{Duration, Instant};
 use foxglove::Decode;
 use foxglove::messages::{FrameTransforms, Log, PointCloud, SceneUpdate, VoxelGrid};
 use futures_util::{SinkExt, StreamExt};
-use rummage_client::{Client, SceneId};
-use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port, small_plan};
+use rummage_client::SceneId;
+use rummage_tests::daemon::{InProcess, config, fixture_observation, free_port, small_plan};
 use tokio_tungstenite::tungstenite::Message;
 use tokio_tungstenite::tungstenite::client::IntoClientRequest;
 
@@ -31,6 +31,15 @@ const SCENE_TOPICS: [(&str, &str); 7] = [
     ("status", "foxglove.Log"),
     ("transforms", "foxglove.FrameTransforms"),
 ];
+
+/// A JSON array of numbers.
+fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
 
 /// Decodes `data` as the message `schema` names; an error says why not.
 fn decodes(schema: &str, data: &[u8]) -> Result<(), String> {
@@ -63,10 +72,7 @@ fn issue_18_a_demo_recording_holds_every_channel_and_the_planned_moves() {
         .arg(&file)
         .output()
         .expect("rummage runs");
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "demo failed: {stderr}");
-    let stdout = String::from_utf8_lossy(&output.stdout);
-    let line: serde_json::Value = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
+    let (line, stdout) = rummage_tests::demo_summary(&output);
     assert_eq!(line["found"], true, "{stdout}");
     let iterations = line["iterations"].as_u64().unwrap() as usize;
     assert!(iterations >= 2, "the target starts hidden: {line}");
@@ -132,18 +138,7 @@ fn issue_18_a_demo_recording_holds_every_channel_and_the_planned_moves() {
                 pose.position.as_ref().unwrap(),
                 pose.orientation.as_ref().unwrap(),
             );
-            let from: Vec<f64> = action["from"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|v| v.as_f64().unwrap())
-                .collect();
-            let to: Vec<f64> = action["to"]
-                .as_array()
-                .unwrap()
-                .iter()
-                .map(|v| v.as_f64().unwrap())
-                .collect();
+            let (from, to) = (numbers(&action["from"]), numbers(&action["to"]));
             assert!(
                 (p.x - from[0]).abs() < 1e-4 && (p.y - from[1]).abs() < 1e-4,
                 "{p:?} vs {from:?}"
@@ -259,8 +254,7 @@ async fn issue_18_a_foxglove_client_sees_a_scenes_cloud_objects_and_plan() {
     let viz_port = free_port();
     let mut cfg = config(free_port(), dir.path());
     cfg.foxglove.listen = Some(format!("127.0.0.1:{viz_port}"));
-    let daemon = InProcess::start(cfg).await;
-    let client = Client::connect(client_config(&daemon.endpoint)).await.unwrap();
+    let (daemon, client) = InProcess::start_with_client(cfg).await;
     let scene = SceneId::new("live").unwrap();
     let mut viewer = Viewer::connect(viz_port).await;
 

@@ -12,6 +12,7 @@ use rummage_service::sim::{
     BusPlanner, Episode, EpisodeConfig, ShelfSize, SimCamera, SimObject, SimShelf, Solid,
 };
 use rummage_tests::daemon::{InProcess, client_config, config, free_port};
+use rummage_tests::demo_summary;
 
 fn block(x: f32, y: f32, size: [f32; 3], colour: [u8; 3], is_target: bool) -> SimObject {
     SimObject {
@@ -155,14 +156,4 @@ fn issue_7_demo_connects_to_a_running_daemon_and_draws_each_iteration() {
     // The replay behind the top views held what the daemon held.
     assert!(!index.contains("the replay failed"), "{index}");
     assert!(!index.contains("refused the report"), "{index}");
-}
-
-/// The `--json` summary (the last line) of a `rummage demo` run that must have succeeded,
-/// and its whole output.
-fn demo_summary(output: &std::process::Output) -> (serde_json::Value, String) {
-    let stderr = String::from_utf8_lossy(&output.stderr);
-    assert!(output.status.success(), "demo failed: {stderr}");
-    let stdout = String::from_utf8_lossy(&output.stdout).into_owned();
-    let line = serde_json::from_str(stdout.lines().last().unwrap()).unwrap();
-    (line, stdout)
 }

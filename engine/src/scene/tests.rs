@@ -84,26 +84,25 @@ fn issue_19_an_object_moved_integrates_the_same_by_tiles_as_in_full() {
     assert_eq!(differing(&tiles, &full), 0);
 }
 
+/// Reports that the scene's first object was moved 20 cm to the left.
+fn report_first_object_moved_aside(scene: &mut Scene) {
+    let first = &scene.mapped().unwrap().objects[0];
+    let (object, at) = (first.id, first.center.xy());
+    let to = Point2::new(at.x - 0.2, at.y);
+    scene
+        .apply_moves(&[ObjectMove { object, to, yaw: 0.0 }], Vec::new())
+        .unwrap();
+}
+
 #[test]
 fn issue_19_a_reported_move_that_did_not_happen_is_undone_by_tiles_as_in_full() {
     let cloud = render(&shelf(-0.15), &pose(), W, H, false, 1);
     let (mut tiles, mut full) = (Scene::default(), Scene::default());
     for (scene, incremental) in [(&mut tiles, true), (&mut full, false)] {
         observe(scene, &cloud, 1, incremental);
-        let object = scene.mapped().unwrap().objects[0].id;
         // The report says the object went 20 cm to the side; the next cloud shows it
         // where it was (the same depth image): its old box must be occupied again.
-        let to = scene.mapped().unwrap().objects[0].center.xy() + nalgebra::Vector2::new(-0.2, 0.0);
-        scene
-            .apply_moves(
-                &[ObjectMove {
-                    object,
-                    to: Point2::new(to.x, to.y),
-                    yaw: 0.0,
-                }],
-                Vec::new(),
-            )
-            .unwrap();
+        report_first_object_moved_aside(scene);
         observe(scene, &cloud, 2, incremental);
     }
     assert_eq!(differing(&tiles, &full), 0);
@@ -111,18 +110,7 @@ fn issue_19_a_reported_move_that_did_not_happen_is_undone_by_tiles_as_in_full() 
     // stay free, and the models would differ.
     let mut forgetful = Scene::default();
     observe(&mut forgetful, &cloud, 1, true);
-    let object = forgetful.mapped().unwrap().objects[0].id;
-    let to = forgetful.mapped().unwrap().objects[0].center.xy() + nalgebra::Vector2::new(-0.2, 0.0);
-    forgetful
-        .apply_moves(
-            &[ObjectMove {
-                object,
-                to: Point2::new(to.x, to.y),
-                yaw: 0.0,
-            }],
-            Vec::new(),
-        )
-        .unwrap();
+    report_first_object_moved_aside(&mut forgetful);
     forgetful.moved.clear();
     observe(&mut forgetful, &cloud, 2, true);
     assert!(differing(&forgetful, &full) > 0);

@@ -191,16 +191,6 @@ impl DepthReference {
             }
         }
     }
-
-    /// The camera it was taken with.
-    pub fn camera_from_model(&self) -> Isometry3 {
-        self.model_from_camera.inverse()
-    }
-
-    /// Its pinhole.
-    pub fn intrinsics(&self) -> &Intrinsics {
-        &self.intrinsics
-    }
 }
 
 #[cfg(test)]

@@ -428,6 +428,25 @@ pub(crate) mod engine_panic {
         }
     }
 
+    /// Plans `request` in scene `name`, waiting for up to 5 s while the daemon says its
+    /// table is full (as [`observe_when_a_slot_is_free`]).
+    async fn plan_when_a_slot_is_free(
+        scenes: &Scenes,
+        name: &str,
+        request: rummage_schemas::bus::PlanRequest,
+    ) -> Result<rummage_schemas::bus::PlanReply, RequestError> {
+        let id = SceneId::new(name).unwrap();
+        let started = std::time::Instant::now();
+        loop {
+            match scenes.plan(&id, request.clone()).await {
+                Err(RequestError::TooManyScenes { .. }) if started.elapsed() < Duration::from_secs(5) => {
+                    tokio::time::sleep(Duration::from_millis(100)).await;
+                }
+                other => return other,
+            }
+        }
+    }
+
     /// Item 7: a name that never got state (a refused cloud, a plan that waited in vain for
     /// its observation) holds no scene slot, and a reset frees one.
     #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
@@ -455,18 +474,9 @@ pub(crate) mod engine_panic {
         };
         // The refused name's task retires just after its reply, so this may briefly find
         // the table full.
-        let started = std::time::Instant::now();
-        let timed_out = loop {
-            match scenes
-                .plan(&SceneId::new("waited").unwrap(), waiting.clone())
-                .await
-            {
-                Err(RequestError::TooManyScenes { .. }) if started.elapsed() < Duration::from_secs(5) => {
-                    tokio::time::sleep(Duration::from_millis(100)).await;
-                }
-                other => break other.unwrap_err(),
-            }
-        };
+        let timed_out = plan_when_a_slot_is_free(&scenes, "waited", waiting)
+            .await
+            .unwrap_err();
         assert!(
             matches!(timed_out, RequestError::ObservationTimeout { .. }),
             "{timed_out:?}"
@@ -476,18 +486,7 @@ pub(crate) mod engine_panic {
             observation: Some(bad),
             ..rummage_schemas::bus::PlanRequest::for_target([0.04, 0.04, 0.1])
         };
-        let started = std::time::Instant::now();
-        let brought = loop {
-            match scenes
-                .plan(&SceneId::new("brought").unwrap(), brought.clone())
-                .await
-            {
-                Err(RequestError::TooManyScenes { .. }) if started.elapsed() < Duration::from_secs(5) => {
-                    tokio::time::sleep(Duration::from_millis(100)).await;
-                }
-                other => break other,
-            }
-        };
+        let brought = plan_when_a_slot_is_free(&scenes, "brought", brought).await;
         assert!(matches!(brought, Err(RequestError::BadCloud(_))), "{brought:?}");
 
         // Three names without state, one scene with it, two slots: a new scene gets in.

@@ -80,16 +80,9 @@ pub fn event(e: &Event) -> Option<Log> {
             format!("executed report for plan {iteration}: {applied} move(s) applied"),
         ),
         EventKind::Reset => (Level::Warning, "reset: the scene holds nothing now".into()),
-        EventKind::Error { code, message } => (
-            Level::Error,
-            format!(
-                "refused ({}): {message}",
-                serde_json::to_value(code)
-                    .ok()
-                    .and_then(|v| v.as_str().map(str::to_owned))
-                    .unwrap_or_default()
-            ),
-        ),
+        EventKind::Error { code, message } => {
+            (Level::Error, format!("refused ({}): {message}", code.words()))
+        }
     };
     Some(line(&e.scene, stamp_ns, level, message))
 }
