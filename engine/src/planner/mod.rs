@@ -15,5 +15,8 @@ pub use explorer::{
 pub use horizon::{Plan, PlanDecision, Strategy, plan};
 pub use model::{ExplorationModel, Gain, ObjectKey};
 pub use reach::{Reach, informative_reachable};
-pub use rollout::{CHAIN_MOVES, ROLLOUT_CANDIDATES, ROLLOUT_DEPTH, UNSEEN_COST, plan_by_rollout};
+pub use rollout::{
+    CHAIN_MOVES, REFINED_CANDIDATES, ROLLOUT_CANDIDATES, ROLLOUT_DEPTH, ROLLOUT_PER_OBJECT, UNSEEN_COST,
+    plan_by_rollout,
+};
 pub use search::{BestSequence, SearchLimits, SearchOutcome, best_sequence};

@@ -7,21 +7,36 @@
 //! `1 + (1 - f_1) + (1 - f_2) + ...` actions until the target is seen (each action is paid
 //! only while the target is still hidden). Algorithm 1 maximises what a horizon reveals
 //! and then executes the whole sequence; this planner instead scores each candidate first
-//! move by that expected cost with the greedy planner continuing after it (a rollout, so
-//! it never does worse than its base policy on the prediction), executes that one move, and
-//! looks again. Mass the rollout leaves hidden costs [`UNSEEN_COST`] actions more.
+//! move by that expected cost over two levels: every candidate second move after it, each
+//! followed by the greedy planner (a rollout, so it never does worse than its base policy
+//! on the prediction). It executes that one move and looks again. Mass the rollout leaves
+//! hidden costs [`UNSEEN_COST`] actions more.
+//!
+//! Candidates are the moves that reveal most and, besides them, the best few of every
+//! object: a move that reveals nothing itself but clears the way (an object standing in
+//! front of the one whose shadow is largest) must be weighed, or the planner keeps
+//! choosing among small shadows it can open at once.
 //!
 //! When no single move reveals anything, the adaptive search grows the horizon as
 //! Algorithm 1 does (to the request's cap), so chains of moves are still found.
 
 use rand::Rng;
+use rustc_hash::FxHashMap;
 
 use super::horizon::{Plan, PlanDecision, Strategy, plan};
-use super::model::{ExplorationModel, Gain};
+
+use super::model::{ExplorationModel, Gain, ObjectKey};
 use super::search::SearchLimits;
 
 /// First moves scored by rollout (the others, ranked lower by gain, are not).
 pub const ROLLOUT_CANDIDATES: usize = 12;
+
+/// Besides those, the moves of each object scored by rollout (the ones that reveal most).
+pub const ROLLOUT_PER_OBJECT: usize = 4;
+
+/// The second moves weighed after each first move (besides [`ROLLOUT_PER_OBJECT`] of each
+/// object).
+pub const REFINED_CANDIDATES: usize = 8;
 
 /// Greedy moves of each rollout.
 pub const ROLLOUT_DEPTH: usize = 3;
@@ -90,6 +105,78 @@ fn greedy_step<M: ExplorationModel>(
     best
 }
 
+/// A move worth a rollout: the move, the belief after it, its gain and its rank.
+struct Candidate<M: ExplorationModel> {
+    action: M::Action,
+    belief: M::Belief,
+    gain: Gain,
+    rank: u8,
+}
+
+/// The moves from `belief` worth a rollout: the [`ROLLOUT_CANDIDATES`] that reveal most,
+/// and besides them the best [`ROLLOUT_PER_OBJECT`] of each object, so that a move that
+/// reveals nothing itself but clears the way to what does (an object in front of another)
+/// is weighed too. Empty when no move is valid.
+fn candidates<M: ExplorationModel>(model: &M, belief: &M::Belief, cap: usize) -> Vec<Candidate<M>> {
+    let mut actions = Vec::new();
+    model.actions(belief, &mut actions);
+    let ranks = model.rank_actions(belief, &actions);
+    let mut all: Vec<Candidate<M>> = actions
+        .into_iter()
+        .zip(ranks.into_iter().chain(std::iter::repeat(0)))
+        .map(|(action, rank)| {
+            let child = model.predict(belief, &action);
+            let gain = model.gain(belief, &child);
+            Candidate {
+                action,
+                belief: child,
+                gain,
+                rank,
+            }
+        })
+        .collect();
+    all.sort_by_key(|c| (std::cmp::Reverse(c.gain), std::cmp::Reverse(c.rank)));
+    let mut kept_of: FxHashMap<ObjectKey, usize> = FxHashMap::default();
+    let mut place = 0usize;
+    all.retain(|c| {
+        let kept = kept_of.entry(model.object(&c.action)).or_default();
+        let keep = place < cap || *kept < ROLLOUT_PER_OBJECT;
+        place += 1;
+        *kept += usize::from(keep);
+        keep
+    });
+    all
+}
+
+/// Expected actions from `belief`, where the share `found` of the reachable mass has been
+/// revealed, when the greedy planner takes up to `depth` more moves; mass it leaves hidden
+/// costs [`UNSEEN_COST`] each. Counts its greedy steps into `expansions`.
+fn rollout<M: ExplorationModel>(
+    model: &M,
+    belief: &M::Belief,
+    mut found: f64,
+    reachable: f64,
+    depth: usize,
+    expansions: &mut u64,
+) -> f64 {
+    let mut scratch = Vec::new();
+    let mut cost = 0.0;
+    let mut at = belief.clone();
+    for _ in 0..depth {
+        if found >= 1.0 {
+            break;
+        }
+        *expansions += 1;
+        let Some((next, more)) = greedy_step(model, &at, &mut scratch) else {
+            break;
+        };
+        cost += 1.0 - found;
+        found += more / reachable;
+        at = next;
+    }
+    cost + (1.0 - found).max(0.0) * UNSEEN_COST
+}
+
 /// One planning step of the belief planner (see the module docs); `initial` and `cap` bound
 /// the adaptive search used when no single move reveals anything.
 pub fn plan_by_rollout<M: ExplorationModel>(
@@ -104,62 +191,65 @@ pub fn plan_by_rollout<M: ExplorationModel>(
     if unknown == 0 {
         return PlanDecision::Explored;
     }
-    let mut actions = Vec::new();
-    model.actions(root, &mut actions);
-    if actions.is_empty() {
+    let mut first = candidates(model, root, ROLLOUT_CANDIDATES);
+    if first.is_empty() {
         return PlanDecision::NoMovesLeft;
     }
-    let ranks = model.rank_actions(root, &actions);
-    let mut first: Vec<(M::Action, M::Belief, Gain, u8)> = actions
-        .into_iter()
-        .zip(ranks.into_iter().chain(std::iter::repeat(0)))
-        .map(|(a, rank)| {
-            let child = model.predict(root, &a);
-            let gain = model.gain(root, &child);
-            (a, child, gain, rank)
-        })
-        .collect();
-    if first.iter().all(|c| c.2 == 0) {
+    if first.iter().all(|c| c.gain == 0) {
         return plan_chain(model, root, initial, cap, limits, rng);
     }
-    first.sort_by_key(|c| (std::cmp::Reverse(c.2), std::cmp::Reverse(c.3)));
-    first.truncate(ROLLOUT_CANDIDATES);
     // Shares of what any number of moves could reveal.
     let reachable = model.reachable_mass(root).max(1e-9);
-    let mut scratch = Vec::new();
-    let mut best: Option<(f64, usize)> = None;
     let mut expansions = 0u64;
-    for (index, (_, child, _, _)) in first.iter().enumerate() {
-        if limits.exhausted(expansions) && best.is_some() {
+    // Each first move scored by a greedy rollout after it.
+    let mut scored: Vec<(f64, usize)> = Vec::with_capacity(first.len());
+    for (index, c) in first.iter().enumerate() {
+        if limits.exhausted(expansions) && !scored.is_empty() {
             break;
         }
-        let mut found = model.mass(root, child) / reachable;
-        let mut cost = 1.0;
-        let mut at = child.clone();
-        for _ in 0..ROLLOUT_DEPTH {
-            if found >= 1.0 {
-                break;
-            }
-            expansions += 1;
-            let Some((next, more)) = greedy_step(model, &at, &mut scratch) else {
-                break;
-            };
-            cost += 1.0 - found;
-            found += more / reachable;
-            at = next;
+        let found = model.mass(root, &c.belief) / reachable;
+        let cost = 1.0 + rollout(model, &c.belief, found, reachable, ROLLOUT_DEPTH, &mut expansions);
+        scored.push((cost, index));
+    }
+    // Then again, best first (the deadline may cut this short), each second move now
+    // chosen among its own candidates rather than greedily.
+    scored.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)));
+    for entry in &mut scored {
+        if limits.exhausted(expansions) {
+            break;
         }
-        cost += (1.0 - found).max(0.0) * UNSEEN_COST;
-        if best.is_none_or(|(c, _)| cost < c - 1e-12) {
-            best = Some((cost, index));
+        let c = &first[entry.1];
+        let found = model.mass(root, &c.belief) / reachable;
+        if found >= 1.0 {
+            continue;
+        }
+        for second in candidates(model, &c.belief, REFINED_CANDIDATES) {
+            let more = found + model.mass(&c.belief, &second.belief) / reachable;
+            let cost = 1.0
+                + (1.0 - found)
+                + rollout(
+                    model,
+                    &second.belief,
+                    more,
+                    reachable,
+                    ROLLOUT_DEPTH - 1,
+                    &mut expansions,
+                );
+            if cost < entry.0 - 1e-12 {
+                entry.0 = cost;
+            }
         }
     }
-    let Some((_, index)) = best else {
+    let Some(&(_, index)) = scored
+        .iter()
+        .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
+    else {
         return PlanDecision::NoMovesLeft;
     };
-    let (action, _, gain, _) = first.swap_remove(index);
+    let chosen = first.swap_remove(index);
     PlanDecision::Plan(Plan {
-        actions: vec![action],
-        prefix_gains: vec![gain],
+        actions: vec![chosen.action],
+        prefix_gains: vec![chosen.gain],
         horizon: 1,
         expansions,
         truncated: false,

@@ -698,3 +698,40 @@ fn issue_16_a_hidden_object_prior_weighs_deep_samples_less() {
     assert!(weighted.1 < 0.9 * weighted.0, "{weighted:?}");
     assert!(weighted.1 <= weighted.2 + 1e-9);
 }
+
+#[test]
+fn issue_16_belief_first_clears_the_way_to_the_largest_shadow() {
+    // A wide tall box (1) hides most of the shelf, but it starts hidden behind a short box
+    // (0) whose own move reveals nothing. A small box (2) at the side hides a little. The
+    // paper's planner opens the small shadow first, as every move that reveals anything at
+    // once is one of 2's; belief weighs 0's moves too (clearing the way costs one action,
+    // and then most of the target's probability comes into view) and moves 0 first.
+    let front = object(0, 0.0, 0.5, 0.12, 0.05, 0.12, true);
+    let mut back = object(1, 0.0, 0.56, 0.2, 0.05, 0.25, true);
+    back.movable = false;
+    back.occluded_by = vec![0];
+    let side = object(2, 0.3, 0.6, 0.08, 0.04, 0.14, true);
+    let p = params(2000);
+    with_scene(vec![front, back, side], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let root = model.root();
+        let mut actions = Vec::new();
+        model.actions(root, &mut actions);
+        let revealing: Vec<u16> = actions
+            .iter()
+            .filter(|a| model.gain(root, &model.predict(root, a)) > 0)
+            .map(|a| a.object)
+            .collect();
+        assert!(!revealing.is_empty(), "something reveals at once");
+        assert!(revealing.iter().all(|&j| j == 2), "only 2's moves reveal at once");
+        let behind_back = model.samples().occluders.iter().filter(|m| m.contains(1)).count();
+        let behind_side = model.samples().occluders.iter().filter(|m| m.contains(2)).count();
+        assert!(behind_back > 2 * behind_side, "{behind_back} vs {behind_side}");
+        let paper: Vec<u32> = plan_of(scene, &p).moves.iter().map(|m| m.object).collect();
+        assert_eq!(paper.first(), Some(&2), "Algorithm 1: {paper:?}");
+        let plan = plan_with(scene, &p, belief());
+        assert_eq!(plan.status, ShelfStatus::Planned);
+        let moved: Vec<u32> = plan.moves.iter().map(|m| m.object).collect();
+        assert_eq!(moved, vec![0], "belief clears the way first");
+    });
+}
