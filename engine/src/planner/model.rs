@@ -51,6 +51,13 @@ pub trait ExplorationModel {
     /// The belief after `action`, predicted as if unknown space held nothing new.
     fn predict(&self, belief: &Self::Belief, action: &Self::Action) -> Self::Belief;
 
+    /// The beliefs after each of `actions` from `belief`, in order: what
+    /// [`ExplorationModel::predict`] gives each, which a model may compute faster for many
+    /// actions at once (the rollout asks for every valid action of a belief).
+    fn predict_each(&self, belief: &Self::Belief, actions: &[Self::Action]) -> Vec<Self::Belief> {
+        actions.iter().map(|a| self.predict(belief, a)).collect()
+    }
+
     /// Units unknown in `before` that are known in `after` (each counted once).
     fn gain(&self, before: &Self::Belief, after: &Self::Belief) -> Gain {
         self.unknown(before).saturating_sub(self.unknown(after))

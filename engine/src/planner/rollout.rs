@@ -20,6 +20,8 @@
 //! When no single move reveals anything, the adaptive search grows the horizon as
 //! Algorithm 1 does (to the request's cap), so chains of moves are still found.
 
+use std::time::{Duration, Instant};
+
 use rand::Rng;
 use rustc_hash::FxHashMap;
 
@@ -46,6 +48,12 @@ pub const UNSEEN_COST: f64 = (ROLLOUT_DEPTH + 1) as f64;
 
 /// Moves a deep chain ([`ExplorationModel::chain`]) may hold.
 pub const CHAIN_MOVES: usize = 8;
+
+/// The longest a plan searches when the request sets a deadline, whatever that deadline
+/// (it stops earlier when the request's comes first): past it, the best found so far.
+/// Measured on the simulated shelf, a search that ran on found no more scenes, and the
+/// robot waited for it.
+pub const SEARCH_BUDGET: Duration = Duration::from_millis(1500);
 
 /// Horizons searched exhaustively before the chain is tried.
 const SHORT_HORIZON: usize = 3;
@@ -95,8 +103,7 @@ fn greedy_step<M: ExplorationModel>(
     actions.clear();
     model.actions(belief, actions);
     let mut best: Option<(M::Belief, f64)> = None;
-    for action in actions.iter() {
-        let child = model.predict(belief, action);
+    for child in model.predict_each(belief, actions) {
         let mass = model.mass(belief, &child);
         if mass > 0.0 && best.as_ref().is_none_or(|b| mass > b.1) {
             best = Some((child, mass));
@@ -121,11 +128,12 @@ fn candidates<M: ExplorationModel>(model: &M, belief: &M::Belief, cap: usize) ->
     let mut actions = Vec::new();
     model.actions(belief, &mut actions);
     let ranks = model.rank_actions(belief, &actions);
+    let children = model.predict_each(belief, &actions);
     let mut all: Vec<Candidate<M>> = actions
         .into_iter()
+        .zip(children)
         .zip(ranks.into_iter().chain(std::iter::repeat(0)))
-        .map(|(action, rank)| {
-            let child = model.predict(belief, &action);
+        .map(|((action, child), rank)| {
             let gain = model.gain(belief, &child);
             Candidate {
                 action,
@@ -191,6 +199,11 @@ pub fn plan_by_rollout<M: ExplorationModel>(
     if unknown == 0 {
         return PlanDecision::Explored;
     }
+    let budget = Instant::now() + SEARCH_BUDGET;
+    let limits = SearchLimits {
+        deadline: limits.deadline.map(|d| d.min(budget)),
+        ..limits
+    };
     let mut first = candidates(model, root, ROLLOUT_CANDIDATES);
     if first.is_empty() {
         return PlanDecision::NoMovesLeft;

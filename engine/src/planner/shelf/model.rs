@@ -347,6 +347,43 @@ impl ExplorationModel for ShelfModel {
         ShelfBelief { at, revealed }
     }
 
+    fn predict_each(&self, b: &ShelfBelief, actions: &[ShelfMove]) -> Vec<ShelfBelief> {
+        // Per object, what all the others hide where they stand in `b`: then each move is
+        // one pass over the samples, not one per object.
+        let words = self.revealable.len();
+        let hides_at = |j: usize| match b.at[j] {
+            0 => &self.start_hides[j],
+            p => self.hides(j, p as usize - 1),
+        };
+        let n = b.at.len();
+        let mut others: Vec<Option<Vec<u64>>> = vec![None; n];
+        let mut out = Vec::with_capacity(actions.len());
+        for action in actions {
+            let j = action.object as usize;
+            let blocked = others[j].get_or_insert_with(|| {
+                let mut blocked = vec![0u64; words];
+                for k in (0..n).filter(|&k| k != j) {
+                    for (x, h) in blocked.iter_mut().zip(hides_at(k)) {
+                        *x |= h;
+                    }
+                }
+                blocked
+            });
+            let moved = self.hides(j, action.placement as usize);
+            let revealed = b
+                .revealed
+                .iter()
+                .zip(&self.revealable)
+                .zip(blocked.iter().zip(moved))
+                .map(|((r, v), (o, m))| r | (v & !(o | m)))
+                .collect();
+            let mut at = b.at.clone();
+            at[j] = action.placement + 1;
+            out.push(ShelfBelief { at, revealed });
+        }
+        out
+    }
+
     fn gain_bound(&self, b: &ShelfBelief, remaining: usize) -> Gain {
         // A sample needs every object that hides it moved: those hidden by more objects
         // still standing where they were seen than moves remain cannot be revealed.

@@ -735,3 +735,38 @@ fn issue_16_belief_first_clears_the_way_to_the_largest_shadow() {
         assert_eq!(moved, vec![0], "belief clears the way first");
     });
 }
+
+#[test]
+fn issue_16_predicting_many_moves_at_once_equals_predicting_each() {
+    let front = object(0, 0.0, 0.5, 0.12, 0.05, 0.12, true);
+    let mut back = object(1, 0.0, 0.56, 0.2, 0.05, 0.25, true);
+    back.movable = false;
+    back.occluded_by = vec![0];
+    let side = object(2, 0.3, 0.6, 0.08, 0.04, 0.14, true);
+    let left = object(3, -0.25, 0.6, 0.1, 0.05, 0.2, true);
+    let p = params(2000);
+    with_scene(vec![front, back, side, left], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let mut beliefs = vec![model.root().clone()];
+        let mut compared = 0;
+        while let Some(b) = beliefs.pop() {
+            let mut actions = Vec::new();
+            model.actions(&b, &mut actions);
+            let each: Vec<_> = actions.iter().map(|a| model.predict(&b, a)).collect();
+            assert_eq!(model.predict_each(&b, &actions), each);
+            compared += actions.len();
+            if b == *model.root() {
+                // And one move deeper, by one move of each object.
+                let mut seen = std::collections::HashSet::new();
+                beliefs.extend(
+                    actions
+                        .iter()
+                        .zip(each)
+                        .filter(|(a, _)| seen.insert(a.object))
+                        .map(|(_, c)| c),
+                );
+            }
+        }
+        assert!(compared > 300, "{compared} moves compared");
+    });
+}
