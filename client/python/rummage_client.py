@@ -177,9 +177,10 @@ def observation(cloud: dict, sequence: int) -> dict:
 
 def plan_request(target_size, horizon=1, max_horizon=3, target_samples=20000,
                  placement_samples=50, seed=1, deadline_ms=10000, observe=None,
-                 strategy="adaptive") -> dict:
+                 strategy="belief") -> dict:
     """A PlanRequest; `observe`: an observation to integrate first (one round trip);
-    `strategy`: "adaptive" (the paper's Algorithm 1) or "belief" (experimental)."""
+    `strategy`: "belief" (the fewest expected actions until the target is seen, the
+    default) or "adaptive" (the paper's Algorithm 1)."""
     if strategy not in ("adaptive", "belief"):
         raise ValueError(f"strategy {strategy!r} is not 'adaptive' or 'belief'")
     return {"version": PROTOCOL_VERSION,

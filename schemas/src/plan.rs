@@ -41,13 +41,13 @@ pub struct PlanarPose {
 #[serde(rename_all = "snake_case")]
 pub enum PlanStrategy {
     /// The paper's Algorithm 1: the best sequence within the horizon, the horizon grown
-    /// while nothing is revealed (the default).
-    #[default]
+    /// while nothing is revealed.
     Adaptive,
-    /// Experimental: each move scored by the expected actions until the target is seen
-    /// (a rollout over the target samples), one move per plan; when no single move reveals
-    /// anything, the horizon grows as adaptive's, then a chain is built from what hides
-    /// what and what stands in whose way.
+    /// The default: each move scored by the expected actions until the target is seen
+    /// (a two-level rollout over the target samples), one move per plan; when no single
+    /// move reveals anything, the horizon grows as adaptive's, then a chain is built from
+    /// what hides what and what stands in whose way.
+    #[default]
     Belief,
 }
 

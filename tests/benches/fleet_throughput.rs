@@ -11,7 +11,7 @@
 use std::time::{Duration, Instant};
 
 use rummage_client::schemas::bus::PlanRequest;
-use rummage_client::schemas::plan::PlanStatus;
+use rummage_client::schemas::plan::{PlanStatus, PlanStrategy};
 use rummage_client::{Client, SceneId};
 use rummage_tests::daemon::{InProcess, client_config, config, fixture_observation, free_port};
 
@@ -39,6 +39,7 @@ fn main() {
         let request = PlanRequest {
             horizon: 1,
             max_horizon: 1,
+            strategy: PlanStrategy::Adaptive,
             ..PlanRequest::for_target([0.04, 0.04, 0.1])
         };
         let until = Instant::now() + Duration::from_secs(seconds);

@@ -9,7 +9,7 @@ use std::time::Duration;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rummage_client::SceneId;
 use rummage_client::schemas::bus::PlanRequest;
-use rummage_client::schemas::plan::PlanStatus;
+use rummage_client::schemas::plan::{PlanStatus, PlanStrategy};
 use rummage_tests::daemon::{InProcess, config, fixture_observation, free_port};
 
 fn round_trip(c: &mut Criterion) {
@@ -41,6 +41,7 @@ fn bench_daemon(
     let request = PlanRequest {
         horizon: 1,
         max_horizon: 1,
+        strategy: PlanStrategy::Adaptive,
         ..PlanRequest::for_target([0.04, 0.04, 0.1])
     };
     let sequence = AtomicU64::new(1);

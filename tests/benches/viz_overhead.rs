@@ -11,7 +11,7 @@ use std::time::{Duration, Instant};
 
 use rummage_client::SceneId;
 use rummage_client::schemas::bus::PlanRequest;
-use rummage_client::schemas::plan::PlanStatus;
+use rummage_client::schemas::plan::{PlanStatus, PlanStrategy};
 use rummage_tests::daemon::{InProcess, config, fixture_observation, free_port};
 
 fn quantile(sorted: &[f64], q: f64) -> f64 {
@@ -48,6 +48,7 @@ fn main() {
     let request = PlanRequest {
         horizon: 1,
         max_horizon: 1,
+        strategy: PlanStrategy::Adaptive,
         ..PlanRequest::for_target([0.04, 0.04, 0.1])
     };
     let mut times = [Vec::new(), Vec::new()];

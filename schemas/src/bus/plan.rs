@@ -38,15 +38,15 @@ pub struct PlanRequest {
     pub after_sequence: Option<u64>,
     /// An observation to integrate first: observe and plan in one round trip.
     pub observation: Option<ObservationPut>,
-    /// How the moves are chosen (JSON: `"adaptive"`, the default when absent, or
-    /// `"belief"`).
+    /// How the moves are chosen (JSON: `"belief"`, the default when absent, or
+    /// `"adaptive"`).
     #[serde(default)]
     pub strategy: PlanStrategy,
 }
 
 impl PlanRequest {
     /// The defaults for a target of `size`: H0 1, cap 3, 20,000 samples, 50 destinations,
-    /// seed 1, 10 s deadline.
+    /// seed 1, 10 s deadline, the belief strategy.
     pub fn for_target(size: [f32; 3]) -> Self {
         Self {
             version: crate::PROTOCOL_VERSION,
@@ -59,7 +59,7 @@ impl PlanRequest {
             deadline_ms: 10_000,
             after_sequence: None,
             observation: None,
-            strategy: PlanStrategy::Adaptive,
+            strategy: PlanStrategy::Belief,
         }
     }
 }

@@ -15,7 +15,7 @@ fn plan_request_json_golden() {
     let json = String::from_utf8(encode(&request(), Encoding::Json).unwrap()).unwrap();
     assert_eq!(
         json,
-        r#"{"version":3,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null,"strategy":"adaptive"}"#
+        r#"{"version":3,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null,"strategy":"belief"}"#
     );
     assert_eq!(
         decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap(),
@@ -38,7 +38,7 @@ fn plan_request_bincode_golden() {
     expected.push(7);
     expected.extend([251, 0x10, 0x27]); // 10,000
     expected.extend([0, 0]); // no sequence, no observation
-    expected.push(0); // strategy: adaptive
+    expected.push(1); // strategy: belief (the variant index)
     assert_eq!(bytes, expected);
     assert_eq!(
         decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(),
@@ -195,20 +195,24 @@ fn issue_15_plan_status_and_move_kind_golden() {
 }
 
 #[test]
-fn issue_16_a_plan_request_without_a_strategy_is_adaptive_and_belief_is_spelled_belief() {
+fn issue_16_a_plan_request_without_a_strategy_is_belief_and_adaptive_is_spelled_adaptive() {
     let mut json = String::from_utf8(encode(&request(), Encoding::Json).unwrap()).unwrap();
-    json = json.replace(r#","strategy":"adaptive""#, "");
+    json = json.replace(r#","strategy":"belief""#, "");
+    assert!(!json.contains("strategy"), "{json}");
     let decoded = decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap();
-    assert_eq!(decoded.strategy, crate::plan::PlanStrategy::Adaptive);
-    let belief = PlanRequest {
-        strategy: crate::plan::PlanStrategy::Belief,
+    assert_eq!(decoded.strategy, crate::plan::PlanStrategy::Belief);
+    let adaptive = PlanRequest {
+        strategy: crate::plan::PlanStrategy::Adaptive,
         ..request()
     };
-    let json = String::from_utf8(encode(&belief, Encoding::Json).unwrap()).unwrap();
-    assert!(json.ends_with(r#""strategy":"belief"}"#), "{json}");
-    let bytes = encode(&belief, Encoding::Bincode).unwrap();
-    assert_eq!(bytes.last(), Some(&1), "the variant index, last");
-    assert_eq!(decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(), belief);
+    let json = String::from_utf8(encode(&adaptive, Encoding::Json).unwrap()).unwrap();
+    assert!(json.ends_with(r#""strategy":"adaptive"}"#), "{json}");
+    let bytes = encode(&adaptive, Encoding::Bincode).unwrap();
+    assert_eq!(bytes.last(), Some(&0), "the variant index, last");
+    assert_eq!(
+        decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(),
+        adaptive
+    );
 }
 
 #[test]

@@ -113,9 +113,9 @@ pub struct PlanOfflineArgs {
     /// The largest horizon the search grows to.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u16).range(1..=8))]
     pub max_horizon: u16,
-    /// How the moves are chosen: `adaptive` (the paper's Algorithm 1) or `belief`
-    /// (experimental: fewest expected actions until the target is seen).
-    #[arg(long, value_parser = parse_strategy, default_value = "adaptive")]
+    /// How the moves are chosen: `belief` (the fewest expected actions until the target is
+    /// seen) or `adaptive` (the paper's Algorithm 1).
+    #[arg(long, value_parser = parse_strategy, default_value = "belief")]
     pub strategy: rummage_schemas::plan::PlanStrategy,
     /// Target poses sampled in the hidden space (k_t).
     #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]

@@ -96,9 +96,9 @@ pub struct PlanArgs {
     /// The largest horizon the search grows to.
     #[arg(long, default_value_t = 3)]
     pub max_horizon: u8,
-    /// How the moves are chosen: `adaptive` (the paper's Algorithm 1) or `belief`
-    /// (experimental: fewest expected actions until the target is seen).
-    #[arg(long, value_parser = super::args::parse_strategy, default_value = "adaptive")]
+    /// How the moves are chosen: `belief` (the fewest expected actions until the target is
+    /// seen) or `adaptive` (the paper's Algorithm 1).
+    #[arg(long, value_parser = super::args::parse_strategy, default_value = "belief")]
     pub strategy: rummage_schemas::plan::PlanStrategy,
     /// Target poses sampled (k_t).
     #[arg(long, default_value_t = 20_000)]

@@ -12,9 +12,10 @@ pub struct LoopArgs {
     /// H0: the horizon the search starts from.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u8).range(1..=4))]
     pub horizon: u8,
-    /// How the daemon chooses the moves: `adaptive` (the paper's Algorithm 1) or `belief`
-    /// (experimental). `sim-study --planner` overrides it per planner.
-    #[arg(long, value_parser = super::args::parse_strategy, default_value = "adaptive")]
+    /// How the daemon chooses the moves: `belief` (the fewest expected actions until the
+    /// target is seen) or `adaptive` (the paper's Algorithm 1). `sim-study --planner`
+    /// overrides it per planner.
+    #[arg(long, value_parser = super::args::parse_strategy, default_value = "belief")]
     pub strategy: rummage_schemas::plan::PlanStrategy,
     /// The largest horizon the adaptive search grows to.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=4))]

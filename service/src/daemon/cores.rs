@@ -12,13 +12,21 @@ use tokio::sync::{OwnedSemaphorePermit, Semaphore};
 /// times the default request (20,000 × 50 × 3). Its time grows about with that product.
 pub const HEAVY_PLAN_WORK: u64 = 12_000_000;
 
-/// Whether `request` is heavy work: past [`HEAVY_PLAN_WORK`], or the belief strategy (whose
-/// rollouts cost what the scene holds, not what the request asks).
+/// The horizon a belief plan's work counts as: on the simulated shelf its median time is
+/// 2-3x an adaptive plan's of the same samples and destinations searched to 3 (sim-study,
+/// 4-8 objects), so a default belief request is light and one with twice its samples heavy.
+pub const BELIEF_WORK_HORIZON: u64 = 8;
+
+/// Whether `request` is heavy work: past [`HEAVY_PLAN_WORK`].
 pub fn is_heavy(request: &PlanRequest) -> bool {
+    let horizon = match request.strategy {
+        PlanStrategy::Adaptive => u64::from(request.max_horizon),
+        PlanStrategy::Belief => BELIEF_WORK_HORIZON,
+    };
     let work = u64::from(request.target_samples)
         .saturating_mul(u64::from(request.placement_samples))
-        .saturating_mul(u64::from(request.max_horizon));
-    work > HEAVY_PLAN_WORK || request.strategy == PlanStrategy::Belief
+        .saturating_mul(horizon);
+    work > HEAVY_PLAN_WORK
 }
 
 /// The permits.
@@ -71,8 +79,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn big_requests_and_belief_are_heavy() {
+    fn big_requests_are_heavy_and_belief_counts_as_a_deeper_search() {
         let light = PlanRequest::for_target([0.04, 0.04, 0.1]);
+        assert_eq!(light.strategy, PlanStrategy::Belief);
         assert!(!is_heavy(&light), "the default request is light");
         let big = PlanRequest {
             target_samples: 200_000,
@@ -81,11 +90,16 @@ mod tests {
             ..light.clone()
         };
         assert!(is_heavy(&big));
-        let belief = PlanRequest {
-            strategy: PlanStrategy::Belief,
-            ..light
+        let twice = PlanRequest {
+            target_samples: 40_000,
+            ..light.clone()
         };
-        assert!(is_heavy(&belief));
+        assert!(is_heavy(&twice), "belief with twice the samples");
+        let adaptive = PlanRequest {
+            strategy: PlanStrategy::Adaptive,
+            ..twice
+        };
+        assert!(!is_heavy(&adaptive), "adaptive with twice the samples, to 3");
     }
 
     #[tokio::test(flavor = "current_thread")]

@@ -1,6 +1,7 @@
 //! The picture of one shelf plan: a top view of the support with known-free, occupied and
-//! unknown space, the object boxes, the target samples (revealed by the plan or not) and
-//! each planned move as a numbered arrow.
+//! unknown space, the object boxes, the target's probability (the share of the target
+//! samples in each cell, those the plan reveals marked) and each planned move as a numbered
+//! arrow.
 
 use std::path::Path;
 
@@ -76,15 +77,36 @@ pub fn plan_picture(
         }
     }
     chart.draw_series(cells).map_err(|e| fail(e.to_string()))?;
+    // The target's probability: the share of the samples in each cell, white to dark red.
+    let density = TargetDensity::of(&plan.samples, lo);
     chart
-        .draw_series(plan.samples.iter().map(|(c, revealed)| {
-            let colour = if *revealed {
-                RGBColor(20, 150, 40)
-            } else {
-                RGBColor(200, 40, 40)
-            };
-            Circle::new((c.x, c.y), 2, colour.filled())
+        .draw_series(density.cells().map(|(x, y, share)| {
+            let t = share / density.max_share.max(f64::MIN_POSITIVE);
+            let shade = |full: f64, none: f64| (none + (full - none) * t.sqrt()).round() as u8;
+            Rectangle::new(
+                [(x, y), (x + PROBABILITY_CELL, y + PROBABILITY_CELL)],
+                RGBColor(shade(150.0, 255.0), shade(10.0, 235.0), shade(20.0, 225.0)).filled(),
+            )
         }))
+        .map_err(|e| fail(e.to_string()))?;
+    chart
+        .draw_series(
+            plan.samples
+                .iter()
+                .filter(|(_, revealed)| *revealed)
+                .map(|(c, _)| Circle::new((c.x, c.y), 2, RGBColor(20, 150, 40).filled())),
+        )
+        .map_err(|e| fail(e.to_string()))?;
+    chart
+        .draw_series(std::iter::once(Text::new(
+            format!(
+                "shading: target probability per {:.0} cm cell, darkest {:.1}%; green: this plan reveals",
+                PROBABILITY_CELL * 100.0,
+                density.max_share * 100.0
+            ),
+            (lo.x - pad + 0.01, hi.y + pad - 0.01),
+            ("sans-serif", 14).into_font().color(&BLACK),
+        )))
         .map_err(|e| fail(e.to_string()))?;
     for (i, obj) in objects.iter().enumerate() {
         let colour = colour_of(i);
@@ -166,4 +188,85 @@ pub fn plan_picture(
             .map_err(|e| fail(e.to_string()))?;
     }
     root.present().map_err(|e| fail(e.to_string()))
+}
+
+/// The side of a cell of the target's probability, metres.
+pub const PROBABILITY_CELL: f32 = 0.02;
+
+/// The share of the target samples in each [`PROBABILITY_CELL`] of the support: the
+/// target's posterior, each sample equally likely.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TargetDensity {
+    origin: Point2,
+    counts: std::collections::BTreeMap<(i32, i32), u32>,
+    total: u32,
+    /// The largest share of one cell.
+    pub max_share: f64,
+}
+
+impl TargetDensity {
+    /// The density of `samples` (centre, revealed by the plan), cells counted from `origin`.
+    pub fn of(samples: &[(Point2, bool)], origin: Point2) -> Self {
+        let mut counts = std::collections::BTreeMap::new();
+        for (c, _) in samples {
+            let key = (
+                ((c.x - origin.x) / PROBABILITY_CELL).floor() as i32,
+                ((c.y - origin.y) / PROBABILITY_CELL).floor() as i32,
+            );
+            *counts.entry(key).or_insert(0u32) += 1;
+        }
+        let total = samples.len() as u32;
+        let max = counts.values().copied().max().unwrap_or(0);
+        Self {
+            origin,
+            counts,
+            total,
+            max_share: if total == 0 {
+                0.0
+            } else {
+                f64::from(max) / f64::from(total)
+            },
+        }
+    }
+
+    /// Every cell holding a sample: its lower corner and its share of the samples.
+    pub fn cells(&self) -> impl Iterator<Item = (f32, f32, f64)> + '_ {
+        self.counts.iter().map(|(&(i, j), &n)| {
+            (
+                self.origin.x + i as f32 * PROBABILITY_CELL,
+                self.origin.y + j as f32 * PROBABILITY_CELL,
+                f64::from(n) / f64::from(self.total.max(1)),
+            )
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn issue_16_the_target_probability_sums_to_one_and_follows_the_samples() {
+        let origin = Point2::new(-0.4, 0.35);
+        let samples: Vec<(Point2, bool)> = [(0.005, 0.491), (0.011, 0.495), (0.015, 0.499), (0.2, 0.7)]
+            .iter()
+            .map(|&(x, y)| (Point2::new(x, y), false))
+            .collect();
+        let d = TargetDensity::of(&samples, origin);
+        let cells: Vec<_> = d.cells().collect();
+        assert_eq!(cells.len(), 2, "{cells:?}");
+        let sum: f64 = cells.iter().map(|c| c.2).sum();
+        assert!((sum - 1.0).abs() < 1e-12);
+        assert!((d.max_share - 0.75).abs() < 1e-12);
+        let dense = cells.iter().find(|c| (c.2 - 0.75).abs() < 1e-12).unwrap();
+        assert!(
+            dense.0 <= 0.005 && 0.005 < dense.0 + PROBABILITY_CELL,
+            "{dense:?}"
+        );
+        assert!(
+            dense.1 <= 0.491 && 0.499 < dense.1 + PROBABILITY_CELL,
+            "{dense:?}"
+        );
+        assert_eq!(TargetDensity::of(&[], origin).max_share, 0.0);
+    }
 }

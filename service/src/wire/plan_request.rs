@@ -148,15 +148,16 @@ mod tests {
         let mut request = PlanRequest::for_target([0.04, 0.04, 0.1]);
         assert_eq!(
             strategy(&request),
-            Strategy::Adaptive {
+            Strategy::Belief {
                 initial: 1,
                 cap: Some(3)
-            }
+            },
+            "belief by default"
         );
-        request.strategy = PlanStrategy::Belief;
+        request.strategy = PlanStrategy::Adaptive;
         assert_eq!(
             strategy(&request),
-            Strategy::Belief {
+            Strategy::Adaptive {
                 initial: 1,
                 cap: Some(3)
             }
