@@ -13,7 +13,7 @@
 
 use super::geometry::{approach_corridor, footprints_overlap};
 use super::mask::{MAX_OBJECTS, ObjectMask};
-use super::model::{ShelfBelief, ShelfModel, ShelfMove, unmoved};
+use super::model::{Place, ShelfBelief, ShelfModel, ShelfMove, unmoved};
 use super::moves::{MoveKind, Placement};
 use crate::planner::model::ExplorationModel;
 
@@ -57,7 +57,7 @@ impl ShelfModel {
             let across = match p.kind {
                 MoveKind::PickAndPlace => false,
                 MoveKind::Push => {
-                    b.at[k] != 0
+                    b.at[k] != Place::Seen
                         && p.sweep
                             .as_ref()
                             .is_some_and(|s| footprints_overlap(s, &there, self.clearance))
@@ -121,7 +121,7 @@ impl ShelfModel {
             for &j in &movable {
                 let mut best: Option<(usize, u16)> = None;
                 for (p, placement) in self.placements[j].iter().enumerate() {
-                    if b.at[j] as usize == p + 1 || !self.valid(&b, j, placement) {
+                    if b.at[j] == Place::Candidate(p as u16) || !self.valid(&b, j, placement) {
                         continue;
                     }
                     // Never into the approach of an object still to move.

@@ -14,7 +14,7 @@ mod synthetic;
 
 pub use geometry::{footprints_overlap, halton, segment_hits};
 pub use mask::{MAX_OBJECTS, ObjectMask};
-pub use model::{ShelfBelief, ShelfModel, ShelfMove};
+pub use model::{Place, ShelfBelief, ShelfModel, ShelfMove};
 pub use moves::{Arm, MoveKind, Placement};
 pub use plan::{PlannedMove, ShelfPlan, ShelfStatus, TargetSpec, plan_shelf};
 pub use samples::TargetSamples;

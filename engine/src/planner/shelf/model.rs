@@ -12,12 +12,20 @@ use crate::math::Point2;
 use crate::perception::Rectangle;
 use crate::planner::model::{ExplorationModel, Gain, ObjectKey};
 
-/// Where each object stands (0: where it was seen, p + 1: its candidate p) and the samples
-/// revealed so far.
+/// Where an object stands in a belief.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Place {
+    /// Where it was seen.
+    Seen,
+    /// At its candidate destination of this index ([`ShelfModel::placements_of`]).
+    Candidate(u16),
+}
+
+/// Where each object stands and the samples revealed so far.
 #[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct ShelfBelief {
-    /// Per object, 0 or 1 + the index of its candidate destination.
-    pub at: Vec<u16>,
+    /// Per object (scene order), where it stands.
+    pub at: Vec<Place>,
     /// Bit per sample: revealed at some point of the sequence.
     pub revealed: Vec<u64>,
 }
@@ -58,7 +66,7 @@ pub struct ShelfModel {
 pub(super) fn unmoved(b: &ShelfBelief) -> ObjectMask {
     b.at.iter()
         .enumerate()
-        .filter(|(_, p)| **p == 0)
+        .filter(|(_, p)| **p == Place::Seen)
         .map(|(j, _)| j)
         .collect()
 }
@@ -115,7 +123,7 @@ impl ShelfModel {
             placement_gap: params.placement_gap,
             model_from_camera: scene.model_from_camera,
             root: ShelfBelief {
-                at: vec![0; scene.objects.len()],
+                at: vec![Place::Seen; scene.objects.len()],
                 revealed: vec![0; words],
             },
         };
@@ -158,8 +166,8 @@ impl ShelfModel {
     /// Where object `j` stands in `b`.
     pub fn footprint(&self, b: &ShelfBelief, j: usize) -> Rectangle {
         match b.at[j] {
-            0 => self.objects[j].footprint,
-            p => self.placements[j][p as usize - 1].footprint,
+            Place::Seen => self.objects[j].footprint,
+            Place::Candidate(p) => self.placements[j][p as usize].footprint,
         }
     }
 
@@ -172,14 +180,19 @@ impl ShelfModel {
         })
     }
 
+    /// The samples object `j` hides where it stands in `at`.
+    fn hides_at(&self, at: &[Place], j: usize) -> &[u64] {
+        match at[j] {
+            Place::Seen => &self.start_hides[j],
+            Place::Candidate(p) => self.hides(j, p as usize),
+        }
+    }
+
     /// Samples seen with the objects at `at`.
-    fn seen(&self, at: &[u16]) -> Vec<u64> {
+    fn seen(&self, at: &[Place]) -> Vec<u64> {
         let mut blocked = vec![0u64; self.revealable.len()];
-        for (j, &p) in at.iter().enumerate() {
-            let hides = match p {
-                0 => &self.start_hides[j],
-                p => self.hides(j, p as usize - 1),
-            };
+        for j in 0..at.len() {
+            let hides = self.hides_at(at, j);
             for (b, h) in blocked.iter_mut().zip(hides) {
                 *b |= h;
             }
@@ -220,13 +233,13 @@ impl ShelfModel {
     /// object that hid part of it has moved; and its front is clear.
     pub fn movable(&self, b: &ShelfBelief, j: usize) -> bool {
         let o = &self.objects[j];
-        let unhidden = b.at[j] != 0
+        let unhidden = b.at[j] != Place::Seen
             || o.movable
             || o.occluded_by.iter().all(|id| {
                 self.objects
                     .iter()
                     .position(|x| x.id == *id)
-                    .is_none_or(|k| b.at[k] != 0)
+                    .is_none_or(|k| b.at[k] != Place::Seen)
             });
         unhidden && self.corridor_clear(b, j, &self.footprint(b, j))
     }
@@ -262,7 +275,7 @@ impl ShelfModel {
     pub(super) fn holding_back(&self, b: &ShelfBelief, j: usize) -> ObjectMask {
         let mut mask = ObjectMask::EMPTY;
         for (k, o) in self.objects.iter().enumerate().take(MAX_OBJECTS) {
-            if b.at[k] == 0 && self.objects[j].occluded_by.contains(&o.id) {
+            if b.at[k] == Place::Seen && self.objects[j].occluded_by.contains(&o.id) {
                 mask |= ObjectMask::of(k);
             }
         }
@@ -274,7 +287,8 @@ impl ShelfModel {
 
     pub(super) fn valid(&self, b: &ShelfBelief, j: usize, p: &Placement) -> bool {
         // A move through where another object stood needs that object gone first.
-        if (0..self.objects.len().min(MAX_OBJECTS)).any(|k| p.requires.contains(k) && b.at[k] == 0) {
+        if (0..self.objects.len().min(MAX_OBJECTS)).any(|k| p.requires.contains(k) && b.at[k] == Place::Seen)
+        {
             return false;
         }
         let gap = match p.kind {
@@ -298,7 +312,7 @@ impl ShelfModel {
             // those moved since.
             MoveKind::Push => p.sweep.as_ref().is_none_or(|sweep| {
                 (0..self.objects.len())
-                    .filter(|&k| k != j && b.at[k] != 0)
+                    .filter(|&k| k != j && b.at[k] != Place::Seen)
                     .all(|k| !footprints_overlap(sweep, &self.footprint(b, k), self.clearance))
             }),
         }
@@ -319,7 +333,7 @@ impl ExplorationModel for ShelfModel {
                 continue;
             }
             for (p, placement) in self.placements[j].iter().enumerate() {
-                if b.at[j] as usize != p + 1 && self.valid(b, j, placement) {
+                if b.at[j] != Place::Candidate(p as u16) && self.valid(b, j, placement) {
                     out.push(ShelfMove {
                         object: j as u16,
                         placement: p as u16,
@@ -341,7 +355,7 @@ impl ExplorationModel for ShelfModel {
 
     fn predict(&self, b: &ShelfBelief, action: &ShelfMove) -> ShelfBelief {
         let mut at = b.at.clone();
-        at[action.object as usize] = action.placement + 1;
+        at[action.object as usize] = Place::Candidate(action.placement);
         let seen = self.seen(&at);
         let revealed = b.revealed.iter().zip(&seen).map(|(r, s)| r | s).collect();
         ShelfBelief { at, revealed }
@@ -351,10 +365,6 @@ impl ExplorationModel for ShelfModel {
         // Per object, what all the others hide where they stand in `b`: then each move is
         // one pass over the samples, not one per object.
         let words = self.revealable.len();
-        let hides_at = |j: usize| match b.at[j] {
-            0 => &self.start_hides[j],
-            p => self.hides(j, p as usize - 1),
-        };
         let n = b.at.len();
         let mut others: Vec<Option<Vec<u64>>> = vec![None; n];
         let mut out = Vec::with_capacity(actions.len());
@@ -363,7 +373,7 @@ impl ExplorationModel for ShelfModel {
             let blocked = others[j].get_or_insert_with(|| {
                 let mut blocked = vec![0u64; words];
                 for k in (0..n).filter(|&k| k != j) {
-                    for (x, h) in blocked.iter_mut().zip(hides_at(k)) {
+                    for (x, h) in blocked.iter_mut().zip(self.hides_at(&b.at, k)) {
                         *x |= h;
                     }
                 }
@@ -378,7 +388,7 @@ impl ExplorationModel for ShelfModel {
                 .map(|((r, v), (o, m))| r | (v & !(o | m)))
                 .collect();
             let mut at = b.at.clone();
-            at[j] = action.placement + 1;
+            at[j] = Place::Candidate(action.placement);
             out.push(ShelfBelief { at, revealed });
         }
         out
