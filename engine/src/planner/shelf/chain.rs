@@ -15,6 +15,7 @@ use super::geometry::{approach_corridor, footprints_overlap};
 use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::model::{Place, ShelfBelief, ShelfModel, ShelfMove, unmoved};
 use super::moves::{MoveKind, Placement};
+use super::sample_set::SampleSet;
 use crate::planner::model::ExplorationModel;
 
 /// Groups of samples a chain is tried for, richest first.
@@ -84,7 +85,7 @@ impl ShelfModel {
             .filter_map(|(mask, members)| {
                 let hidden = members
                     .iter()
-                    .filter(|&&s| root.revealed[s as usize / 64] & (1 << (s % 64)) == 0)
+                    .filter(|&&s| !root.revealed.contains(s as usize))
                     .count();
                 let needed = self.closure(root, *mask & unmoved_now);
                 (hidden > 0 && !needed.is_empty())
@@ -107,12 +108,8 @@ impl ShelfModel {
     ) -> Option<Vec<ShelfMove>> {
         let mut b = root.clone();
         let mut chain = Vec::new();
-        let hides_members = |hides: &[u64]| {
-            members
-                .iter()
-                .filter(|&&s| hides[s as usize / 64] & (1 << (s % 64)) != 0)
-                .count()
-        };
+        let hides_members =
+            |hides: &SampleSet| members.iter().filter(|&&s| hides.contains(s as usize)).count();
         while chain.len() < max_moves {
             let movable: Vec<usize> = (0..self.objects.len().min(MAX_OBJECTS))
                 .filter(|&j| pending.contains(j) && self.movable(&b, j))

@@ -6,6 +6,7 @@
 use super::geometry::{approach_corridor, footprints_overlap};
 use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::moves::{MoveKind, Placement, placements};
+use super::sample_set::SampleSet;
 use super::samples::{FreeColumns, TargetSamples, hidden_by, sample_targets};
 use super::scene::{ShelfObject, ShelfParams, ShelfScene};
 use crate::math::Point2;
@@ -26,8 +27,8 @@ pub enum Place {
 pub struct ShelfBelief {
     /// Per object (scene order), where it stands.
     pub at: Vec<Place>,
-    /// Bit per sample: revealed at some point of the sequence.
-    pub revealed: Vec<u64>,
+    /// The samples revealed at some point of the sequence.
+    pub revealed: SampleSet,
 }
 
 /// Move object `object` to its candidate destination `placement`.
@@ -46,9 +47,9 @@ pub struct ShelfModel {
     pub(super) samples: TargetSamples,
     pub(super) placements: Vec<Vec<Placement>>,
     /// Per object, the samples it hides where it was seen.
-    start_hides: Vec<Vec<u64>>,
+    start_hides: Vec<SampleSet>,
     /// Samples nothing static hides.
-    revealable: Vec<u64>,
+    revealable: SampleSet,
     /// The revealable samples grouped by the objects that hide them (occluder mask, sample
     /// indices): a scene has a few dozen such groups.
     pub(super) groups: Vec<(ObjectMask, Vec<u32>)>,
@@ -71,29 +72,24 @@ pub(super) fn unmoved(b: &ShelfBelief) -> ObjectMask {
         .collect()
 }
 
-fn popcount(bits: &[u64]) -> u64 {
-    bits.iter().map(|w| u64::from(w.count_ones())).sum()
-}
-
 impl ShelfModel {
     /// Samples the target poses and the moves of `scene`, and precomputes what hides what.
     pub fn new(scene: &ShelfScene, params: &ShelfParams) -> Self {
         let columns = FreeColumns::new(scene.world, scene.world.resolution(), params.target_size.z);
         let samples = sample_targets(scene, params, &columns);
-        let words = samples.len().div_ceil(64);
         let placements = (0..scene.objects.len())
             .map(|j| placements(scene, params, &columns, j))
             .collect();
-        let mut start_hides = vec![vec![0u64; words]; scene.objects.len()];
-        let mut revealable = vec![0u64; words];
+        let mut start_hides = vec![SampleSet::empty(samples.len()); scene.objects.len()];
+        let mut revealable = SampleSet::empty(samples.len());
         for s in 0..samples.len() {
             for (j, hides) in start_hides.iter_mut().enumerate().take(MAX_OBJECTS) {
                 if samples.occluders[s].contains(j) {
-                    hides[s / 64] |= 1 << (s % 64);
+                    hides.insert(s);
                 }
             }
             if !samples.static_hidden[s] {
-                revealable[s / 64] |= 1 << (s % 64);
+                revealable.insert(s);
             }
         }
         let mut groups: rustc_hash::FxHashMap<ObjectMask, Vec<u32>> = rustc_hash::FxHashMap::default();
@@ -110,6 +106,7 @@ impl ShelfModel {
             .iter()
             .map(|&d| (-per_metre * f64::from(d.max(0.0))).exp())
             .collect();
+        let nothing = SampleSet::empty(samples.len());
         let mut model = Self {
             weights,
             groups,
@@ -124,12 +121,12 @@ impl ShelfModel {
             model_from_camera: scene.model_from_camera,
             root: ShelfBelief {
                 at: vec![Place::Seen; scene.objects.len()],
-                revealed: vec![0; words],
+                revealed: nothing.clone(),
             },
         };
         // Samples no object hides are seen already (a hole in the depth image, say).
-        let at = model.root.at.clone();
-        model.root.revealed = model.seen(&at);
+        let blocked = model.blocked(&model.root.at);
+        model.root.revealed = nothing.revealing(&model.revealable, &blocked);
         model
     }
 
@@ -160,7 +157,7 @@ impl ShelfModel {
 
     /// Samples hidden in the observation.
     pub fn hidden_samples(&self) -> u64 {
-        self.samples.len() as u64 - popcount(&self.root.revealed)
+        self.samples.len() as u64 - self.root.revealed.count()
     }
 
     /// Where object `j` stands in `b`.
@@ -172,7 +169,7 @@ impl ShelfModel {
     }
 
     /// The samples object `j` hides at its candidate destination `p`.
-    pub fn hides(&self, j: usize, p: usize) -> &[u64] {
+    pub fn hides(&self, j: usize, p: usize) -> &SampleSet {
         let placement = &self.placements[j][p];
         placement.hides.get_or_init(|| {
             let shape = self.objects[j].upright(&placement.footprint);
@@ -181,27 +178,20 @@ impl ShelfModel {
     }
 
     /// The samples object `j` hides where it stands in `at`.
-    fn hides_at(&self, at: &[Place], j: usize) -> &[u64] {
+    fn hides_at(&self, at: &[Place], j: usize) -> &SampleSet {
         match at[j] {
             Place::Seen => &self.start_hides[j],
             Place::Candidate(p) => self.hides(j, p as usize),
         }
     }
 
-    /// Samples seen with the objects at `at`.
-    fn seen(&self, at: &[Place]) -> Vec<u64> {
-        let mut blocked = vec![0u64; self.revealable.len()];
+    /// The samples some object hides with the objects at `at`.
+    fn blocked(&self, at: &[Place]) -> SampleSet {
+        let mut blocked = SampleSet::empty(self.samples.len());
         for j in 0..at.len() {
-            let hides = self.hides_at(at, j);
-            for (b, h) in blocked.iter_mut().zip(hides) {
-                *b |= h;
-            }
+            blocked.union_with(self.hides_at(at, j));
         }
-        self.revealable
-            .iter()
-            .zip(&blocked)
-            .map(|(r, b)| r & !b)
-            .collect()
+        blocked
     }
 
     /// Whether nothing stands in the straight corridor from the front edge of the support
@@ -253,9 +243,7 @@ impl ShelfModel {
         let mut wanted = ObjectMask::EMPTY;
         for &(mask, ref members) in &self.groups {
             if !(mask & unmoved & !wanted).is_empty()
-                && members
-                    .iter()
-                    .any(|&s| b.revealed[s as usize / 64] & (1 << (s % 64)) == 0)
+                && members.iter().any(|&s| !b.revealed.contains(s as usize))
             {
                 wanted |= mask & unmoved;
             }
@@ -324,7 +312,7 @@ impl ExplorationModel for ShelfModel {
     type Action = ShelfMove;
 
     fn unknown(&self, b: &ShelfBelief) -> u64 {
-        self.samples.len() as u64 - popcount(&b.revealed)
+        self.samples.len() as u64 - b.revealed.count()
     }
 
     fn actions(&self, b: &ShelfBelief, out: &mut Vec<ShelfMove>) {
@@ -348,45 +336,33 @@ impl ExplorationModel for ShelfModel {
     }
 
     fn belief_bytes(&self, b: &ShelfBelief) -> usize {
-        std::mem::size_of::<ShelfBelief>()
-            + std::mem::size_of_val(b.at.as_slice())
-            + std::mem::size_of_val(b.revealed.as_slice())
+        std::mem::size_of::<ShelfBelief>() + std::mem::size_of_val(b.at.as_slice()) + b.revealed.heap_bytes()
     }
 
     fn predict(&self, b: &ShelfBelief, action: &ShelfMove) -> ShelfBelief {
         let mut at = b.at.clone();
         at[action.object as usize] = Place::Candidate(action.placement);
-        let seen = self.seen(&at);
-        let revealed = b.revealed.iter().zip(&seen).map(|(r, s)| r | s).collect();
+        let revealed = b.revealed.revealing(&self.revealable, &self.blocked(&at));
         ShelfBelief { at, revealed }
     }
 
     fn predict_each(&self, b: &ShelfBelief, actions: &[ShelfMove]) -> Vec<ShelfBelief> {
         // Per object, what all the others hide where they stand in `b`: then each move is
         // one pass over the samples, not one per object.
-        let words = self.revealable.len();
         let n = b.at.len();
-        let mut others: Vec<Option<Vec<u64>>> = vec![None; n];
+        let mut others: Vec<Option<SampleSet>> = vec![None; n];
         let mut out = Vec::with_capacity(actions.len());
         for action in actions {
             let j = action.object as usize;
             let blocked = others[j].get_or_insert_with(|| {
-                let mut blocked = vec![0u64; words];
+                let mut blocked = SampleSet::empty(self.samples.len());
                 for k in (0..n).filter(|&k| k != j) {
-                    for (x, h) in blocked.iter_mut().zip(self.hides_at(&b.at, k)) {
-                        *x |= h;
-                    }
+                    blocked.union_with(self.hides_at(&b.at, k));
                 }
                 blocked
             });
             let moved = self.hides(j, action.placement as usize);
-            let revealed = b
-                .revealed
-                .iter()
-                .zip(&self.revealable)
-                .zip(blocked.iter().zip(moved))
-                .map(|((r, v), (o, m))| r | (v & !(o | m)))
-                .collect();
+            let revealed = b.revealed.revealing_but(&self.revealable, blocked, moved);
             let mut at = b.at.clone();
             at[j] = Place::Candidate(action.placement);
             out.push(ShelfBelief { at, revealed });
@@ -400,9 +376,8 @@ impl ExplorationModel for ShelfModel {
         let unmoved = unmoved(b);
         let mut bound = 0;
         for s in 0..self.samples.len() {
-            let (w, bit) = (s / 64, 1u64 << (s % 64));
-            if b.revealed[w] & bit == 0
-                && self.revealable[w] & bit != 0
+            if !b.revealed.contains(s)
+                && self.revealable.contains(s)
                 && (self.samples.occluders[s] & unmoved).len() <= remaining
             {
                 bound += 1;
@@ -428,24 +403,16 @@ impl ExplorationModel for ShelfModel {
     }
 
     fn mass(&self, before: &ShelfBelief, after: &ShelfBelief) -> f64 {
-        let mut mass = 0.0;
-        for (w, (a, b)) in after.revealed.iter().zip(&before.revealed).enumerate() {
-            let mut new = a & !b;
-            while new != 0 {
-                let s = w * 64 + new.trailing_zeros() as usize;
-                mass += self.weights.get(s).copied().unwrap_or(1.0);
-                new &= new - 1;
-            }
-        }
-        mass
+        after
+            .revealed
+            .new_since(&before.revealed)
+            .map(|s| self.weights.get(s).copied().unwrap_or(1.0))
+            .sum()
     }
 
     fn reachable_mass(&self, b: &ShelfBelief) -> f64 {
         (0..self.samples.len())
-            .filter(|&s| {
-                let (w, bit) = (s / 64, 1u64 << (s % 64));
-                b.revealed[w] & bit == 0 && self.revealable[w] & bit != 0
-            })
+            .filter(|&s| !b.revealed.contains(s) && self.revealable.contains(s))
             .map(|s| self.weights[s])
             .sum()
     }

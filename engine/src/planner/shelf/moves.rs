@@ -5,6 +5,7 @@
 
 use super::geometry::{footprints_overlap, halton, inside, swept};
 use super::mask::{MAX_OBJECTS, ObjectMask};
+use super::sample_set::SampleSet;
 use super::samples::FreeColumns;
 use super::scene::{ShelfParams, ShelfScene};
 use crate::math::{Point2, Vector2};
@@ -42,9 +43,9 @@ pub struct Placement {
     /// Bit k set: the move slides through or into where object k stands in the
     /// observation, so it is valid only once k has moved away earlier in the plan.
     pub requires: ObjectMask,
-    /// Samples the object would hide standing there (bitset), worked out the first time a
-    /// plan moves the object there: objects that never become movable cost nothing.
-    pub hides: std::sync::OnceLock<Vec<u64>>,
+    /// Samples the object would hide standing there, worked out the first time a plan
+    /// moves the object there: objects that never become movable cost nothing.
+    pub hides: std::sync::OnceLock<SampleSet>,
 }
 
 /// `yaw` turned by a quarter, kept in (-π/2, π/2] like every footprint's.

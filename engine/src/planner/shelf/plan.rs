@@ -235,10 +235,9 @@ pub fn plan_shelf(
             let root = model.root();
             result.samples = (0..model.samples().len())
                 .map(|s| {
-                    let bit = |b: &[u64]| b[s / 64] & (1 << (s % 64)) != 0;
                     (
                         model.samples().footprints[s].center,
-                        bit(&belief.revealed) && !bit(&root.revealed),
+                        belief.revealed.contains(s) && !root.revealed.contains(s),
                     )
                 })
                 .collect();

@@ -8,6 +8,7 @@
 
 use super::geometry::Obb2;
 use super::mask::{MAX_OBJECTS, ObjectMask};
+use super::sample_set::SampleSet;
 use super::scene::{ShelfParams, ShelfScene};
 use super::shadow::Shadow;
 use crate::math::{Point2, Point3, Vector2};
@@ -530,13 +531,13 @@ fn may_hide(view: Option<&[f32; 5]>, sample: &[f32; 5]) -> bool {
     })
 }
 
-/// The samples a box would hide (some sample point behind it), as a bitset over samples.
+/// The samples a box would hide (some sample point behind it).
 pub fn hidden_by(
     samples: &TargetSamples,
     shape: &UprightBox,
     model_from_camera: &crate::math::Isometry3,
-) -> Vec<u64> {
-    let mut bits = vec![0u64; samples.len().div_ceil(64)];
+) -> SampleSet {
+    let mut bits = SampleSet::empty(samples.len());
     let shadow = Shadow::new(shape, model_from_camera);
     // Only samples whose image bounds meet the box's silhouette, and that reach farther
     // than its nearest point, can be behind it; samples something static hides do not
@@ -550,7 +551,7 @@ pub fn hidden_by(
                 &samples.projected[s],
             )
         {
-            bits[s / 64] |= 1 << (s % 64);
+            bits.insert(s);
         }
     };
     match shadow.bounds() {
