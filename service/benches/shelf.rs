@@ -1,6 +1,7 @@
 //! Criterion benchmarks of one shelf planning iteration (sampling, moves, what hides what,
 //! and the search) on a fixed scene built in code: 5 objects, k_t = 20,000, k_v = 50
-//! (issue 5's goals: H = 1 under 20 ms, H = 2 under 250 ms, H = 3 under 5 s).
+//! (issue 5's goals: H = 1 under 20 ms, H = 2 under 250 ms, H = 3 under 5 s), and the
+//! belief strategy on the same scene beside them (issue 16's goal: a median under 250 ms).
 #![allow(clippy::expect_used, clippy::too_many_arguments)] // fixed, valid inputs, spelled out
 
 use criterion::{Criterion, criterion_group, criterion_main};
@@ -73,6 +74,20 @@ fn shelf(c: &mut Criterion) {
             })
         });
     }
+    group.bench_function("belief", |b| {
+        b.iter(|| {
+            std::hint::black_box(plan_shelf(
+                &scene,
+                &params,
+                &target,
+                Strategy::Belief {
+                    initial: 1,
+                    cap: Some(3),
+                },
+                SearchLimits::default(),
+            ))
+        })
+    });
     group.finish();
 }
 
