@@ -215,14 +215,15 @@ pub fn plan_by_rollout<M: ExplorationModel>(
     let reachable = model.reachable_mass(root).max(1e-9);
     let mut expansions = 0u64;
     // Each first move scored by a greedy rollout after it.
-    let mut scored: Vec<(f64, usize)> = Vec::with_capacity(first.len());
+    // (expected actions, index into `first`, share the move itself reveals)
+    let mut scored: Vec<(f64, usize, f64)> = Vec::with_capacity(first.len());
     for (index, c) in first.iter().enumerate() {
         if limits.exhausted(expansions) && !scored.is_empty() {
             break;
         }
         let found = model.mass(root, &c.belief) / reachable;
         let cost = 1.0 + rollout(model, &c.belief, found, reachable, ROLLOUT_DEPTH, &mut expansions);
-        scored.push((cost, index));
+        scored.push((cost, index, found));
     }
     // Then again, best first (the deadline may cut this short), each second move now
     // chosen among its own candidates rather than greedily.
@@ -231,8 +232,7 @@ pub fn plan_by_rollout<M: ExplorationModel>(
         if limits.exhausted(expansions) {
             break;
         }
-        let c = &first[entry.1];
-        let found = model.mass(root, &c.belief) / reachable;
+        let (c, found) = (&first[entry.1], entry.2);
         if found >= 1.0 {
             continue;
         }
@@ -253,7 +253,7 @@ pub fn plan_by_rollout<M: ExplorationModel>(
             }
         }
     }
-    let Some(&(_, index)) = scored
+    let Some(&(_, index, _)) = scored
         .iter()
         .min_by(|a, b| a.0.total_cmp(&b.0).then(a.1.cmp(&b.1)))
     else {

@@ -52,6 +52,16 @@ fn with_scene<R>(objects: Vec<ShelfObject>, f: impl FnOnce(&ShelfScene) -> R) ->
     })
 }
 
+/// A wide tall box (`back`) that starts hidden behind a short one (`front`), so it cannot
+/// move until the short one has: the pair of the chain tests.
+fn tall_behind_short(front: u32, back: u32) -> [ShelfObject; 2] {
+    let short = object(front, 0.0, 0.5, 0.12, 0.05, 0.12, true);
+    let mut tall = object(back, 0.0, 0.56, 0.2, 0.05, 0.25, true);
+    tall.movable = false;
+    tall.occluded_by = vec![front];
+    [short, tall]
+}
+
 fn plan_of(scene: &ShelfScene, p: &ShelfParams) -> ShelfPlan {
     plan_with(scene, p, adaptive())
 }
@@ -554,10 +564,7 @@ fn issue_7_the_search_moves_what_is_in_the_way_first() {
         .enumerate()
         .map(|(i, &(x, y))| object(i as u32, x, y, 0.04, 0.04, 0.02, true))
         .collect();
-    let front = object(4, 0.0, 0.5, 0.12, 0.05, 0.12, true);
-    let mut back = object(5, 0.0, 0.56, 0.2, 0.05, 0.25, true);
-    back.movable = false;
-    back.occluded_by = vec![4];
+    let [front, back] = tall_behind_short(4, 5);
     let beside = object(6, 0.09, 0.45, 0.04, 0.04, 0.05, true);
     objects.extend([front, back, beside]);
     let p = params(2000);
@@ -643,10 +650,7 @@ fn issue_16_a_scene_that_needs_a_four_move_chain_is_solved() {
     // The target space is behind a wide tall box (5), itself hidden behind a short one (4);
     // a small box (6) stands in 5's approach, and another (7) in front of 6. Nothing within
     // three moves reveals anything: 7, 6, 4 and then 5 must move, in that order of need.
-    let front = object(4, 0.0, 0.5, 0.12, 0.05, 0.12, true);
-    let mut back = object(5, 0.0, 0.56, 0.2, 0.05, 0.25, true);
-    back.movable = false;
-    back.occluded_by = vec![4];
+    let [front, back] = tall_behind_short(4, 5);
     let beside = object(6, 0.09, 0.45, 0.04, 0.04, 0.05, true);
     let before = object(7, 0.09, 0.39, 0.04, 0.03, 0.04, true);
     let objects = vec![front, back, beside, before];
@@ -706,10 +710,7 @@ fn issue_16_belief_first_clears_the_way_to_the_largest_shadow() {
     // paper's planner opens the small shadow first, as every move that reveals anything at
     // once is one of 2's; belief weighs 0's moves too (clearing the way costs one action,
     // and then most of the target's probability comes into view) and moves 0 first.
-    let front = object(0, 0.0, 0.5, 0.12, 0.05, 0.12, true);
-    let mut back = object(1, 0.0, 0.56, 0.2, 0.05, 0.25, true);
-    back.movable = false;
-    back.occluded_by = vec![0];
+    let [front, back] = tall_behind_short(0, 1);
     let side = object(2, 0.3, 0.6, 0.08, 0.04, 0.14, true);
     let p = params(2000);
     with_scene(vec![front, back, side], |scene| {
@@ -738,10 +739,7 @@ fn issue_16_belief_first_clears_the_way_to_the_largest_shadow() {
 
 #[test]
 fn issue_16_predicting_many_moves_at_once_equals_predicting_each() {
-    let front = object(0, 0.0, 0.5, 0.12, 0.05, 0.12, true);
-    let mut back = object(1, 0.0, 0.56, 0.2, 0.05, 0.25, true);
-    back.movable = false;
-    back.occluded_by = vec![0];
+    let [front, back] = tall_behind_short(0, 1);
     let side = object(2, 0.3, 0.6, 0.08, 0.04, 0.14, true);
     let left = object(3, -0.25, 0.6, 0.1, 0.05, 0.2, true);
     let p = params(2000);
