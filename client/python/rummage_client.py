@@ -17,7 +17,7 @@ import time
 import numpy as np
 import zenoh
 
-PROTOCOL_VERSION = 3
+PROTOCOL_VERSION = 4
 JSON = zenoh.Encoding.APPLICATION_JSON
 BINCODE = zenoh.Encoding.APPLICATION_OCTET_STREAM
 
@@ -177,18 +177,24 @@ def observation(cloud: dict, sequence: int) -> dict:
 
 def plan_request(target_size, horizon=1, max_horizon=3, target_samples=20000,
                  placement_samples=50, seed=1, deadline_ms=10000, observe=None,
-                 strategy="belief") -> dict:
+                 strategy="belief", hidden_density_per_m=None) -> dict:
     """A PlanRequest; `observe`: an observation to integrate first (one round trip);
     `strategy`: "belief" (the fewest expected actions until the target is seen, the
-    default) or "adaptive" (the paper's Algorithm 1)."""
+    default) or "adaptive" (the paper's Algorithm 1); `hidden_density_per_m`: the belief
+    planner's prior of unseen objects per metre of hidden floor (0 to 1000), None to have
+    the daemon learn it from what the scene has revealed."""
     if strategy not in ("adaptive", "belief"):
         raise ValueError(f"strategy {strategy!r} is not 'adaptive' or 'belief'")
+    if hidden_density_per_m is not None:
+        hidden_density_per_m = float(hidden_density_per_m)
+        if not 0.0 <= hidden_density_per_m <= 1000.0:
+            raise ValueError(f"hidden_density_per_m {hidden_density_per_m} is not in 0..=1000")
     return {"version": PROTOCOL_VERSION,
             "target": {"size": [float(v) for v in target_size], "colour": None},
             "horizon": horizon, "max_horizon": max_horizon, "target_samples": target_samples,
             "placement_samples": placement_samples, "seed": seed, "deadline_ms": deadline_ms,
             "after_sequence": observe["sequence"] if observe else None, "observation": observe,
-            "strategy": strategy}
+            "strategy": strategy, "hidden_density_per_m": hidden_density_per_m}
 
 
 class Client:

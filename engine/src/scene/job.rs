@@ -3,14 +3,19 @@
 use super::state::Mapped;
 use crate::math::{Isometry3, Point2, Vector3};
 use crate::perception::Rectangle;
-use crate::planner::shelf::{ShelfObject, ShelfParams, ShelfPlan, ShelfScene, TargetSpec, plan_shelf};
+use crate::planner::shelf::{
+    DensityPrior, ShelfObject, ShelfParams, ShelfPlan, ShelfScene, TargetSpec, plan_shelf,
+};
 use crate::planner::{SearchLimits, Strategy};
 
 /// What to plan for: the samples, the target, the strategy and the search's limits.
 #[derive(Debug, Clone)]
 pub struct PlanSettings {
-    /// Target and destination samples, seed.
+    /// Target and destination samples, seed (its `hidden_density_per_m` is set from
+    /// `density` when the job is made).
     pub params: ShelfParams,
+    /// The belief planner's prior of unseen objects.
+    pub density: DensityPrior,
     /// What is searched for.
     pub target: TargetSpec,
     /// How the horizon is chosen.

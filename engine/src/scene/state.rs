@@ -11,7 +11,7 @@ use crate::math::{Isometry3, Point2, Point3, Vector3};
 use crate::perception::{
     Intrinsics, ObjectBox, PerceptionConfig, Workspace, decode, estimate_intrinsics, perceive_decoded,
 };
-use crate::planner::shelf::FailedMove;
+use crate::planner::shelf::{DensityEvidence, DensityPrior, FailedMove, hidden_floor_m2};
 use crate::world::{
     Changes, DepthReference, SensorModel, UprightBox, WorldModel, frame_of, integrate, integrate_tiles,
 };
@@ -62,6 +62,9 @@ pub struct Scene {
     /// The boxes moves have touched since the latest observation (where they were and
     /// where they went): their tiles are integrated again whatever the depth says.
     pub(super) moved: Vec<UprightBox>,
+    /// Hidden floor and objects revealed since the first cloud, over the first cloud's
+    /// support extent (not stored: after a restore it starts again at the next cloud).
+    density: Option<(DensityEvidence, (Point2, Point2))>,
 }
 
 /// `support_from_camera` of a later cloud re-expressed in the model frame: the objects'
@@ -137,6 +140,7 @@ impl Scene {
             last_sequence,
             reference: None,
             moved: Vec::new(),
+            density: None,
         }
     }
 
@@ -242,6 +246,16 @@ impl Scene {
                 changed
             }
         };
+        if let Some(m) = &self.mapped {
+            match &mut self.density {
+                Some((evidence, floor)) => evidence.update(hidden_floor_m2(&m.world, floor), m.objects.len()),
+                None => {
+                    let evidence =
+                        DensityEvidence::first(hidden_floor_m2(&m.world, &m.extent), m.objects.len());
+                    self.density = Some((evidence, m.extent));
+                }
+            }
+        }
         self.observations += 1;
         self.last_sequence = Some(obs.sequence);
         Ok(Integrated {
@@ -254,9 +268,35 @@ impl Scene {
     }
 
     /// The job that plans with `settings` on the scene as it is now.
-    pub fn plan_job(&self, settings: PlanSettings) -> Result<PlanJob, SceneError> {
+    pub fn plan_job(&self, mut settings: PlanSettings) -> Result<PlanJob, SceneError> {
         let mapped = self.mapped.clone().ok_or(SceneError::NotObserved)?;
+        settings.params.hidden_density_per_m = match settings.density {
+            DensityPrior::Fixed(per_m) => per_m,
+            DensityPrior::Learnt => self.learnt_density_per_m(&mapped, &settings),
+        };
         Ok(PlanJob { mapped, settings })
+    }
+
+    /// What the scene has revealed: hidden floor and objects since its first cloud.
+    pub fn density_evidence(&self) -> Option<DensityEvidence> {
+        self.density.map(|(evidence, _)| evidence)
+    }
+
+    /// The prior of unseen objects learnt from what the scene has revealed, per metre of a
+    /// line of sight: its corridor as wide as the mean object's footprint and the target's.
+    fn learnt_density_per_m(&self, mapped: &Mapped, settings: &PlanSettings) -> f64 {
+        let Some(evidence) = self.density_evidence() else {
+            return 0.0;
+        };
+        let width = |x: f32, y: f32| f64::from(x + y) / 2.0;
+        let target = settings.params.target_size;
+        let objects = &mapped.objects;
+        let object = if objects.is_empty() {
+            width(target.x, target.y)
+        } else {
+            objects.iter().map(|o| width(o.size.x, o.size.y)).sum::<f64>() / objects.len() as f64
+        };
+        evidence.per_m(object + width(target.x, target.y))
     }
 
     /// Applies moves the robot (or a person) made, and remembers the moves that failed

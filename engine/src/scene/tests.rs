@@ -115,3 +115,63 @@ fn issue_19_a_reported_move_that_did_not_happen_is_undone_by_tiles_as_in_full() 
     observe(&mut forgetful, &cloud, 2, true);
     assert!(differing(&forgetful, &full) > 0);
 }
+
+#[test]
+fn issue_16_the_prior_of_unseen_objects_is_learnt_from_an_object_that_came_out_of_hiding() {
+    use crate::planner::shelf::{DensityPrior, ShelfParams, TargetSpec};
+    use crate::planner::{SearchLimits, Strategy};
+    let hidden = block(0.0, 0.45, 0.08, 0.08, 0.1, [0, 0, 255]);
+    let before = vec![
+        board(1.2, 1.2),
+        block(0.0, 0.25, 0.24, 0.1, 0.3, [255, 0, 0]),
+        hidden,
+    ];
+    let after = vec![
+        board(1.2, 1.2),
+        block(-0.4, 0.25, 0.24, 0.1, 0.3, [255, 0, 0]),
+        hidden,
+    ];
+    let mut scene = Scene::default();
+    observe(&mut scene, &render(&before, &pose(), W, H, false, 1), 1, true);
+    let job = |scene: &Scene, density| {
+        let target = crate::math::Vector3::new(0.04, 0.04, 0.1);
+        let settings = super::PlanSettings {
+            params: ShelfParams::default(),
+            density,
+            target: TargetSpec::of_size(target),
+            strategy: Strategy::GREEDY,
+            limits: SearchLimits::default(),
+        };
+        scene
+            .plan_job(settings)
+            .unwrap()
+            .settings
+            .params
+            .hidden_density_per_m
+    };
+    assert_eq!(
+        scene.mapped().unwrap().objects.len(),
+        1,
+        "the small box is hidden"
+    );
+    assert_eq!(
+        job(&scene, DensityPrior::Learnt),
+        0.0,
+        "nothing came out of hiding yet"
+    );
+    observe(&mut scene, &render(&after, &pose(), W, H, false, 2), 2, true);
+    let evidence = scene.density_evidence().unwrap();
+    assert_eq!(evidence.new_objects(), 1);
+    assert!(evidence.revealed_m2() > 0.01, "{evidence:?}");
+    let learnt = job(&scene, DensityPrior::Learnt);
+    let expected = evidence.per_m2() * (0.5 * (0.24 + 0.1 + 0.08 + 0.08) / 2.0 + 0.04);
+    assert!(
+        (learnt - expected).abs() < 0.2 * expected,
+        "{learnt} vs {expected}"
+    );
+    assert_eq!(
+        job(&scene, DensityPrior::Fixed(3.0)),
+        3.0,
+        "a fixed prior is kept"
+    );
+}

@@ -42,11 +42,17 @@ pub struct PlanRequest {
     /// `"adaptive"`).
     #[serde(default)]
     pub strategy: PlanStrategy,
+    /// The belief planner's prior of unseen objects, per metre of a line of sight across
+    /// hidden floor (0 to 1,000; 0: every target sample counts alike). Absent or `null`:
+    /// learnt from what the scene has revealed (0 until an object the first cloud did not
+    /// show comes into view).
+    #[serde(default)]
+    pub hidden_density_per_m: Option<f32>,
 }
 
 impl PlanRequest {
     /// The defaults for a target of `size`: H0 1, cap 3, 20,000 samples, 50 destinations,
-    /// seed 1, 10 s deadline, the belief strategy.
+    /// seed 1, 10 s deadline, the belief strategy with the prior learnt from the scene.
     pub fn for_target(size: [f32; 3]) -> Self {
         Self {
             version: crate::PROTOCOL_VERSION,
@@ -60,6 +66,7 @@ impl PlanRequest {
             after_sequence: None,
             observation: None,
             strategy: PlanStrategy::Belief,
+            hidden_density_per_m: None,
         }
     }
 }

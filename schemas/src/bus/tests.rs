@@ -15,7 +15,7 @@ fn plan_request_json_golden() {
     let json = String::from_utf8(encode(&request(), Encoding::Json).unwrap()).unwrap();
     assert_eq!(
         json,
-        r#"{"version":3,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null,"strategy":"belief"}"#
+        r#"{"version":4,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null,"strategy":"belief","hidden_density_per_m":null}"#
     );
     assert_eq!(
         decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap(),
@@ -27,7 +27,7 @@ fn plan_request_json_golden() {
 fn plan_request_bincode_golden() {
     let bytes = encode(&request(), Encoding::Bincode).unwrap();
     let f = |x: f32| x.to_le_bytes();
-    let mut expected = vec![3u8]; // version; then the size, an array: no length
+    let mut expected = vec![4u8]; // version; then the size, an array: no length
     for x in [0.04f32, 0.04, 0.1] {
         expected.extend(f(x));
     }
@@ -39,6 +39,7 @@ fn plan_request_bincode_golden() {
     expected.extend([251, 0x10, 0x27]); // 10,000
     expected.extend([0, 0]); // no sequence, no observation
     expected.push(1); // strategy: belief (the variant index)
+    expected.push(0); // no hidden density: learnt
     assert_eq!(bytes, expected);
     assert_eq!(
         decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(),
@@ -197,7 +198,7 @@ fn issue_15_plan_status_and_move_kind_golden() {
 #[test]
 fn issue_16_a_plan_request_without_a_strategy_is_belief_and_adaptive_is_spelled_adaptive() {
     let mut json = String::from_utf8(encode(&request(), Encoding::Json).unwrap()).unwrap();
-    json = json.replace(r#","strategy":"belief""#, "");
+    json = json.replace(r#","strategy":"belief","hidden_density_per_m":null"#, "");
     assert!(!json.contains("strategy"), "{json}");
     let decoded = decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap();
     assert_eq!(decoded.strategy, crate::plan::PlanStrategy::Belief);
@@ -206,13 +207,35 @@ fn issue_16_a_plan_request_without_a_strategy_is_belief_and_adaptive_is_spelled_
         ..request()
     };
     let json = String::from_utf8(encode(&adaptive, Encoding::Json).unwrap()).unwrap();
-    assert!(json.ends_with(r#""strategy":"adaptive"}"#), "{json}");
+    assert!(
+        json.ends_with(r#""strategy":"adaptive","hidden_density_per_m":null}"#),
+        "{json}"
+    );
     let bytes = encode(&adaptive, Encoding::Bincode).unwrap();
-    assert_eq!(bytes.last(), Some(&0), "the variant index, last");
+    assert_eq!(bytes[bytes.len() - 2], 0, "the variant index, before the density");
     assert_eq!(
         decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(),
         adaptive
     );
+}
+
+#[test]
+fn issue_16_a_plan_request_carries_a_fixed_hidden_density_or_none_for_learnt() {
+    let mut json = String::from_utf8(encode(&request(), Encoding::Json).unwrap()).unwrap();
+    json = json.replace(r#","hidden_density_per_m":null"#, "");
+    let decoded = decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap();
+    assert_eq!(decoded.hidden_density_per_m, None, "absent: learnt");
+    let fixed = PlanRequest {
+        hidden_density_per_m: Some(2.5),
+        ..request()
+    };
+    let json = String::from_utf8(encode(&fixed, Encoding::Json).unwrap()).unwrap();
+    assert!(json.ends_with(r#""hidden_density_per_m":2.5}"#), "{json}");
+    let bytes = encode(&fixed, Encoding::Bincode).unwrap();
+    let mut tail = vec![1u8];
+    tail.extend(2.5f32.to_le_bytes());
+    assert!(bytes.ends_with(&tail), "Some, then the f32");
+    assert_eq!(decode::<PlanRequest>(&bytes, Encoding::Bincode).unwrap(), fixed);
 }
 
 #[test]

@@ -117,6 +117,11 @@ pub struct PlanOfflineArgs {
     /// seen) or `adaptive` (the paper's Algorithm 1).
     #[arg(long, value_parser = parse_strategy, default_value = "belief")]
     pub strategy: rummage_schemas::plan::PlanStrategy,
+    /// The belief planner's prior of unseen objects, per metre of a line of sight across
+    /// hidden floor (0: every target sample counts alike). Absent: learnt from what the
+    /// scene has revealed (0 until an object the first cloud did not show comes into view).
+    #[arg(long, value_parser = parse_hidden_density)]
+    pub hidden_density: Option<f32>,
     /// Target poses sampled in the hidden space (k_t).
     #[arg(long, default_value_t = 20_000, value_parser = clap::value_parser!(u32).range(1..=1_000_000))]
     pub target_samples: u32,
@@ -384,6 +389,15 @@ pub(crate) fn parse_pose(text: &str) -> Result<PoseArg, String> {
 }
 
 /// `adaptive` or `belief`.
+/// A prior of unseen objects per metre: a number in 0..=1000.
+pub(crate) fn parse_hidden_density(text: &str) -> Result<f32, String> {
+    let max = crate::wire::MAX_HIDDEN_DENSITY_PER_M;
+    text.parse::<f32>()
+        .ok()
+        .filter(|d| (0.0..=max).contains(d))
+        .ok_or_else(|| format!("`{text}` is not a density in 0..={max} per metre"))
+}
+
 pub(crate) fn parse_strategy(text: &str) -> Result<rummage_schemas::plan::PlanStrategy, String> {
     use rummage_schemas::plan::PlanStrategy;
     [PlanStrategy::Adaptive, PlanStrategy::Belief]

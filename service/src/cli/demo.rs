@@ -28,6 +28,7 @@ pub fn loop_request(args: &LoopArgs, spec: &SceneSpec, seed: u64) -> PlanRequest
     request.seed = seed;
     request.deadline_ms = args.deadline_ms;
     request.strategy = args.strategy;
+    request.hidden_density_per_m = args.hidden_density;
     request
 }
 

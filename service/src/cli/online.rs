@@ -187,6 +187,7 @@ pub fn plan(bus: &BusArgs, args: &PlanArgs, out: &mut dyn Write) -> Result<(), C
             .map(|f| observation_of(f, &args.observation))
             .transpose()?,
         strategy: args.strategy,
+        hidden_density_per_m: args.hidden_density,
     };
     let reply = runtime()?.block_on(async {
         let client = Client::connect(client_config(bus)).await?;

@@ -100,6 +100,11 @@ pub struct PlanArgs {
     /// seen) or `adaptive` (the paper's Algorithm 1).
     #[arg(long, value_parser = super::args::parse_strategy, default_value = "belief")]
     pub strategy: rummage_schemas::plan::PlanStrategy,
+    /// The belief planner's prior of unseen objects, per metre of a line of sight across
+    /// hidden floor (0: every target sample counts alike). Absent: learnt from what the
+    /// scene has revealed (0 until an object the first cloud did not show comes into view).
+    #[arg(long, value_parser = super::args::parse_hidden_density)]
+    pub hidden_density: Option<f32>,
     /// Target poses sampled (k_t).
     #[arg(long, default_value_t = 20_000)]
     pub target_samples: u32,

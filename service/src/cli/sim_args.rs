@@ -17,6 +17,11 @@ pub struct LoopArgs {
     /// overrides it per planner.
     #[arg(long, value_parser = super::args::parse_strategy, default_value = "belief")]
     pub strategy: rummage_schemas::plan::PlanStrategy,
+    /// The belief planner's prior of unseen objects, per metre of a line of sight across
+    /// hidden floor (0: every target sample counts alike). Absent: learnt from what the
+    /// scene has revealed (0 until an object the first cloud did not show comes into view).
+    #[arg(long, value_parser = super::args::parse_hidden_density)]
+    pub hidden_density: Option<f32>,
     /// The largest horizon the adaptive search grows to.
     #[arg(long, default_value_t = 3, value_parser = clap::value_parser!(u8).range(1..=4))]
     pub max_horizon: u8,

@@ -161,6 +161,7 @@ impl Scene {
                 colour: request.target.colour,
                 ..TargetSpec::of_size(size)
             },
+            density: crate::wire::density_prior(request),
             strategy: crate::wire::strategy(request),
             limits: SearchLimits::default(),
         };

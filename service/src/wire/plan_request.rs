@@ -11,6 +11,8 @@ pub const MAX_TARGET_SAMPLES: u32 = 200_000;
 pub const MAX_PLACEMENT_SAMPLES: u32 = 1_000;
 /// The longest deadline, milliseconds.
 pub const MAX_DEADLINE_MS: u32 = 600_000;
+/// The largest prior of unseen objects, per metre (one object every millimetre).
+pub const MAX_HIDDEN_DENSITY_PER_M: f32 = 1_000.0;
 
 /// A plan request parameter out of its range.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -38,6 +40,9 @@ pub enum PlanRequestError {
     /// A deadline not in 1..=MAX_DEADLINE_MS.
     #[error("deadline_ms {0} is not in 1..={MAX_DEADLINE_MS}")]
     Deadline(u32),
+    /// A prior of unseen objects that is not a number in 0..=MAX_HIDDEN_DENSITY_PER_M.
+    #[error("hidden_density_per_m {0} is not in 0..={MAX_HIDDEN_DENSITY_PER_M}")]
+    HiddenDensity(f32),
 }
 
 /// Checks a plan request's parameters.
@@ -64,7 +69,20 @@ pub fn check_plan(request: &PlanRequest) -> Result<(), PlanRequestError> {
     if request.deadline_ms == 0 || request.deadline_ms > MAX_DEADLINE_MS {
         return Err(PlanRequestError::Deadline(request.deadline_ms));
     }
+    if let Some(d) = request.hidden_density_per_m
+        && !(0.0..=MAX_HIDDEN_DENSITY_PER_M).contains(&d)
+    {
+        return Err(PlanRequestError::HiddenDensity(d));
+    }
     Ok(())
+}
+
+/// The engine's prior of unseen objects a (checked) plan request asks for.
+pub fn density_prior(request: &PlanRequest) -> crate::planner::shelf::DensityPrior {
+    use crate::planner::shelf::DensityPrior;
+    request
+        .hidden_density_per_m
+        .map_or(DensityPrior::Learnt, |d| DensityPrior::Fixed(f64::from(d)))
 }
 
 /// The engine's strategy for a wire strategy and the horizon range `horizon..=max_horizon`.
@@ -135,6 +153,18 @@ mod tests {
             },
             PlanRequest::for_target([-0.04, 0.04, 0.1]),
             PlanRequest::for_target([f32::NAN, 0.04, 0.1]),
+            PlanRequest {
+                hidden_density_per_m: Some(f32::NAN),
+                ..ok.clone()
+            },
+            PlanRequest {
+                hidden_density_per_m: Some(-1.0),
+                ..ok.clone()
+            },
+            PlanRequest {
+                hidden_density_per_m: Some(f32::INFINITY),
+                ..ok.clone()
+            },
         ];
         for case in cases {
             assert!(check_plan(&case).is_err(), "{case:?}");
