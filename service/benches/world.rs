@@ -9,6 +9,7 @@ use rummage_client::cloud::read_pcd;
 use rummage_service::math::Point3;
 use rummage_service::perception::{CameraCloud, estimate_intrinsics};
 use rummage_service::perception::{PerceptionConfig, decode};
+use rummage_service::planner::shelf::hidden_floor_m2;
 use rummage_service::wire::raw_cloud;
 use rummage_service::world::{DepthReference, SensorModel, integrate_tiles, map_clouds, scene_frame};
 
@@ -73,6 +74,12 @@ fn integrate_fixture(c: &mut Criterion) {
             )
         });
     }
+    // What every later cloud adds for the belief planner's learnt prior (issue 16): the
+    // hidden floor over the support.
+    let extent = (frame.perception.extent.0, frame.perception.extent.1);
+    group.bench_function("hidden floor of the prior", |b| {
+        b.iter(|| std::hint::black_box(hidden_floor_m2(&model, &extent)))
+    });
     group.finish();
 }
 

@@ -62,8 +62,9 @@ pub struct Scene {
     /// The boxes moves have touched since the latest observation (where they were and
     /// where they went): their tiles are integrated again whatever the depth says.
     pub(super) moved: Vec<UprightBox>,
-    /// Hidden floor and objects revealed since the first cloud, over the first cloud's
-    /// support extent (not stored: after a restore it starts again at the next cloud).
+    /// The first cloud's hidden floor and objects, and its support extent, whose floor is
+    /// looked at again at plan time (not stored: after a restore it starts again at the
+    /// next cloud).
     density: Option<(DensityEvidence, (Point2, Point2))>,
 }
 
@@ -246,15 +247,11 @@ impl Scene {
                 changed
             }
         };
-        if let Some(m) = &self.mapped {
-            match &mut self.density {
-                Some((evidence, floor)) => evidence.update(hidden_floor_m2(&m.world, floor), m.objects.len()),
-                None => {
-                    let evidence =
-                        DensityEvidence::first(hidden_floor_m2(&m.world, &m.extent), m.objects.len());
-                    self.density = Some((evidence, m.extent));
-                }
-            }
+        if let Some(m) = &self.mapped
+            && self.density.is_none()
+        {
+            let evidence = DensityEvidence::first(hidden_floor_m2(&m.world, &m.extent), m.objects.len());
+            self.density = Some((evidence, m.extent));
         }
         self.observations += 1;
         self.last_sequence = Some(obs.sequence);
@@ -277,9 +274,17 @@ impl Scene {
         Ok(PlanJob { mapped, settings })
     }
 
-    /// What the scene has revealed: hidden floor and objects since its first cloud.
+    /// What the scene has revealed: hidden floor and objects since its first cloud. The
+    /// floor still hidden is looked at only when an object has come out of hiding (until
+    /// then the density is 0 whatever it is), so a later cloud costs nothing here.
     pub fn density_evidence(&self) -> Option<DensityEvidence> {
-        self.density.map(|(evidence, _)| evidence)
+        let (mut evidence, floor) = self.density?;
+        let mapped = self.mapped.as_ref()?;
+        evidence.update(evidence.hidden_m2(), mapped.objects.len());
+        if evidence.new_objects() > 0 {
+            evidence.update(hidden_floor_m2(&mapped.world, &floor), mapped.objects.len());
+        }
+        Some(evidence)
     }
 
     /// The prior of unseen objects learnt from what the scene has revealed, per metre of a

@@ -12,9 +12,8 @@
 //! over the floor revealed (plus the prior's area). Objects never leave the shelf, so more
 //! objects than the first cloud showed were hidden somewhere in what it could not see.
 
-use super::samples::FreeColumns;
 use crate::math::Point2;
-use crate::world::WorldModel;
+use crate::world::{VoxelState, WorldModel};
 
 /// The prior's area, square metres: the floor that must be revealed before the objects
 /// found there count for half of the estimate.
@@ -60,6 +59,11 @@ impl DensityEvidence {
         self.objects = objects;
     }
 
+    /// Hidden floor now, square metres.
+    pub fn hidden_m2(&self) -> f64 {
+        self.hidden_m2
+    }
+
     /// Hidden floor revealed since the first cloud, square metres.
     pub fn revealed_m2(&self) -> f64 {
         (self.first_hidden_m2 - self.hidden_m2).max(0.0)
@@ -83,11 +87,29 @@ impl DensityEvidence {
 }
 
 /// The support floor inside `extent` (min and max corner, model frame) that no cloud has
-/// seen: columns with no known voxel in [`FLOOR_BAND_M`], square metres.
+/// seen: columns with no known voxel in [`FLOOR_BAND_M`], square metres. A column stops at
+/// its first known voxel, so seen floor costs one look.
 pub fn hidden_floor_m2(world: &WorldModel, extent: &(Point2, Point2)) -> f64 {
-    let columns = FreeColumns::new(world, world.resolution(), FLOOR_BAND_M);
-    let cell = f64::from(world.resolution()).powi(2);
-    columns.unknown_within(&extent.0, &extent.1) as f64 * cell
+    let [nx, ny, nz] = world.dims();
+    let (o, res) = (world.origin(), world.resolution());
+    let cell = |v: f32, origin: f32, n: u32| ((v - origin) / res - 0.5).max(0.0).min(n as f32);
+    let (x0, x1) = (
+        cell(extent.0.x, o.x, nx).ceil() as u32,
+        cell(extent.1.x, o.x, nx).floor() as u32,
+    );
+    let (y0, y1) = (
+        cell(extent.0.y, o.y, ny).ceil() as u32,
+        cell(extent.1.y, o.y, ny).floor() as u32,
+    );
+    let z0 = (((res - o.z) / res).floor().max(0.0) as u32).min(nz);
+    let z1 = (((FLOOR_BAND_M - o.z) / res).ceil().max(0.0) as u32).min(nz);
+    let mut hidden = 0u64;
+    for y in y0..=y1.min(ny.saturating_sub(1)) {
+        for x in x0..=x1.min(nx.saturating_sub(1)) {
+            hidden += u64::from((z0..z1).all(|z| world.state([x, y, z]) == VoxelState::Unknown));
+        }
+    }
+    hidden as f64 * f64::from(res).powi(2)
 }
 
 #[cfg(test)]

@@ -335,25 +335,6 @@ fn under(r: &Rectangle, p: &Point2) -> bool {
     d.dot(&u).abs() <= r.size.x / 2.0 && d.dot(&v).abs() <= r.size.y / 2.0
 }
 
-impl FreeColumns {
-    /// How many columns with centres inside `lo..hi` hold no known voxel.
-    pub(super) fn unknown_within(&self, lo: &Point2, hi: &Point2) -> usize {
-        let mut count = 0;
-        for y in 0..self.ny {
-            for x in 0..self.nx {
-                let i = y * self.nx + x;
-                let c = Point2::new(
-                    self.origin.x + (x as f32 + 0.5) * self.res,
-                    self.origin.y + (y as f32 + 0.5) * self.res,
-                );
-                let inside = c.x >= lo.x && c.x <= hi.x && c.y >= lo.y && c.y <= hi.y;
-                count += usize::from(inside && !self.free[i] && !self.occupied[i]);
-            }
-        }
-        count
-    }
-}
-
 /// Draws up to `params.target_samples` target poses (Halton points over the workspace and
 /// yaw, shifted by the seed) and classifies what hides each.
 pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeColumns) -> TargetSamples {
