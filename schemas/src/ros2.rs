@@ -133,7 +133,7 @@ pub struct RosPointCloud2 {
 }
 
 /// Why a ROS 2 payload was refused.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum Ros2Error {
     /// Not a CDR-encoded `PointCloud2` (or one larger than the limit).
     #[error("not a CDR sensor_msgs/msg/PointCloud2: {0}")]

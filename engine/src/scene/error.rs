@@ -4,7 +4,7 @@ use crate::perception::PerceptionError;
 use crate::world::{MapError, WorldError};
 
 /// A refused scene operation.
-#[derive(Debug, thiserror::Error)]
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SceneError {
     /// An observation's sequence number is not after the latest one's.
     #[error(

@@ -21,7 +21,7 @@ pub fn encoding_of(encoding: Option<&zenoh::bytes::Encoding>) -> Result<Encoding
 pub fn decode_request<T: DeserializeOwned>(bytes: &[u8], encoding: Encoding) -> Result<T, RequestError> {
     check_version(bytes, encoding).map_err(|e| match e {
         VersionError::Malformed { .. } => RequestError::Decode(e.to_string()),
-        VersionError::Missing | VersionError::Unsupported { .. } => RequestError::Version(e.to_string()),
+        VersionError::Missing | VersionError::Unsupported { .. } => RequestError::Version(e),
     })?;
     decode(bytes, encoding).map_err(|e| RequestError::Decode(e.to_string()))
 }

@@ -113,8 +113,7 @@ pub(super) async fn serve_feeds(
 
 /// The observation one CDR payload makes.
 fn observation(feed: &Ros2Feed, payload: &[u8], max_bytes: u64) -> Result<ObservationPut, RequestError> {
-    let cloud =
-        RosPointCloud2::from_cdr(payload, max_bytes).map_err(|e| RequestError::BadCloud(e.to_string()))?;
+    let cloud = RosPointCloud2::from_cdr(payload, max_bytes).map_err(|e| RequestError::BadCloud(e.into()))?;
     let stamp_ns = match cloud.stamp_ns() {
         0 => crate::daemon::now_ms().saturating_mul(1_000_000),
         s => s,

@@ -16,7 +16,7 @@ use zenoh::sample::Sample;
 use super::events::{count_refusal, publish, publish_refusal};
 use super::payload::{decode_request_aside, encode_reply, encoding_of, error_payload, zenoh_encoding};
 use super::session::BusError;
-use crate::daemon::{RequestError, Scenes};
+use crate::daemon::{CloudSizeError, ParameterError, RequestError, Scenes};
 
 /// What the daemon serves besides its own protocol's defaults: the scenes it owns, the
 /// scenes fed from ROS 2 topics, and the largest CDR payload accepted.
@@ -189,17 +189,21 @@ pub const MAX_SMALL_REQUEST_BYTES: usize = 4 << 10;
 
 fn cloud_too_large(what: &'static str, max_bytes: usize) -> impl FnOnce(usize) -> RequestError {
     move |bytes| {
-        RequestError::CloudTooLarge(format!(
-            "{what} of {bytes} bytes is over the {max_bytes}-byte limit (limits.max_points)"
-        ))
+        RequestError::CloudTooLarge(CloudSizeError::Bytes {
+            what,
+            bytes,
+            max_bytes,
+        })
     }
 }
 
 fn too_large(what: &'static str, max_bytes: usize) -> impl FnOnce(usize) -> RequestError {
     move |bytes| {
-        RequestError::InvalidParameter(format!(
-            "{what} of {bytes} bytes is over the {max_bytes}-byte limit"
-        ))
+        RequestError::InvalidParameter(ParameterError::TooLarge {
+            what,
+            bytes,
+            max_bytes,
+        })
     }
 }
 

@@ -15,7 +15,7 @@ use tokio_util::sync::CancellationToken;
 
 use super::budget::{Charge, SceneBudget};
 use super::cores::{Cores, is_heavy};
-use super::error::RequestError;
+use super::error::{ParameterError, RequestError};
 use super::scene::Scene;
 use super::stats::{Counter, Stats};
 use crate::store::SceneStore;
@@ -259,7 +259,7 @@ impl Actor {
     /// before the reply acknowledges either.
     async fn plan(&mut self, mut request: PlanRequest) -> Result<PlanReply, RequestError> {
         let started = Instant::now();
-        check_plan(&request).map_err(|e| RequestError::InvalidParameter(e.to_string()))?;
+        check_plan(&request).map_err(ParameterError::from)?;
         let integrated = match request.observation.take() {
             Some(put) => Some(self.integrate(Box::new(put)).await?),
             None => None,

@@ -1,6 +1,108 @@
 //! Why the daemon refused a request: one enum, each variant mapped to its wire code.
 
-use rummage_schemas::bus::ErrorCode;
+use rummage_engine::perception::PerceptionError;
+use rummage_engine::scene::SceneError;
+use rummage_schemas::bus::{ErrorCode, VersionError};
+use rummage_schemas::ros2::Ros2Error;
+
+use super::scene::MAX_REPORT_MOVES;
+use crate::wire::{ObservationError, PlanRequestError};
+
+/// Why a request's parameter was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParameterError {
+    /// A plan request's parameter is out of its range.
+    #[error(transparent)]
+    Plan(#[from] PlanRequestError),
+    /// An observation's pose, intrinsics or workspace is not valid.
+    #[error(transparent)]
+    Observation(#[from] ObservationError),
+    /// The scene refused it: an old sequence number, bounds the world model refuses, an
+    /// object it does not have.
+    #[error(transparent)]
+    Scene(SceneError),
+    /// An executed report does not fit the scene's plans.
+    #[error(transparent)]
+    Executed(#[from] ExecutedError),
+    /// A payload is over its size limit.
+    #[error("{what} of {bytes} bytes is over the {max_bytes}-byte limit")]
+    TooLarge {
+        /// What the payload is.
+        what: &'static str,
+        /// Its size.
+        bytes: usize,
+        /// The limit.
+        max_bytes: usize,
+    },
+}
+
+/// A cloud over the daemon's size limits.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CloudSizeError {
+    /// More points than `limits.max_points`.
+    #[error(transparent)]
+    Points(PerceptionError),
+    /// A payload of more bytes than those points take.
+    #[error("{what} of {bytes} bytes is over the {max_bytes}-byte limit (limits.max_points)")]
+    Bytes {
+        /// What the payload is.
+        what: &'static str,
+        /// Its size.
+        bytes: usize,
+        /// The limit.
+        max_bytes: usize,
+    },
+}
+
+/// A cloud that is malformed or has no usable point.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BadCloudError {
+    /// What perception refused.
+    #[error(transparent)]
+    Perception(PerceptionError),
+    /// A ROS 2 payload that is not a PointCloud2.
+    #[error(transparent)]
+    Ros2(#[from] Ros2Error),
+}
+
+/// Why an executed report was refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ExecutedError {
+    /// More outcomes and manual moves than [`MAX_REPORT_MOVES`].
+    #[error("an executed report holds at most {MAX_REPORT_MOVES} outcomes and manual moves (got {0})")]
+    TooManyMoves(usize),
+    /// Outcomes for a plan that is not the latest.
+    #[error("executed report for iteration {reported}, the latest plan is iteration {latest}")]
+    NotTheLatestPlan {
+        /// The iteration the report names.
+        reported: u64,
+        /// The latest plan's.
+        latest: u64,
+    },
+    /// An outcome for an action the plan does not have.
+    #[error("action {index} is not in the plan ({actions} actions)")]
+    NoSuchAction {
+        /// The outcome's action index.
+        index: u32,
+        /// The plan's actions.
+        actions: usize,
+    },
+    /// A reported pose that is not finite or lies off the support.
+    #[error(
+        "reported pose {position:?} yaw {yaw} is not a finite pose within {margin} m of the support ({:.3}..{:.3}, {:.3}..{:.3})",
+        support[0], support[1], support[2], support[3]
+    )]
+    ReportedPose {
+        /// Its position.
+        position: [f32; 3],
+        /// Its yaw.
+        yaw: f32,
+        /// How far off the support a pose may lie, metres.
+        margin: f32,
+        /// The support's extent: min x, max x, min y, max y.
+        support: [f32; 4],
+    },
+}
 
 /// A refused request.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -13,19 +115,19 @@ pub enum RequestError {
     Encoding(String),
     /// Another protocol version.
     #[error("{0}")]
-    Version(String),
+    Version(VersionError),
     /// The key names no valid scene or part.
     #[error("no query is answered on {0:?} (the queries are rummage/<scene>/plan, world and reset)")]
     Key(String),
     /// The cloud has more points than the daemon accepts.
     #[error("{0}")]
-    CloudTooLarge(String),
+    CloudTooLarge(CloudSizeError),
     /// The cloud is malformed or has no usable point.
     #[error("{0}")]
-    BadCloud(String),
+    BadCloud(BadCloudError),
     /// A parameter is out of its range.
     #[error("{0}")]
-    InvalidParameter(String),
+    InvalidParameter(#[from] ParameterError),
     /// The scene has no observation yet.
     #[error("scene {0:?} has no observation yet")]
     UnknownScene(String),
@@ -39,9 +141,9 @@ pub enum RequestError {
         /// How long the plan waited.
         waited_ms: u64,
     },
-    /// Perception found no support in the observation.
+    /// Perception found no support in the observation, or no model frame in the first.
     #[error("{0}")]
-    Perception(String),
+    Perception(SceneError),
     /// The plan was not ready before the deadline.
     #[error("no plan within the {0} ms deadline")]
     Deadline(u32),

@@ -15,7 +15,7 @@ use rummage_schemas::bus::{ExecutedPut, ObservationPut, PlanRequest, SceneSummar
 use rummage_schemas::plan::{PlanReport, PlanTimings, PlanarPose};
 use rummage_schemas::store::SceneRecord;
 
-use super::error::RequestError;
+use super::error::{BadCloudError, CloudSizeError, ExecutedError, ParameterError, RequestError};
 use crate::math::{Isometry3, Point2, Vector3};
 use crate::perception::PerceptionError;
 use crate::planner::SearchLimits;
@@ -43,9 +43,9 @@ pub struct Scene {
 
 fn perception_error(e: PerceptionError) -> RequestError {
     match e {
-        PerceptionError::TooManyPoints { .. } => RequestError::CloudTooLarge(e.to_string()),
-        PerceptionError::NoSupportPlane { .. } => RequestError::Perception(e.to_string()),
-        _ => RequestError::BadCloud(e.to_string()),
+        PerceptionError::TooManyPoints { .. } => RequestError::CloudTooLarge(CloudSizeError::Points(e)),
+        PerceptionError::NoSupportPlane { .. } => RequestError::Perception(SceneError::Perception(e)),
+        _ => RequestError::BadCloud(BadCloudError::Perception(e)),
     }
 }
 
@@ -97,10 +97,10 @@ impl Scene {
     fn refused(&self, e: SceneError) -> RequestError {
         match e {
             SceneError::OldSequence { .. } | SceneError::World(_) | SceneError::NoSuchObject(_) => {
-                RequestError::InvalidParameter(e.to_string())
+                ParameterError::Scene(e).into()
             }
             SceneError::Perception(p) => perception_error(p),
-            SceneError::Frame(_) => RequestError::Perception(e.to_string()),
+            SceneError::Frame(_) => RequestError::Perception(e),
             SceneError::NotObserved => RequestError::UnknownScene(self.id.clone()),
         }
     }
@@ -139,7 +139,7 @@ impl Scene {
         };
         let obs = Observation {
             sequence_rule: rule,
-            ..observation(put).map_err(|e| RequestError::InvalidParameter(e.to_string()))?
+            ..observation(put).map_err(ParameterError::from)?
         };
         let done = self.engine.observe(&obs, limits).map_err(|e| self.refused(e))?;
         self.last_integrated = Some(Instant::now());
@@ -215,9 +215,7 @@ impl Scene {
         }
         let moves_reported = put.outcomes.len() + put.manual.len();
         if moves_reported > MAX_REPORT_MOVES {
-            return Err(RequestError::InvalidParameter(format!(
-                "an executed report holds at most {MAX_REPORT_MOVES} outcomes and manual moves (got {moves_reported})"
-            )));
+            return Err(ParameterError::from(ExecutedError::TooManyMoves(moves_reported)).into());
         }
         let mut moves: Vec<(u32, PlanarPose)> = Vec::new();
         let mut failed = Vec::new();
@@ -238,20 +236,18 @@ impl Scene {
                 .last_plan
                 .as_ref()
                 .filter(|_| put.iteration == self.iteration)
-                .ok_or_else(|| {
-                    RequestError::InvalidParameter(format!(
-                        "executed report for iteration {}, the latest plan is iteration {}",
-                        put.iteration, self.iteration
-                    ))
-                })?;
+                .ok_or(ParameterError::Executed(ExecutedError::NotTheLatestPlan {
+                    reported: put.iteration,
+                    latest: self.iteration,
+                }))?;
             for outcome in &put.outcomes {
-                let action = plan.actions.get(outcome.index as usize).ok_or_else(|| {
-                    RequestError::InvalidParameter(format!(
-                        "action {} is not in the plan ({} actions)",
-                        outcome.index,
-                        plan.actions.len()
-                    ))
-                })?;
+                let action = plan
+                    .actions
+                    .get(outcome.index as usize)
+                    .ok_or(ParameterError::Executed(ExecutedError::NoSuchAction {
+                        index: outcome.index,
+                        actions: plan.actions.len(),
+                    }))?;
                 let Err(at) = applied.binary_search(&outcome.index) else {
                     continue;
                 };
@@ -404,10 +400,13 @@ fn check_reported_pose(
     let m = REPORTED_POSE_MARGIN;
     let (lo, hi) = extent;
     if !finite || x < lo.x - m || x > hi.x + m || y < lo.y - m || y > hi.y + m || z.abs() > m {
-        return Err(RequestError::InvalidParameter(format!(
-            "reported pose {:?} yaw {} is not a finite pose within {m} m of the support ({:.3}..{:.3}, {:.3}..{:.3})",
-            pose.position, pose.yaw, lo.x, hi.x, lo.y, hi.y
-        )));
+        return Err(ParameterError::from(ExecutedError::ReportedPose {
+            position: pose.position,
+            yaw: pose.yaw,
+            margin: m,
+            support: [lo.x, hi.x, lo.y, hi.y],
+        })
+        .into());
     }
     Ok(())
 }

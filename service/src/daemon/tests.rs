@@ -186,7 +186,12 @@ fn issue_17_reported_poses_that_are_not_finite_or_far_off_the_support_are_refuse
         };
         let e = scene.executed(&report(1, Vec::new(), vec![manual])).unwrap_err();
         assert!(
-            matches!(e, super::RequestError::InvalidParameter(_)),
+            matches!(
+                e,
+                super::RequestError::InvalidParameter(crate::daemon::ParameterError::Executed(
+                    crate::daemon::ExecutedError::ReportedPose { .. }
+                ))
+            ),
             "{to:?}: {e:?}"
         );
         let mut reached = outcome(0);
@@ -194,7 +199,12 @@ fn issue_17_reported_poses_that_are_not_finite_or_far_off_the_support_are_refuse
         reached.reached = Some(to.clone());
         let e = scene.executed(&report(1, vec![reached], Vec::new())).unwrap_err();
         assert!(
-            matches!(e, super::RequestError::InvalidParameter(_)),
+            matches!(
+                e,
+                super::RequestError::InvalidParameter(crate::daemon::ParameterError::Executed(
+                    crate::daemon::ExecutedError::ReportedPose { .. }
+                ))
+            ),
             "{to:?}: {e:?}"
         );
     }
@@ -218,7 +228,12 @@ fn issue_17_a_report_of_too_many_moves_is_refused_before_any_work() {
         })
         .collect();
     let e = scene.executed(&report(1, Vec::new(), manual)).unwrap_err();
-    assert!(matches!(e, super::RequestError::InvalidParameter(_)), "{e:?}");
+    assert_eq!(
+        e,
+        super::RequestError::InvalidParameter(crate::daemon::ParameterError::Executed(
+            crate::daemon::ExecutedError::TooManyMoves(super::scene::MAX_REPORT_MOVES + 1)
+        ))
+    );
     assert_eq!(scene.record(), before);
 }
 
@@ -706,7 +721,18 @@ pub(crate) mod engine_panic {
         observe(1_000).await.unwrap();
         // Right after, an older number is a late or repeated put: refused.
         let e = observe(5).await.unwrap_err();
-        assert!(matches!(e, RequestError::InvalidParameter(_)), "{e:?}");
+        assert!(
+            matches!(
+                e,
+                RequestError::InvalidParameter(crate::daemon::ParameterError::Scene(
+                    rummage_engine::scene::SceneError::OldSequence {
+                        sequence: 5,
+                        latest: 1_000
+                    }
+                ))
+            ),
+            "{e:?}"
+        );
         // After a quiet gap it is the source starting over.
         tokio::time::sleep(Duration::from_millis(400)).await;
         observe(5).await.expect("taken as a restart");
