@@ -768,3 +768,34 @@ fn issue_16_predicting_many_moves_at_once_equals_predicting_each() {
         assert!(compared > 300, "{compared} moves compared");
     });
 }
+
+/// Sim-study seed 1,080,098 (8 objects, one hidden): earlier clouds saw a thin box from the
+/// side and marked all of its 8 cm depth occupied; the last cloud refit it from its front
+/// alone, 4.5 cm deep. The voxels of its back were then unexplained, so static: they hid
+/// every target sample behind it, and no plan could reveal the target.
+#[test]
+fn issue_16_a_box_refit_shallower_than_it_was_seen_keeps_its_back_voxels() {
+    let seen = object(0, 0.0, 0.55, 0.12, 0.1, 0.2, true);
+    let camera = camera_over_support(0.35, 25.0);
+    let world = synthetic_world(std::slice::from_ref(&seen), EXTENT, 0.35, &camera, 0.01).unwrap();
+    let refit = object(0, 0.0, 0.525, 0.12, 0.05, 0.2, true);
+    let scene = ShelfScene {
+        objects: vec![refit],
+        extent: EXTENT,
+        world: &world,
+        model_from_camera: camera,
+        intrinsics: Intrinsics::KINECT,
+        failed: Vec::new(),
+    };
+    let p = params(2000);
+    let model = ShelfModel::new(&scene, &p);
+    let samples = model.samples();
+    let static_hidden = samples.static_hidden.iter().filter(|&&h| h).count();
+    assert!(
+        static_hidden * 10 < samples.len(),
+        "{static_hidden} of {} samples hidden for good",
+        samples.len()
+    );
+    let plan = plan_of(&scene, &p);
+    assert!(plan.info_gain > 0.5, "moving the box reveals {}", plan.info_gain);
+}
