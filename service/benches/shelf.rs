@@ -34,6 +34,7 @@ fn object(
         movable: occluded_by.is_empty(),
         occluded_by,
         colour: None,
+        colours: Default::default(),
         depth_guessed: false,
     }
 }

@@ -2,6 +2,7 @@
 
 mod cloud;
 mod cluster;
+mod colours;
 mod config;
 mod crop;
 mod error;
@@ -16,6 +17,7 @@ mod support;
 mod voxel;
 
 pub use cloud::{CameraCloud, decode};
+pub use colours::{COLOUR_BINS, COLOUR_LEVELS, ColourHistogram};
 pub use config::{PerceptionConfig, PlaneConfig, Workspace};
 pub use crop::crop;
 pub use error::PerceptionError;

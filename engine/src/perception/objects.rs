@@ -22,6 +22,9 @@ pub struct ObjectBox {
     pub points: usize,
     /// Mean colour of its points, when the cloud has colour.
     pub colour: Option<[u8; 3]>,
+    /// How its points' colours spread (empty when the cloud has no colour, or for a box
+    /// restored from its record).
+    pub colours: super::ColourHistogram,
     /// Seen depth was below the threshold: the box was extended backwards.
     pub depth_extended: bool,
     /// The cluster did not touch the support: the box was extended down to it.
@@ -92,6 +95,8 @@ pub struct ClusterShape {
     pub points: usize,
     /// Mean colour.
     pub colour: Option<[u8; 3]>,
+    /// How the colours spread.
+    pub colours: super::ColourHistogram,
 }
 
 /// The narrowest footprint side that was seen: a depth that was only guessed (extended to
@@ -129,6 +134,7 @@ pub fn fit_box(shape: &ClusterShape, config: &PerceptionConfig) -> Option<Object
         yaw: rect.yaw,
         points: shape.points,
         colour: shape.colour,
+        colours: shape.colours.clone(),
         depth_extended,
         extended_to_support,
         graspable: narrowest_known_side(&rect.size, depth_axis, depth_extended) <= config.gripper_opening

@@ -266,5 +266,12 @@ fn shape_of(
             .fold(f32::INFINITY, f32::min),
         points: members.len(),
         colour,
+        colours: cloud.colours.as_ref().map_or_else(Default::default, |colours| {
+            super::ColourHistogram::of(
+                members
+                    .iter()
+                    .map(|&k| colours[cropped[above[k as usize] as usize] as usize]),
+            )
+        }),
     }
 }

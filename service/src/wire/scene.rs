@@ -69,6 +69,7 @@ pub fn object_box(o: &ObjectInfo) -> ObjectBox {
         yaw: o.yaw,
         points: o.points,
         colour: o.colour,
+        colours: Default::default(),
         depth_extended: o.depth_extended,
         extended_to_support: o.extended_to_support,
         graspable: o.graspable,
@@ -103,6 +104,8 @@ mod tests {
             yaw: 0.3,
             points: 900,
             colour: Some([1, 2, 3]),
+            // Not on the wire: a box back from its wire form has none.
+            colours: Default::default(),
             depth_extended: true,
             extended_to_support: false,
             graspable: true,

@@ -11,6 +11,14 @@ use crate::perception::Rectangle;
 use crate::planner::{ExplorationModel, PlanDecision, SearchLimits, Strategy, plan};
 use crate::world::UprightBox;
 
+/// The fewest points of the target's colour that make a cluster the target when its mean
+/// colour is another's.
+pub const TARGET_PART_POINTS: u32 = 100;
+
+/// The least share of a cluster's points of the target's colour that make it the target
+/// when its mean colour is another's.
+pub const TARGET_PART_SHARE: f32 = 0.25;
+
 /// What the target looks like.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TargetSpec {
@@ -35,15 +43,21 @@ impl TargetSpec {
         }
     }
 
-    /// Whether `o` is the target: its colour when one is given, else its size (only its
-    /// width and height when its depth was guessed from a front view).
+    /// Whether `o` is the target: its colour when one is given (its mean colour, or a part
+    /// of it: at least [`TARGET_PART_POINTS`] points and [`TARGET_PART_SHARE`] of them of
+    /// the target's colour, where the target touches an object of another colour and they
+    /// make one cluster), else its size (only its width and height when its depth was
+    /// guessed from a front view).
     pub fn matches(&self, o: &ShelfObject) -> bool {
         if let (Some(want), Some(got)) = (self.colour, o.colour) {
             let d: f32 = (0..3)
                 .map(|k| (f32::from(want[k]) - f32::from(got[k])).powi(2))
                 .sum::<f32>()
                 .sqrt();
-            return d <= self.colour_tolerance;
+            let part = o.colours.near(want, self.colour_tolerance);
+            return d <= self.colour_tolerance
+                || (part >= TARGET_PART_POINTS
+                    && part as f32 >= TARGET_PART_SHARE * o.colours.total() as f32);
         }
         let tall = (o.height - self.size.z).abs() <= self.size_tolerance;
         if o.depth_guessed {

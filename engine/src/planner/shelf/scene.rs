@@ -26,6 +26,8 @@ pub struct ShelfObject {
     pub occluded_by: Vec<u32>,
     /// Mean colour, when the cloud had colour.
     pub colour: Option<[u8; 3]>,
+    /// How its points' colours spread.
+    pub colours: crate::perception::ColourHistogram,
     /// Only its front was seen: its depth (along the view) is a guess.
     pub depth_guessed: bool,
 }
@@ -41,6 +43,7 @@ impl ShelfObject {
             movable: o.movable,
             occluded_by: o.occluded_by.clone(),
             colour: o.colour,
+            colours: o.colours.clone(),
             depth_guessed: o.depth_extended,
         }
     }

@@ -18,6 +18,7 @@ fn object(id: u32, x: f32, y: f32, w: f32, d: f32, h: f32, graspable: bool) -> S
         movable: true,
         occluded_by: Vec::new(),
         colour: None,
+        colours: Default::default(),
         depth_guessed: false,
     }
 }
@@ -403,6 +404,41 @@ fn a_target_seen_only_from_the_front_still_matches() {
     let mut wide = object(1, 0.0, 0.55, 0.12, 0.08, 0.1, true);
     wide.depth_guessed = true;
     assert!(!target.matches(&wide));
+}
+
+/// Sim-study seed 1,040,039 (4 objects, one hidden): the red target stood just behind a
+/// short orange box and perception made one cluster of both; its mean colour matched
+/// neither, so the target was in view (1,281 pixels) and never recognised.
+#[test]
+fn issue_16_a_target_that_shares_a_cluster_with_another_colour_is_recognised() {
+    use crate::perception::ColourHistogram;
+    let (red, orange) = ([200u8, 30, 30], [240u8, 140, 20]);
+    let target = TargetSpec {
+        colour: Some(red),
+        ..TargetSpec::of_size(Vector3::new(0.04, 0.04, 0.1))
+    };
+    let cluster = |reds: usize, oranges: usize| {
+        let mut o = object(0, 0.0, 0.55, 0.08, 0.08, 0.1, true);
+        o.colour = Some([225, 95, 24]);
+        o.colours =
+            ColourHistogram::of(std::iter::repeat_n(red, reds).chain(std::iter::repeat_n(orange, oranges)));
+        o
+    };
+    assert!(
+        target.matches(&cluster(400, 800)),
+        "a third of it is the target's colour"
+    );
+    assert!(
+        !target.matches(&cluster(50, 1150)),
+        "a few red points are not the target"
+    );
+    assert!(
+        !target.matches(&cluster(60, 100)),
+        "nor are 60 points, whatever their share"
+    );
+    let mut plain = cluster(0, 0);
+    plain.colour = Some(red);
+    assert!(target.matches(&plain), "the mean colour alone still matches");
 }
 
 #[test]
