@@ -33,18 +33,30 @@ fn centre_of(bin: usize) -> [f32; 3] {
 impl ColourHistogram {
     /// The histogram of `colours`.
     pub fn of(colours: impl IntoIterator<Item = [u8; 3]>) -> Self {
+        Self::with_mean(colours).1
+    }
+
+    /// The mean of `colours` (each channel's sum over their count, rounded down; black
+    /// when there are none) and their histogram, in one pass.
+    pub fn with_mean(colours: impl IntoIterator<Item = [u8; 3]>) -> ([u8; 3], Self) {
         let mut dense = vec![0u32; COLOUR_BINS];
+        let (mut sum, mut n) = ([0u64; 3], 0u64);
         for c in colours {
             dense[bin_of(c)] = dense[bin_of(c)].saturating_add(1);
+            for (acc, v) in sum.iter_mut().zip(c) {
+                *acc += u64::from(v);
+            }
+            n += 1;
         }
-        Self {
-            bins: dense
-                .iter()
-                .enumerate()
-                .filter(|(_, n)| **n > 0)
-                .map(|(b, n)| (b as u16, *n))
-                .collect(),
-        }
+        let n = n.max(1);
+        let mean = [(sum[0] / n) as u8, (sum[1] / n) as u8, (sum[2] / n) as u8];
+        let bins = dense
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| **n > 0)
+            .map(|(b, n)| (b as u16, *n))
+            .collect();
+        (mean, Self { bins })
     }
 
     /// Points counted.
@@ -80,5 +92,7 @@ mod tests {
         assert_eq!(h.near(orange, 60.0), 700);
         assert_eq!(h.near([0, 0, 255], 60.0), 0);
         assert_eq!(ColourHistogram::default().total(), 0);
+        let (mean, _) = ColourHistogram::with_mean([[10, 20, 30], [11, 21, 31]]);
+        assert_eq!(mean, [10, 20, 30], "each channel's mean, rounded down");
     }
 }

@@ -243,17 +243,18 @@ fn shape_of(
     for &v in &voxels {
         seen[v as usize] = false;
     }
-    let colour = cloud.colours.as_ref().map(|colours| {
-        let sum = members.iter().fold([0u64; 3], |mut s, &k| {
-            let c = colours[cropped[above[k as usize] as usize] as usize];
-            for (acc, v) in s.iter_mut().zip(c) {
-                *acc += u64::from(v);
-            }
-            s
-        });
-        let n = members.len().max(1) as u64;
-        [(sum[0] / n) as u8, (sum[1] / n) as u8, (sum[2] / n) as u8]
-    });
+    // The mean colour and the histogram in one pass over the cluster's points.
+    let (colour, colours) = match cloud.colours.as_ref() {
+        Some(colours) => {
+            let (mean, histogram) = super::ColourHistogram::with_mean(
+                members
+                    .iter()
+                    .map(|&k| colours[cropped[above[k as usize] as usize] as usize]),
+            );
+            (Some(mean), histogram)
+        }
+        None => (None, Default::default()),
+    };
     ClusterShape {
         footprint: voxels.iter().map(|&v| grid.centroids[v as usize].xy()).collect(),
         top: voxels
@@ -266,12 +267,6 @@ fn shape_of(
             .fold(f32::INFINITY, f32::min),
         points: members.len(),
         colour,
-        colours: cloud.colours.as_ref().map_or_else(Default::default, |colours| {
-            super::ColourHistogram::of(
-                members
-                    .iter()
-                    .map(|&k| colours[cropped[above[k as usize] as usize] as usize]),
-            )
-        }),
+        colours,
     }
 }

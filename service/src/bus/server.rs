@@ -16,7 +16,7 @@ use zenoh::sample::Sample;
 use super::events::{count_refusal, publish, publish_refusal};
 use super::payload::{decode_request_aside, encode_reply, encoding_of, error_payload, zenoh_encoding};
 use super::session::BusError;
-use crate::daemon::{CloudSizeError, ParameterError, RequestError, Scenes};
+use crate::daemon::{CloudSizeError, Oversize, ParameterError, RequestError, Scenes};
 
 /// What the daemon serves besides its own protocol's defaults: the scenes it owns, the
 /// scenes fed from ROS 2 topics, and the largest CDR payload accepted.
@@ -187,24 +187,20 @@ pub const MAX_EXECUTED_BYTES: usize = 256 << 10;
 /// The largest world, reset or status request accepted, bytes (each is a few bytes).
 pub const MAX_SMALL_REQUEST_BYTES: usize = 4 << 10;
 
-fn cloud_too_large(what: &'static str, max_bytes: usize) -> impl FnOnce(usize) -> RequestError {
-    move |bytes| {
-        RequestError::CloudTooLarge(CloudSizeError::Bytes {
-            what,
-            bytes,
-            max_bytes,
-        })
+fn oversize(what: &'static str, max_bytes: usize, bytes: usize) -> Oversize {
+    Oversize {
+        what,
+        bytes,
+        max_bytes,
     }
 }
 
+fn cloud_too_large(what: &'static str, max_bytes: usize) -> impl FnOnce(usize) -> RequestError {
+    move |bytes| RequestError::CloudTooLarge(CloudSizeError::Bytes(oversize(what, max_bytes, bytes)))
+}
+
 fn too_large(what: &'static str, max_bytes: usize) -> impl FnOnce(usize) -> RequestError {
-    move |bytes| {
-        RequestError::InvalidParameter(ParameterError::TooLarge {
-            what,
-            bytes,
-            max_bytes,
-        })
-    }
+    move |bytes| RequestError::InvalidParameter(ParameterError::TooLarge(oversize(what, max_bytes, bytes)))
 }
 
 async fn on_put(

@@ -388,7 +388,6 @@ pub(crate) fn parse_pose(text: &str) -> Result<PoseArg, String> {
     Ok(PoseArg(p))
 }
 
-/// `adaptive` or `belief`.
 /// A prior of unseen objects per metre: a number in 0..=1000.
 pub(crate) fn parse_hidden_density(text: &str) -> Result<f32, String> {
     let max = crate::wire::MAX_HIDDEN_DENSITY_PER_M;
@@ -398,6 +397,7 @@ pub(crate) fn parse_hidden_density(text: &str) -> Result<f32, String> {
         .ok_or_else(|| format!("`{text}` is not a density in 0..={max} per metre"))
 }
 
+/// `adaptive` or `belief`.
 pub(crate) fn parse_strategy(text: &str) -> Result<rummage_schemas::plan::PlanStrategy, String> {
     use rummage_schemas::plan::PlanStrategy;
     [PlanStrategy::Adaptive, PlanStrategy::Belief]

@@ -13,7 +13,7 @@ use super::report::{action_line, json_line, median};
 use crate::math::Vector3;
 use crate::picture::plan_picture;
 use crate::planner::SearchLimits;
-use crate::planner::shelf::{DensityPrior, ShelfParams, ShelfPlan, TargetSpec};
+use crate::planner::shelf::{ShelfParams, ShelfPlan, TargetSpec};
 use crate::wire::{millis, plan_report, raw_cloud};
 use rummage_engine::scene::{Observation, ObservationLimits, PlanSettings, Scene};
 
@@ -111,9 +111,7 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
             ..TargetSpec::of_size(params.target_size)
         },
         params,
-        density: args
-            .hidden_density
-            .map_or(DensityPrior::Learnt, |d| DensityPrior::Fixed(f64::from(d))),
+        density: crate::wire::engine_density(args.hidden_density),
         strategy: crate::wire::engine_strategy(
             args.strategy,
             usize::from(args.horizon),

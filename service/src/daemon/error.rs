@@ -25,15 +25,20 @@ pub enum ParameterError {
     #[error(transparent)]
     Executed(#[from] ExecutedError),
     /// A payload is over its size limit.
-    #[error("{what} of {bytes} bytes is over the {max_bytes}-byte limit")]
-    TooLarge {
-        /// What the payload is.
-        what: &'static str,
-        /// Its size.
-        bytes: usize,
-        /// The limit.
-        max_bytes: usize,
-    },
+    #[error(transparent)]
+    TooLarge(Oversize),
+}
+
+/// A payload over its size limit.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{what} of {bytes} bytes is over the {max_bytes}-byte limit")]
+pub struct Oversize {
+    /// What the payload is.
+    pub what: &'static str,
+    /// Its size.
+    pub bytes: usize,
+    /// The limit.
+    pub max_bytes: usize,
 }
 
 /// A cloud over the daemon's size limits.
@@ -43,15 +48,8 @@ pub enum CloudSizeError {
     #[error(transparent)]
     Points(PerceptionError),
     /// A payload of more bytes than those points take.
-    #[error("{what} of {bytes} bytes is over the {max_bytes}-byte limit (limits.max_points)")]
-    Bytes {
-        /// What the payload is.
-        what: &'static str,
-        /// Its size.
-        bytes: usize,
-        /// The limit.
-        max_bytes: usize,
-    },
+    #[error("{0} (limits.max_points)")]
+    Bytes(Oversize),
 }
 
 /// A cloud that is malformed or has no usable point.

@@ -17,7 +17,7 @@ pub(crate) use actor::SceneContext;
 pub use actor::now_ms;
 pub use args::{DaemonArgs, config_toml};
 pub(crate) use cores::Cores;
-pub use error::{BadCloudError, CloudSizeError, ExecutedError, ParameterError, RequestError};
+pub use error::{BadCloudError, CloudSizeError, ExecutedError, Oversize, ParameterError, RequestError};
 pub use rummage_engine::scene::{Integrated, ObservationLimits, PlanJob};
 pub use scene::{MAX_REPORT_MOVES, Scene};
 pub(crate) use scenes::ScenesConfig;

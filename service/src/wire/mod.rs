@@ -19,7 +19,7 @@ pub use plan::{
 };
 pub use plan_request::{
     MAX_DEADLINE_MS, MAX_HIDDEN_DENSITY_PER_M, MAX_HORIZON, MAX_PLACEMENT_SAMPLES, MAX_TARGET_SAMPLES,
-    PlanRequestError, check_plan, density_prior, engine_strategy, strategy,
+    PlanRequestError, check_plan, density_prior, engine_density, engine_strategy, strategy,
 };
 pub use scene::{camera_intrinsics, intrinsics, isometry, object_box, pose3};
 pub use world::{voxel_counts, world_from_snapshot, world_snapshot};

@@ -54,10 +54,11 @@ impl TargetSpec {
                 .map(|k| (f32::from(want[k]) - f32::from(got[k])).powi(2))
                 .sum::<f32>()
                 .sqrt();
+            if d <= self.colour_tolerance {
+                return true;
+            }
             let part = o.colours.near(want, self.colour_tolerance);
-            return d <= self.colour_tolerance
-                || (part >= TARGET_PART_POINTS
-                    && part as f32 >= TARGET_PART_SHARE * o.colours.total() as f32);
+            return part >= TARGET_PART_POINTS && part as f32 >= TARGET_PART_SHARE * o.colours.total() as f32;
         }
         let tall = (o.height - self.size.z).abs() <= self.size_tolerance;
         if o.depth_guessed {
