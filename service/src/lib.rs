@@ -7,16 +7,16 @@
 //! the service ([`rummaged::run`]); `cli` holds the `rummage` command line, whose binary
 //! only parses arguments and calls [`cli::run`].
 
-pub mod bus;
+pub(crate) mod bus;
 pub mod cli;
 pub mod daemon;
 mod logging;
-pub mod picture;
+pub(crate) mod picture;
 pub mod rummaged;
 pub mod sim;
 pub mod store;
 pub mod study;
-pub mod viz;
+pub(crate) mod viz;
 pub mod wire;
 
 pub use logging::log_colour;

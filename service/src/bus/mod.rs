@@ -8,6 +8,5 @@ mod ros2;
 mod server;
 mod session;
 
-pub use payload::{decode_request, encoding_of};
-pub use server::{ServeOptions, Server, serve};
-pub use session::{BusError, open_session, zenoh_config};
+pub use server::{ServeOptions, serve};
+pub use session::{BusError, open_session};

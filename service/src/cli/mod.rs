@@ -17,9 +17,6 @@ mod report;
 mod sim_args;
 mod sim_study;
 
-pub use app::{run, run_to};
-pub use args::{
-    Cli, Command, GridStudyArgs, MapArgs, ObjectCounts, PerceiveArgs, PlanOfflineArgs, PlannerKind, PoseArg,
-    WorkspaceArg,
-};
+pub use app::run;
+pub use args::Cli;
 pub use error::CliError;

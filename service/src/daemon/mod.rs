@@ -14,12 +14,14 @@ mod stats;
 pub(crate) mod tests;
 
 pub(crate) use actor::SceneContext;
-pub use actor::now_ms;
+pub(crate) use actor::now_ms;
 pub use args::{DaemonArgs, config_toml};
 pub(crate) use cores::Cores;
-pub use error::{BadCloudError, CloudSizeError, ExecutedError, Oversize, ParameterError, RequestError};
+#[cfg(test)]
+pub(crate) use error::ExecutedError;
+pub use error::{CloudSizeError, Oversize, ParameterError, RequestError};
 pub use rummage_engine::scene::{Integrated, ObservationLimits, PlanJob};
-pub use scene::{MAX_REPORT_MOVES, Scene};
+pub use scene::Scene;
 pub(crate) use scenes::ScenesConfig;
-pub use scenes::{Pending, Scenes};
+pub(crate) use scenes::{Pending, Scenes};
 pub(crate) use stats::Stats;

@@ -1,16 +1,14 @@
 //! One scene as the daemon keeps it: the engine's scene, plus what the protocol adds (the
-//! scene id, the plans made, which outcomes of the latest plan are applied) and the
-//! conversions to and from the wire. No I/O: the scene actor calls these in mailbox order,
-//! the store keeps [`Scene::record`], and a restart restores it.
+//! scene id, the plans made, which outcomes of the latest plan are applied), behind the
+//! requests' rules (sequence numbers, executed reports by index). No I/O: the scene actor
+//! calls these in mailbox order, the store keeps [`Scene::record`] (built in
+//! `wire/record.rs`, like the plan reply), and a restart restores it.
 
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use rummage_engine::scene::{
-    Integrated, Mapped, ObjectMove, Observation, ObservationLimits, PlanJob, PlanSettings, SceneError,
-    SequenceRule,
+    Integrated, ObjectMove, Observation, ObservationLimits, PlanJob, PlanSettings, SceneError, SequenceRule,
 };
-use rummage_schemas::PROTOCOL_VERSION;
 use rummage_schemas::bus::{ExecutedPut, ObservationPut, PlanRequest, SceneSummary};
 use rummage_schemas::plan::{PlanReport, PlanTimings, PlanarPose};
 use rummage_schemas::store::SceneRecord;
@@ -21,9 +19,8 @@ use crate::perception::PerceptionError;
 use crate::planner::SearchLimits;
 use crate::planner::shelf::{ShelfParams, ShelfPlan, TargetSpec};
 use crate::wire::{
-    camera_intrinsics, failed_move, failed_move_from_record, failed_move_record, intrinsics, isometry,
-    millis, object_box, object_info, observation, plan_report, pose3, voxel_counts, world_from_snapshot,
-    world_snapshot,
+    Progress, failed_move, millis, object_info, observation, plan_reply, plan_report, scene_from_record,
+    scene_record, voxel_counts, world_snapshot,
 };
 
 /// One scene.
@@ -31,11 +28,7 @@ use crate::wire::{
 pub struct Scene {
     id: String,
     engine: rummage_engine::scene::Scene,
-    iteration: u64,
-    last_plan: Option<PlanReport>,
-    executed_iteration: Option<u64>,
-    /// The action indices of `executed_iteration`'s plan already applied, sorted.
-    executed_actions: Vec<u32>,
+    progress: Progress,
     /// When the latest observation was integrated (or the scene restored): an older
     /// sequence number is taken as its source starting over only after a quiet gap.
     last_integrated: Option<Instant>,
@@ -55,10 +48,7 @@ impl Scene {
         Self {
             id: id.to_string(),
             engine: rummage_engine::scene::Scene::default(),
-            iteration: 0,
-            last_plan: None,
-            executed_iteration: None,
-            executed_actions: Vec::new(),
+            progress: Progress::default(),
             last_integrated: None,
         }
     }
@@ -85,7 +75,7 @@ impl Scene {
 
     /// Plans made.
     pub fn iteration(&self) -> u64 {
-        self.iteration
+        self.progress.iteration
     }
 
     /// Whether it has seen anything.
@@ -185,21 +175,14 @@ impl Scene {
             total: total_ms,
         };
         let report = plan_report(plan, timings);
-        self.iteration += 1;
-        self.last_plan = Some(report.clone());
-        (self.iteration, report)
+        self.progress.iteration += 1;
+        self.progress.last_plan = Some(report.clone());
+        (self.progress.iteration, report)
     }
 
     /// The reply of a committed plan.
     pub fn plan_reply(&self, iteration: u64, plan: PlanReport) -> rummage_schemas::bus::PlanReply {
-        rummage_schemas::bus::PlanReply {
-            version: PROTOCOL_VERSION,
-            scene: self.id.clone(),
-            iteration,
-            observation_sequence: self.engine.last_sequence().unwrap_or(0),
-            world_from_support: pose3(&self.world_from_support().unwrap_or_else(Isometry3::identity)),
-            plan,
-        }
+        plan_reply(&self.id, &self.engine, iteration, plan)
     }
 
     /// Applies what the robot (or a person) did; returns the moves applied.
@@ -219,13 +202,13 @@ impl Scene {
         }
         let mut moves: Vec<(u32, PlanarPose)> = Vec::new();
         let mut failed = Vec::new();
-        let mut applied = if self.executed_iteration == Some(put.iteration) {
-            self.executed_actions.clone()
+        let mut applied = if self.progress.executed_iteration == Some(put.iteration) {
+            self.progress.executed_actions.clone()
         } else {
             Vec::new()
         };
-        let repeat_of_earlier = put.iteration < self.iteration
-            && self.executed_iteration == Some(put.iteration)
+        let repeat_of_earlier = put.iteration < self.progress.iteration
+            && self.progress.executed_iteration == Some(put.iteration)
             && put
                 .outcomes
                 .iter()
@@ -233,12 +216,13 @@ impl Scene {
         let takes_outcomes = !put.outcomes.is_empty() && !repeat_of_earlier;
         if takes_outcomes {
             let plan = self
+                .progress
                 .last_plan
                 .as_ref()
-                .filter(|_| put.iteration == self.iteration)
+                .filter(|_| put.iteration == self.progress.iteration)
                 .ok_or(ParameterError::Executed(ExecutedError::NotTheLatestPlan {
                     reported: put.iteration,
-                    latest: self.iteration,
+                    latest: self.progress.iteration,
                 }))?;
             for outcome in &put.outcomes {
                 let action = plan
@@ -284,8 +268,8 @@ impl Scene {
             .apply_moves(&moves, failed)
             .map_err(|e| self.refused(e))?;
         if takes_outcomes {
-            self.executed_iteration = Some(put.iteration);
-            self.executed_actions = applied;
+            self.progress.executed_iteration = Some(put.iteration);
+            self.progress.executed_actions = applied;
         }
         Ok(applied_moves)
     }
@@ -311,13 +295,13 @@ impl Scene {
         };
         SceneSummary {
             scene: self.id.clone(),
-            iteration: self.iteration,
+            iteration: self.progress.iteration,
             last_sequence: self.engine.last_sequence(),
             observations: self.engine.observations(),
             voxels,
             hidden_fraction: hidden,
             objects,
-            last_plan: self.last_plan.clone(),
+            last_plan: self.progress.last_plan.clone(),
         }
     }
 
@@ -328,55 +312,16 @@ impl Scene {
 
     /// Its durable form (`None` until it has seen something).
     pub fn record(&self) -> Option<SceneRecord> {
-        let m = self.engine.mapped()?;
-        Some(SceneRecord {
-            version: PROTOCOL_VERSION,
-            scene: self.id.clone(),
-            model_from_world: pose3(&m.model_from_world),
-            model_from_camera: pose3(&m.model_from_camera),
-            intrinsics: camera_intrinsics(&m.intrinsics),
-            extent: [m.extent.0.x, m.extent.0.y, m.extent.1.x, m.extent.1.y],
-            objects: m.objects.iter().map(object_info).collect(),
-            world: world_snapshot(&m.world),
-            iteration: self.iteration,
-            observations: self.engine.observations(),
-            last_sequence: self.engine.last_sequence(),
-            last_plan: self.last_plan.clone(),
-            executed_iteration: self.executed_iteration,
-            failed_moves: m.failed.iter().map(failed_move_record).collect(),
-            executed_actions: self.executed_actions.clone(),
-        })
+        scene_record(&self.id, &self.engine, &self.progress)
     }
 
     /// The scene a record holds.
     pub fn from_record(record: &SceneRecord) -> Result<Self, String> {
-        let bad = |what: &str| format!("scene {:?}: stored {what} is invalid", record.scene);
-        let world = world_from_snapshot(&record.world).map_err(|e| format!("{}: {e}", bad("world")))?;
-        let [x0, y0, x1, y1] = record.extent;
-        let mapped = Mapped {
-            model_from_world: isometry(&record.model_from_world).ok_or_else(|| bad("frame"))?,
-            model_from_camera: isometry(&record.model_from_camera).ok_or_else(|| bad("camera pose"))?,
-            intrinsics: intrinsics(&record.intrinsics).ok_or_else(|| bad("intrinsics"))?,
-            extent: (Point2::new(x0, y0), Point2::new(x1, y1)),
-            objects: record.objects.iter().map(object_box).collect(),
-            world: Arc::new(world),
-            failed: record
-                .failed_moves
-                .iter()
-                .map(|f| failed_move_from_record(f).ok_or_else(|| bad("failed move")))
-                .collect::<Result<_, _>>()?,
-        };
+        let (engine, progress) = scene_from_record(record)?;
         Ok(Self {
             id: record.scene.clone(),
-            engine: rummage_engine::scene::Scene::from_parts(
-                Some(mapped),
-                record.observations,
-                record.last_sequence,
-            ),
-            iteration: record.iteration,
-            last_plan: record.last_plan.clone(),
-            executed_iteration: record.executed_iteration,
-            executed_actions: record.executed_actions.clone(),
+            engine,
+            progress,
             last_integrated: Some(Instant::now()),
         })
     }

@@ -63,11 +63,12 @@ async fn receive<T>(rx: oneshot::Receiver<Result<T, RequestError>>) -> Result<T,
 
 impl Scenes {
     /// Scenes restored from `restored`, their tasks on `tracker`.
+    #[cfg(test)]
     pub fn new(config: ScenesConfig, cx: SceneContext, tracker: TaskTracker, restored: Vec<Scene>) -> Self {
         Self::with_quarantined(config, cx, tracker, restored, BTreeMap::new())
     }
 
-    /// As [`Scenes::new`], with the scenes whose stored records failed their check (and
+    /// Scenes restored from `restored`, their tasks on `tracker`, with the scenes whose stored records failed their check (and
     /// why): each is refused until reset, and announced as an `error` event.
     pub fn with_quarantined(
         config: ScenesConfig,

@@ -9,11 +9,17 @@ mod shelf;
 #[cfg(test)]
 mod tests;
 
-pub use backend::{BusPlanner, InProcessPlanner};
-pub use camera::{Rendered, SAW_NOTHING, SAW_SHELF, SimCamera};
-pub use episode::{
-    Episode, EpisodeConfig, EpisodeEnd, IterationLog, PlanBackend, RECOGNISABLE_PIXELS, hidden_scene,
-    workspace,
-};
-pub use robot::{Executed, execute};
-pub use shelf::{Blocker, GAP, SceneSpec, ShelfSize, SimObject, SimShelf, Solid, WALL};
+pub use backend::BusPlanner;
+pub(crate) use backend::InProcessPlanner;
+pub use camera::Rendered;
+#[cfg(test)]
+pub(crate) use camera::SAW_SHELF;
+pub use camera::SimCamera;
+pub use episode::{Episode, EpisodeConfig, EpisodeEnd, IterationLog, PlanBackend};
+pub(crate) use episode::{hidden_scene, workspace};
+#[cfg(test)]
+pub(crate) use robot::execute;
+#[cfg(test)]
+pub(crate) use shelf::GAP;
+pub(crate) use shelf::SceneSpec;
+pub use shelf::{ShelfSize, SimObject, SimShelf, Solid};

@@ -2,4 +2,7 @@
 
 mod scenes;
 
-pub use scenes::{RecordError, SceneStore, StoreError, Unreadable, decode_stored, encode_stored};
+#[cfg(test)]
+pub(crate) use scenes::RecordError;
+pub(crate) use scenes::{SceneStore, StoreError};
+pub use scenes::{decode_stored, encode_stored};

@@ -258,6 +258,7 @@ impl SceneStore {
     }
 
     /// The quarantined bytes of `scene`, if any.
+    #[cfg(test)]
     pub fn quarantined(&self, scene: &str) -> Result<Option<Vec<u8>>, StoreError> {
         let txn = self.db.begin_read().map_err(db_error)?;
         let table = txn.open_table(QUARANTINE).map_err(db_error)?;

@@ -15,5 +15,4 @@ mod world;
 pub use error::VizError;
 pub use frame::{Frame, SimTruth, TruthObject, TruthShape};
 pub use geometry::now_ns;
-pub use recorder::{DEFAULT_LISTEN, Viz, VizStats};
-pub use topics::{SceneFrame, SceneTopic, SimTopic, frame_id};
+pub use recorder::{DEFAULT_LISTEN, Viz};

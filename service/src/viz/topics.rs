@@ -22,6 +22,7 @@ pub enum SceneTopic {
 
 impl SceneTopic {
     /// Every topic of a scene.
+    #[cfg(test)]
     pub const ALL: [SceneTopic; 7] = [
         SceneTopic::Cloud,
         SceneTopic::World,

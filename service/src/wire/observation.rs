@@ -14,13 +14,13 @@ use crate::perception::Workspace;
 pub enum ObservationError {
     /// The camera pose has a non-finite value or a quaternion that is not unit.
     #[error("world_from_camera is not a finite unit-quaternion pose")]
-    BadPose,
+    Pose,
     /// The intrinsics are not a usable pinhole camera.
     #[error("intrinsics need positive focal lengths and image size")]
-    BadIntrinsics,
+    Intrinsics,
     /// The workspace is not a box.
     #[error("workspace {min:?}..{max:?} is not a finite box (min below max, under 20 m a side)")]
-    BadWorkspace {
+    Workspace {
         /// Its lower corner.
         min: [f32; 3],
         /// Its upper corner.
@@ -34,11 +34,11 @@ const MAX_WORKSPACE_SIDE: f32 = 20.0;
 /// `put` as the engine's observation.
 pub fn observation(put: &ObservationPut) -> Result<Observation<'_>, ObservationError> {
     let world_from_camera = match &put.world_from_camera {
-        Some(p) => Some(isometry(p).ok_or(ObservationError::BadPose)?),
+        Some(p) => Some(isometry(p).ok_or(ObservationError::Pose)?),
         None => None,
     };
     let intrinsics = match &put.intrinsics {
-        Some(k) => Some(intrinsics(k).ok_or(ObservationError::BadIntrinsics)?),
+        Some(k) => Some(intrinsics(k).ok_or(ObservationError::Intrinsics)?),
         None => None,
     };
     let workspace = match &put.workspace {
@@ -48,7 +48,7 @@ pub fn observation(put: &ObservationPut) -> Result<Observation<'_>, ObservationE
                 && w.min.iter().zip(&w.max).all(|(a, b)| a < b)
                 && w.min.iter().zip(&w.max).all(|(a, b)| b - a <= MAX_WORKSPACE_SIDE);
             if !ok {
-                return Err(ObservationError::BadWorkspace {
+                return Err(ObservationError::Workspace {
                     min: w.min,
                     max: w.max,
                 });

@@ -6,7 +6,7 @@ use rummage_schemas::perception::{
     ObjectInfo, PerceptionReport, PerceptionTimings, PointCounts, SupportInfo,
 };
 
-use crate::perception::{ObjectBox, Perception, StageTimings};
+use crate::perception::{ObjectBox, Perception};
 
 /// Milliseconds of a duration.
 pub fn millis(d: Duration) -> f64 {
@@ -27,18 +27,6 @@ pub fn object_info(o: &ObjectBox) -> ObjectInfo {
         depth_extended: o.depth_extended,
         extended_to_support: o.extended_to_support,
         colour: o.colour,
-    }
-}
-
-/// Stage times on the wire.
-pub fn timings(t: &StageTimings) -> PerceptionTimings {
-    PerceptionTimings {
-        crop: millis(t.crop),
-        plane: millis(t.plane),
-        downsample: millis(t.downsample),
-        cluster: millis(t.cluster),
-        boxes: millis(t.boxes),
-        total: millis(t.total),
     }
 }
 

@@ -7,7 +7,7 @@ use rummage_engine::testing::scene::{Solid, block, board, camera, render};
 use rummage_engine::world::{SensorModel, WorldModel, integrate};
 use rummage_schemas::{Encoding, decode as decode_wire, encode};
 
-use crate::wire::{world_from_snapshot, world_snapshot};
+use super::world::{world_from_snapshot, world_snapshot};
 
 fn model(res: f32) -> WorldModel {
     WorldModel::new(Point3::new(-0.5, 0.0, -0.02), Point3::new(0.5, 1.0, 0.4), res).unwrap()
