@@ -17,7 +17,7 @@ import time
 import numpy as np
 import zenoh
 
-PROTOCOL_VERSION = 4
+PROTOCOL_VERSION = 5
 JSON = zenoh.Encoding.APPLICATION_JSON
 BINCODE = zenoh.Encoding.APPLICATION_OCTET_STREAM
 

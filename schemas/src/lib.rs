@@ -23,4 +23,4 @@ pub mod world;
 pub use codec::{CodecError, Encoding, decode, encode};
 
 /// The version of the protocol this crate speaks, carried by every bus message.
-pub const PROTOCOL_VERSION: u16 = 4;
+pub const PROTOCOL_VERSION: u16 = 5;

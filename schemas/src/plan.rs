@@ -146,6 +146,39 @@ impl std::fmt::Display for MoveKind {
     }
 }
 
+/// Which arm makes a move. In bincode, the variant index in this order.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Arm {
+    /// The robot's left arm.
+    Left,
+    /// The robot's right arm.
+    Right,
+}
+
+impl Arm {
+    /// Its name on the wire (`left` or `right`).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Left => "left",
+            Self::Right => "right",
+        }
+    }
+
+    /// The arm named `name`, if any.
+    pub fn from_name(name: &str) -> Option<Self> {
+        [Self::Left, Self::Right].into_iter().find(|a| a.as_str() == name)
+    }
+}
+
+impl std::fmt::Display for Arm {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
+    }
+}
+
 /// One planned manipulation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PlannedAction {
@@ -160,8 +193,9 @@ pub struct PlannedAction {
     pub from: PlanarPose,
     /// Where it should stand after.
     pub to: PlanarPose,
-    /// `left` or `right`.
-    pub arm: String,
+    /// The arm that makes it (`left` if the destination lies in the left half of the
+    /// workspace).
+    pub arm: Arm,
     /// Gripper waypoints (pick: pre-grasp, grasp, lift, over the place, place, retreat;
     /// push: push start, push end, retreat), metres.
     pub waypoints: Vec<[f32; 3]>,

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 use crate::bus::{CameraIntrinsics, Pose3};
 use crate::perception::ObjectInfo;
 use crate::plan::{
-    BoxPose, MoveKind, PlanReport, PlanStatus, PlanTimings, PlanarPose, PlannedAction, SampleCounts,
+    Arm, BoxPose, MoveKind, PlanReport, PlanStatus, PlanTimings, PlanarPose, PlannedAction, SampleCounts,
 };
 use crate::world::WorldSnapshot;
 
@@ -50,14 +50,173 @@ pub struct SceneRecord {
 /// short.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FailedMoveRecord {
-    /// `pick_and_place` or `push`.
-    pub kind: String,
+    /// Pick-and-place or push.
+    pub kind: MoveKind,
     /// The object's footprint size (along its yaw, across), metres.
     pub size: [f32; 2],
     /// Where the object stood when the move stopped.
     pub from: PlanarPose,
     /// Where the move was to take it.
     pub to: PlanarPose,
+}
+
+/// [`SceneRecord`] as written before a move's arm and a failed move's kind were enums
+/// (read back, never written).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SceneRecordV3 {
+    /// [`SceneRecord::version`].
+    pub version: u16,
+    /// [`SceneRecord::scene`].
+    pub scene: String,
+    /// [`SceneRecord::model_from_world`].
+    pub model_from_world: Pose3,
+    /// [`SceneRecord::model_from_camera`].
+    pub model_from_camera: Pose3,
+    /// [`SceneRecord::intrinsics`].
+    pub intrinsics: CameraIntrinsics,
+    /// [`SceneRecord::extent`].
+    pub extent: [f32; 4],
+    /// [`SceneRecord::objects`].
+    pub objects: Vec<ObjectInfo>,
+    /// [`SceneRecord::world`].
+    pub world: WorldSnapshot,
+    /// [`SceneRecord::iteration`].
+    pub iteration: u64,
+    /// [`SceneRecord::observations`].
+    pub observations: u64,
+    /// [`SceneRecord::last_sequence`].
+    pub last_sequence: Option<u64>,
+    /// [`SceneRecord::last_plan`], its arms as names.
+    pub last_plan: Option<PlanReportV2>,
+    /// [`SceneRecord::executed_iteration`].
+    pub executed_iteration: Option<u64>,
+    /// [`SceneRecord::failed_moves`], their kinds as names.
+    pub failed_moves: Vec<FailedMoveRecordV1>,
+    /// [`SceneRecord::executed_actions`].
+    pub executed_actions: Vec<u32>,
+}
+
+impl SceneRecordV3 {
+    /// The record in the current layout; `None` if a failed move's kind is none of the
+    /// current ones (a plan with an unknown arm is dropped, as the oldest layouts' are).
+    pub fn into_current(self) -> Option<SceneRecord> {
+        let failed_moves = self
+            .failed_moves
+            .into_iter()
+            .map(|f| {
+                Some(FailedMoveRecord {
+                    kind: MoveKind::from_name(&f.kind)?,
+                    size: f.size,
+                    from: f.from,
+                    to: f.to,
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(SceneRecord {
+            version: self.version,
+            scene: self.scene,
+            model_from_world: self.model_from_world,
+            model_from_camera: self.model_from_camera,
+            intrinsics: self.intrinsics,
+            extent: self.extent,
+            objects: self.objects,
+            world: self.world,
+            iteration: self.iteration,
+            observations: self.observations,
+            last_sequence: self.last_sequence,
+            last_plan: self.last_plan.and_then(PlanReportV2::into_current),
+            executed_iteration: self.executed_iteration,
+            failed_moves,
+            executed_actions: self.executed_actions,
+        })
+    }
+}
+
+/// [`FailedMoveRecord`] as [`SceneRecordV3`] and older kept it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct FailedMoveRecordV1 {
+    /// [`MoveKind::as_str`] of the kind.
+    pub kind: String,
+    /// [`FailedMoveRecord::size`].
+    pub size: [f32; 2],
+    /// [`FailedMoveRecord::from`].
+    pub from: PlanarPose,
+    /// [`FailedMoveRecord::to`].
+    pub to: PlanarPose,
+}
+
+/// [`PlanReport`] as [`SceneRecordV3`] kept it: status and kinds enums, arms names.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlanReportV2 {
+    /// [`PlanReport::status`].
+    pub status: PlanStatus,
+    /// [`PlanReport::target_object`].
+    pub target_object: Option<u32>,
+    /// [`PlanReport::actions`].
+    pub actions: Vec<PlannedActionV2>,
+    /// [`PlanReport::info_gain`].
+    pub info_gain: f64,
+    /// [`PlanReport::horizon_used`].
+    pub horizon_used: usize,
+    /// [`PlanReport::samples`].
+    pub samples: SampleCounts,
+    /// [`PlanReport::moves_considered`].
+    pub moves_considered: usize,
+    /// [`PlanReport::timings_ms`].
+    pub timings_ms: PlanTimings,
+}
+
+/// [`PlannedAction`] as [`PlanReportV2`] kept it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PlannedActionV2 {
+    /// [`PlannedAction::object`].
+    pub object: u32,
+    /// [`PlannedAction::kind`].
+    pub kind: MoveKind,
+    /// [`PlannedAction::shape`].
+    pub shape: BoxPose,
+    /// [`PlannedAction::from`].
+    pub from: PlanarPose,
+    /// [`PlannedAction::to`].
+    pub to: PlanarPose,
+    /// [`Arm::as_str`] of the arm.
+    pub arm: String,
+    /// [`PlannedAction::waypoints`].
+    pub waypoints: Vec<[f32; 3]>,
+    /// [`PlannedAction::gain`].
+    pub gain: f64,
+}
+
+impl PlanReportV2 {
+    /// The plan in the current layout; `None` if an arm is none of the current ones.
+    pub fn into_current(self) -> Option<PlanReport> {
+        let actions = self
+            .actions
+            .into_iter()
+            .map(|a| {
+                Some(PlannedAction {
+                    object: a.object,
+                    kind: a.kind,
+                    shape: a.shape,
+                    from: a.from,
+                    to: a.to,
+                    arm: Arm::from_name(&a.arm)?,
+                    waypoints: a.waypoints,
+                    gain: a.gain,
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(PlanReport {
+            status: self.status,
+            target_object: self.target_object,
+            actions,
+            info_gain: self.info_gain,
+            horizon_used: self.horizon_used,
+            samples: self.samples,
+            moves_considered: self.moves_considered,
+            timings_ms: self.timings_ms,
+        })
+    }
 }
 
 /// [`SceneRecord`] as written before outcomes were kept per action (read back, never
@@ -91,10 +250,10 @@ pub struct SceneRecordV2 {
     /// [`SceneRecord::executed_iteration`].
     pub executed_iteration: Option<u64>,
     /// [`SceneRecord::failed_moves`].
-    pub failed_moves: Vec<FailedMoveRecord>,
+    pub failed_moves: Vec<FailedMoveRecordV1>,
 }
 
-impl From<SceneRecordV2> for SceneRecord {
+impl From<SceneRecordV2> for SceneRecordV3 {
     fn from(r: SceneRecordV2) -> Self {
         // The old rule applied a report's outcomes all at once: every action of the plan
         // reported on counts as applied.
@@ -114,7 +273,7 @@ impl From<SceneRecordV2> for SceneRecord {
             iteration: r.iteration,
             observations: r.observations,
             last_sequence: r.last_sequence,
-            last_plan: r.last_plan.and_then(PlanReportV1::into_current),
+            last_plan: r.last_plan.and_then(PlanReportV1::into_v2),
             executed_iteration: r.executed_iteration,
             failed_moves: r.failed_moves,
             executed_actions,
@@ -218,13 +377,13 @@ pub struct PlannedActionV1 {
 }
 
 impl PlanReportV1 {
-    /// The plan in the current layout; `None` if a name is none of the current ones.
-    pub fn into_current(self) -> Option<PlanReport> {
+    /// The plan in [`PlanReportV2`]'s layout; `None` if a name is none of the current ones.
+    pub fn into_v2(self) -> Option<PlanReportV2> {
         let actions = self
             .actions
             .into_iter()
             .map(|a| {
-                Some(PlannedAction {
+                Some(PlannedActionV2 {
                     object: a.object,
                     kind: MoveKind::from_name(&a.kind)?,
                     shape: a.shape,
@@ -236,7 +395,7 @@ impl PlanReportV1 {
                 })
             })
             .collect::<Option<Vec<_>>>()?;
-        Some(PlanReport {
+        Some(PlanReportV2 {
             status: PlanStatus::from_name(&self.status)?,
             target_object: self.target_object,
             actions,

@@ -15,7 +15,7 @@ fn plan_request_json_golden() {
     let json = String::from_utf8(encode(&request(), Encoding::Json).unwrap()).unwrap();
     assert_eq!(
         json,
-        r#"{"version":4,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null,"strategy":"belief","hidden_density_per_m":null}"#
+        r#"{"version":5,"target":{"size":[0.04,0.04,0.1],"colour":null},"horizon":1,"max_horizon":3,"target_samples":20000,"placement_samples":50,"seed":7,"deadline_ms":10000,"after_sequence":null,"observation":null,"strategy":"belief","hidden_density_per_m":null}"#
     );
     assert_eq!(
         decode::<PlanRequest>(json.as_bytes(), Encoding::Json).unwrap(),
@@ -27,7 +27,7 @@ fn plan_request_json_golden() {
 fn plan_request_bincode_golden() {
     let bytes = encode(&request(), Encoding::Bincode).unwrap();
     let f = |x: f32| x.to_le_bytes();
-    let mut expected = vec![4u8]; // version; then the size, an array: no length
+    let mut expected = vec![5u8]; // version; then the size, an array: no length
     for x in [0.04f32, 0.04, 0.1] {
         expected.extend(f(x));
     }
@@ -254,4 +254,25 @@ fn issue_17_a_nan_token_or_a_trailing_comma_is_malformed_not_versionless() {
             String::from_utf8_lossy(bad)
         );
     }
+}
+
+/// Protocol 5: a move's arm is an enum, its name in JSON (as before) and its variant index
+/// in bincode (a string before), so a client matches it rather than compares text
+/// (issue 15).
+#[test]
+fn issue_15_a_moves_arm_is_an_enum() {
+    use crate::plan::Arm;
+    assert_eq!(encode(&Arm::Left, Encoding::Json).unwrap(), br#""left""#);
+    assert_eq!(encode(&Arm::Right, Encoding::Json).unwrap(), br#""right""#);
+    assert_eq!(encode(&Arm::Left, Encoding::Bincode).unwrap(), [0]);
+    assert_eq!(encode(&Arm::Right, Encoding::Bincode).unwrap(), [1]);
+    for arm in [Arm::Left, Arm::Right] {
+        assert_eq!(Arm::from_name(arm.as_str()), Some(arm));
+        assert_eq!(
+            decode::<Arm>(format!("\"{arm}\"").as_bytes(), Encoding::Json).unwrap(),
+            arm
+        );
+    }
+    assert_eq!(Arm::from_name("middle"), None);
+    assert!(decode::<Arm>(br#""middle""#, Encoding::Json).is_err());
 }

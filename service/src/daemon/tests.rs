@@ -49,7 +49,7 @@ fn action(object: u32, from: PlanarPose, to: PlanarPose) -> PlannedAction {
         },
         from,
         to,
-        arm: "left".into(),
+        arm: rummage_schemas::plan::Arm::Left,
         waypoints: Vec::new(),
         gain: 0.1,
     }

@@ -217,7 +217,7 @@ fn a_pick_into_a_hidden_object_fails_and_a_push_stops_at_contact() {
             position: [to[0], to[1], 0.0],
             yaw: 0.0,
         },
-        arm: "right".into(),
+        arm: rummage_schemas::plan::Arm::Right,
         waypoints: Vec::new(),
         gain: 0.0,
     };

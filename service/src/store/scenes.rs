@@ -5,7 +5,7 @@
 use std::path::{Path, PathBuf};
 
 use redb::{Database, ReadableTable, TableDefinition};
-use rummage_schemas::store::{SceneRecord, SceneRecordV1, SceneRecordV2};
+use rummage_schemas::store::{SceneRecord, SceneRecordV1, SceneRecordV2, SceneRecordV3};
 use rummage_schemas::{Encoding, decode, encode};
 
 const SCENES: TableDefinition<&str, &[u8]> = TableDefinition::new("scenes");
@@ -107,15 +107,20 @@ pub struct Unreadable {
     pub reason: RecordError,
 }
 
-/// A stored record: the current layout, the one before outcomes were kept per action, or
-/// the one before failed moves were kept (read as a scene with none). On failure, the
-/// current layout's error.
+/// A stored record: the current layout, the one before arms and failed moves' kinds were
+/// enums, the one before outcomes were kept per action, or the one before failed moves
+/// were kept (read as a scene with none). On failure, the current layout's error.
 fn decode_record(bytes: &[u8]) -> Result<SceneRecord, rummage_schemas::CodecError> {
     decode::<SceneRecord>(bytes, Encoding::Bincode).or_else(|e| {
-        decode::<SceneRecordV2>(bytes, Encoding::Bincode)
-            .or_else(|_| decode::<SceneRecordV1>(bytes, Encoding::Bincode).map(SceneRecordV2::from))
-            .map(SceneRecord::from)
-            .map_err(|_| e)
+        decode::<SceneRecordV3>(bytes, Encoding::Bincode)
+            .or_else(|_| decode::<SceneRecordV2>(bytes, Encoding::Bincode).map(SceneRecordV3::from))
+            .or_else(|_| {
+                decode::<SceneRecordV1>(bytes, Encoding::Bincode)
+                    .map(|r| SceneRecordV3::from(SceneRecordV2::from(r)))
+            })
+            .ok()
+            .and_then(SceneRecordV3::into_current)
+            .ok_or(e)
     })
 }
 
@@ -286,8 +291,17 @@ mod tests {
     use crate::perception::Intrinsics;
     use crate::wire::{camera_intrinsics, pose3, world_snapshot};
     use crate::world::WorldModel;
-    use rummage_schemas::plan::{BoxPose, MoveKind, PlanStatus, PlanTimings, PlanarPose, SampleCounts};
-    use rummage_schemas::store::{FailedMoveRecord, PlanReportV1, PlannedActionV1};
+    use rummage_schemas::plan::{Arm, BoxPose, MoveKind, PlanStatus, PlanTimings, PlanarPose, SampleCounts};
+    use rummage_schemas::store::{
+        FailedMoveRecord, FailedMoveRecordV1, PlanReportV1, PlanReportV2, PlannedActionV1, PlannedActionV2,
+    };
+
+    /// An old record as the current layout holds it.
+    fn current(old: SceneRecordV1) -> SceneRecord {
+        SceneRecordV3::from(SceneRecordV2::from(old))
+            .into_current()
+            .expect("nothing to convert")
+    }
 
     fn v1() -> SceneRecordV1 {
         let world = WorldModel::new(Point3::new(-0.1, 0.0, 0.0), Point3::new(0.1, 0.2, 0.1), 0.02)
@@ -315,12 +329,12 @@ mod tests {
         let old = v1();
         let bytes = encode(&old, Encoding::Bincode).expect("encodes");
         let read = decode_record(&bytes).expect("the old layout decodes");
-        assert_eq!(read, SceneRecord::from(SceneRecordV2::from(old)));
+        assert_eq!(read, current(old));
         assert!(read.failed_moves.is_empty());
 
         let mut new = read;
         new.failed_moves.push(FailedMoveRecord {
-            kind: "push".into(),
+            kind: MoveKind::Push,
             size: [0.1, 0.05],
             from: PlanarPose {
                 position: [0.0, 0.1, 0.0],
@@ -395,6 +409,81 @@ mod tests {
         assert_eq!(scene.iteration(), 3);
     }
 
+    /// A state directory written by protocol 4 (a plan's arm and a failed move's kind as
+    /// names) still restores every scene, both as enums; a kind no protocol knew makes the
+    /// record unreadable rather than quietly dropping the failed move (issue 15).
+    #[test]
+    fn issue_15_a_protocol_4_record_with_arms_and_kinds_as_names_still_loads() {
+        let pose = |x: f32| PlanarPose {
+            position: [x, 0.1, 0.0],
+            yaw: 0.0,
+        };
+        let mut old = SceneRecordV3::from(SceneRecordV2::from(v1()));
+        old.version = 4;
+        old.last_plan = Some(PlanReportV2 {
+            status: PlanStatus::Planned,
+            target_object: None,
+            actions: vec![PlannedActionV2 {
+                object: 0,
+                kind: MoveKind::PickAndPlace,
+                shape: BoxPose {
+                    center: [0.0, 0.1, 0.05],
+                    size: [0.05, 0.05, 0.1],
+                    yaw: 0.0,
+                },
+                from: pose(0.0),
+                to: pose(0.05),
+                arm: "right".into(),
+                waypoints: vec![[0.0, 0.0, 0.1]],
+                gain: 0.2,
+            }],
+            info_gain: 0.2,
+            horizon_used: 1,
+            samples: SampleCounts {
+                target: 10,
+                hidden: 10,
+            },
+            moves_considered: 3,
+            timings_ms: PlanTimings {
+                perceive: 0.0,
+                map: 0.0,
+                sample: 0.0,
+                plan: 0.0,
+                total: 0.0,
+            },
+        });
+        old.failed_moves.push(FailedMoveRecordV1 {
+            kind: "pick_and_place".into(),
+            size: [0.05, 0.05],
+            from: pose(0.0),
+            to: pose(0.05),
+        });
+        let bytes = encode(&old, Encoding::Bincode).expect("encodes");
+        let read = decode_record(&bytes).expect("the protocol 4 layout decodes");
+        let plan = read.last_plan.as_ref().expect("the plan survives");
+        assert_eq!(plan.actions[0].arm, Arm::Right);
+        assert_eq!(read.failed_moves[0].kind, MoveKind::PickAndPlace);
+        let scene = crate::daemon::Scene::from_record(&read).expect("it restores");
+        assert_eq!(scene.failed_moves(), 1);
+        let written = scene.record().expect("mapped");
+        assert_eq!(written.version, rummage_schemas::PROTOCOL_VERSION);
+        assert_eq!(
+            SceneRecord {
+                version: 4,
+                ..written
+            },
+            read,
+            "and is written in the new layout, as it was"
+        );
+
+        old.failed_moves[0].kind = "throw".into();
+        let bytes = encode(&old, Encoding::Bincode).expect("encodes");
+        assert!(
+            decode_record(&bytes).is_err(),
+            "an unknown kind is not dropped in silence"
+        );
+    }
+
     /// Damaged state files (truncated by a byte, to 4096 B or to half, or with 1 MB of
     /// garbage appended) are refused with a typed error naming the file, without a panic
     /// and without a byte of the file changed.
@@ -403,7 +492,7 @@ mod tests {
         let dir = tempfile::tempdir().expect("a temporary directory");
         {
             let store = SceneStore::open(dir.path()).expect("a fresh store");
-            let mut record = SceneRecord::from(SceneRecordV2::from(v1()));
+            let mut record = current(v1());
             for k in 0..20 {
                 record.scene = format!("scene-{k}");
                 store.put(&record).expect("stored");

@@ -124,7 +124,11 @@ const HEAD: f64 = 0.022;
 /// One planned move: the arrow from where the object stands to where it goes (at its
 /// mid-height), a ghost box there, its number and kind, and the arm's waypoints.
 fn move_entity(scene: &str, stamp_ns: u64, step: usize, a: &PlannedAction) -> SceneEntity {
-    let rgb = if a.arm == "left" { LEFT_ARM } else { RIGHT_ARM };
+    let rgb = if a.arm == rummage_schemas::plan::Arm::Left {
+        LEFT_ARM
+    } else {
+        RIGHT_ARM
+    };
     let z = a.shape.center[2];
     let (from, to) = (a.from.position, a.to.position);
     let (dx, dy) = (to[0] - from[0], to[1] - from[1]);
@@ -138,7 +142,7 @@ fn move_entity(scene: &str, stamp_ns: u64, step: usize, a: &PlannedAction) -> Sc
             ("step", step.to_string()),
             ("object", a.object.to_string()),
             ("kind", kind.into()),
-            ("arm", a.arm.clone()),
+            ("arm", a.arm.to_string()),
             ("gain", format!("{:.4}", a.gain)),
         ]),
         arrows: vec![ArrowPrimitive {

@@ -1,8 +1,8 @@
 //! Shelf plans into their wire form.
 
 use rummage_schemas::plan::{
-    BoxPose, MoveKind as WireKind, PlanReport, PlanStatus, PlanTimings, PlanarPose, PlannedAction,
-    SampleCounts,
+    Arm as WireArm, BoxPose, MoveKind as WireKind, PlanReport, PlanStatus, PlanTimings, PlanarPose,
+    PlannedAction, SampleCounts,
 };
 use rummage_schemas::store::FailedMoveRecord;
 
@@ -49,17 +49,17 @@ pub fn failed_move(action: &PlannedAction, reached: Option<&PlanarPose>) -> Opti
 /// A failed move's durable form.
 pub fn failed_move_record(f: &FailedMove) -> FailedMoveRecord {
     FailedMoveRecord {
-        kind: wire_kind(f.kind).as_str().to_string(),
+        kind: wire_kind(f.kind),
         size: [f.from.size.x, f.from.size.y],
         from: planar(&f.from),
         to: planar(&f.to),
     }
 }
 
-/// A stored failed move (`None` if it does not parse).
+/// A stored failed move (`None` if its footprints are not finite).
 pub fn failed_move_from_record(r: &FailedMoveRecord) -> Option<FailedMove> {
     Some(FailedMove {
-        kind: engine_kind(WireKind::from_name(&r.kind)?),
+        kind: engine_kind(r.kind),
         from: rectangle(&r.from, r.size)?,
         to: rectangle(&r.to, r.size)?,
     })
@@ -85,10 +85,9 @@ pub fn planned_action(m: &PlannedMove) -> PlannedAction {
         from: planar(&m.from),
         to: planar(&m.to),
         arm: match m.arm {
-            Arm::Left => "left",
-            Arm::Right => "right",
-        }
-        .to_string(),
+            Arm::Left => WireArm::Left,
+            Arm::Right => WireArm::Right,
+        },
         waypoints: m.waypoints.iter().map(|p| p.coords.into()).collect(),
         gain: m.gain,
     }
