@@ -169,7 +169,7 @@ pub struct SimSummaryLine {
     pub mean_iterations: f64,
     /// Mean planning time per iteration, milliseconds.
     pub mean_plan_ms: f64,
-    /// Scenes per outcome ([`SimEpisodeLine::outcome`]).
+    /// Scenes per outcome, by its name ([`SimOutcome::as_str`]).
     #[serde(default)]
     pub outcomes: BTreeMap<String, usize>,
     /// Its actions against adaptive's on the same scenes (a planner other than adaptive,
@@ -233,11 +233,8 @@ pub struct SimEpisodeLine {
     pub seed: u64,
     /// Whether the daemon saw the target.
     pub found: bool,
-    /// How it ended: `found`; `not_recognised` (the target was in view, at least 200 of
-    /// its pixels, but no cluster matched it); `iterations` (the iteration budget ran
-    /// out); otherwise the last plan's status (`no_informative_plan`, `no_moves_left`,
-    /// `explored`).
-    pub outcome: String,
+    /// How it ended ([`SimOutcome`]).
+    pub outcome: SimOutcome,
     /// Actions executed (attempted).
     pub actions: u32,
     /// Of those, the ones that failed.
@@ -246,6 +243,44 @@ pub struct SimEpisodeLine {
     pub iterations: u32,
     /// Target pixels in the last frame (ground truth).
     pub target_pixels: usize,
+}
+
+/// How one simulated search ended, by its name in the JSON lines.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SimOutcome {
+    /// The daemon saw the target.
+    Found,
+    /// The target was in view (at least 200 of its pixels) but no cluster matched it.
+    NotRecognised,
+    /// The iteration budget ran out while plans were still being made.
+    Iterations,
+    /// The last plan: no hidden target sample left.
+    Explored,
+    /// The last plan: no valid move left.
+    NoMovesLeft,
+    /// The last plan: nothing up to the horizon cap reveals anything.
+    NoInformativePlan,
+}
+
+impl SimOutcome {
+    /// Its name in the JSON lines (`found`, `not_recognised`, ...).
+    pub fn as_str(self) -> &'static str {
+        match self {
+            Self::Found => "found",
+            Self::NotRecognised => "not_recognised",
+            Self::Iterations => "iterations",
+            Self::Explored => "explored",
+            Self::NoMovesLeft => "no_moves_left",
+            Self::NoInformativePlan => "no_informative_plan",
+        }
+    }
+}
+
+impl std::fmt::Display for SimOutcome {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.as_str())
+    }
 }
 
 #[cfg(test)]

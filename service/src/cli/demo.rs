@@ -251,7 +251,7 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
                 found: e.found,
                 actions: e.actions,
                 iterations: e.iterations,
-                status: e.status.to_string(),
+                status: e.status,
                 seconds: wall.elapsed().as_secs_f64(),
                 replay,
             },
@@ -301,7 +301,7 @@ pub fn run(bus: &BusArgs, args: &DemoArgs, out: &mut dyn Write) -> Result<(), Cl
             },
             end.actions,
             end.iterations,
-            end.status,
+            end.status.map_or("no plan", PlanStatus::as_str),
             100.0 * end.explored_fraction,
             median(&end.plan_ms),
             wall_ms / 1e3

@@ -43,8 +43,8 @@ pub enum Outcome {
         actions: u32,
         /// Plans asked for.
         iterations: u32,
-        /// The last plan's status.
-        status: String,
+        /// The last plan's status (`None` before the first plan).
+        status: Option<rummage_schemas::plan::PlanStatus>,
         /// Wall time of the run.
         seconds: f64,
         /// The command that replays it.
@@ -77,7 +77,7 @@ impl Outcome {
                 } else {
                     "Target not found"
                 },
-                escape(status),
+                status.map_or("no plan", rummage_schemas::plan::PlanStatus::as_str),
                 escape(replay)
             ),
             Self::Stopped { message, replay } => format!(

@@ -190,7 +190,7 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
     });
     progress.lock().unwrap_or_else(|p| p.into_inner()).finish();
     let results = results.into_inner().unwrap_or_else(|p| p.into_inner());
-    let outcome = |end: &EpisodeEnd| end.outcome(args.run.max_iterations).to_string();
+    let outcome = |end: &EpisodeEnd| end.outcome();
     if args.per_scene {
         for (&(planner, objects, k), result) in jobs.iter().zip(&results) {
             let Some(Ok(end)) = result else { continue };
@@ -255,7 +255,7 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
             let plan_ms: Vec<f64> = ends.iter().flat_map(|e| e.plan_ms.iter().copied()).collect();
             let mut outcomes = std::collections::BTreeMap::new();
             for end in &ends {
-                *outcomes.entry(outcome(end)).or_insert(0) += 1;
+                *outcomes.entry(outcome(end).as_str().to_string()).or_insert(0) += 1;
             }
             lines.push(SimSummaryLine {
                 planner: name(planner).into(),
@@ -364,11 +364,16 @@ pub fn run(args: &SimStudyArgs, out: &mut dyn Write) -> Result<(), CliError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use rummage_schemas::plan::PlanStatus;
 
     fn end(found: bool, actions: u32) -> EpisodeEnd {
         EpisodeEnd {
             found,
-            status: if found { "target_visible" } else { "planned" }.into(),
+            status: Some(if found {
+                PlanStatus::TargetVisible
+            } else {
+                PlanStatus::Planned
+            }),
             actions,
             iterations: actions + 1,
             explored_fraction: 0.5,

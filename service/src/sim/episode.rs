@@ -7,6 +7,7 @@ use rummage_schemas::bus::{
     ActionOutcome, ExecutedPut, ObservationPut, PlanReply, PlanRequest, WorkspaceBox,
 };
 use rummage_schemas::plan::{MoveKind, PlanStatus};
+use rummage_schemas::study::SimOutcome;
 
 use super::camera::SimCamera;
 use super::robot::execute;
@@ -76,8 +77,8 @@ pub struct IterationLog {
 pub struct EpisodeEnd {
     /// The daemon saw the target.
     pub found: bool,
-    /// The last plan's status.
-    pub status: String,
+    /// The last plan's status (`None` before the first plan).
+    pub status: Option<PlanStatus>,
     /// Actions executed (attempted).
     pub actions: u32,
     /// Observe-plan iterations.
@@ -96,16 +97,22 @@ pub struct EpisodeEnd {
 pub const RECOGNISABLE_PIXELS: usize = 200;
 
 impl EpisodeEnd {
-    /// How the run ended (see `rummage_schemas::study::SimEpisodeLine::outcome`).
-    pub fn outcome(&self, max_iterations: u32) -> &str {
+    /// How the run ended: found, the target in view but not recognised, or else what the
+    /// last plan said (a run that was still planning ran out of iterations).
+    pub fn outcome(&self) -> SimOutcome {
         if self.found {
-            "found"
-        } else if self.target_pixels >= RECOGNISABLE_PIXELS {
-            "not_recognised"
-        } else if self.status == PlanStatus::Planned.as_str() && self.iterations >= max_iterations {
-            "iterations"
-        } else {
-            &self.status
+            return SimOutcome::Found;
+        }
+        if self.target_pixels >= RECOGNISABLE_PIXELS {
+            return SimOutcome::NotRecognised;
+        }
+        match self.status {
+            Some(PlanStatus::Explored) => SimOutcome::Explored,
+            Some(PlanStatus::NoMovesLeft) => SimOutcome::NoMovesLeft,
+            Some(PlanStatus::NoInformativePlan) => SimOutcome::NoInformativePlan,
+            // The loop stops at a visible target (found) or at any status but planned, so
+            // a planned (or no) last status means the iterations ran out.
+            Some(PlanStatus::Planned | PlanStatus::TargetVisible) | None => SimOutcome::Iterations,
         }
     }
 }
@@ -158,7 +165,7 @@ impl Episode {
         let target = self.shelf.target().ok_or("the scene has no target")?;
         let mut end = EpisodeEnd {
             found: false,
-            status: String::new(),
+            status: None,
             actions: 0,
             iterations: 0,
             explored_fraction: 0.0,
@@ -181,7 +188,7 @@ impl Episode {
             let reply = backend.observe_and_plan(observation.clone(), &self.config.request)?;
             end.iterations = iteration;
             end.plan_ms.push(reply.plan.timings_ms.total);
-            end.status = reply.plan.status.to_string();
+            end.status = Some(reply.plan.status);
             end.target_pixels = rendered.pixels_of(target);
             let mut log = IterationLog {
                 iteration,

@@ -401,3 +401,67 @@ fn issue_7_a_push_that_stopped_short_is_not_planned_again() {
     );
     assert_eq!(end.failed_actions, 1, "{executed:?}");
 }
+
+/// How a run ended is an enum (issue 15: states are enums, not strings), named in the JSON
+/// lines as before: found first, then a target in view but not matched, then the last
+/// plan's status, a run still planning having run out of iterations.
+#[test]
+fn issue_15_a_runs_outcome_is_typed_and_named_as_before() {
+    use rummage_schemas::plan::PlanStatus;
+    use rummage_schemas::study::SimOutcome;
+    let end = |found: bool, status: Option<PlanStatus>, target_pixels: usize| EpisodeEnd {
+        found,
+        status,
+        actions: 2,
+        iterations: 3,
+        explored_fraction: 0.5,
+        plan_ms: vec![1.0],
+        failed_actions: 0,
+        target_pixels,
+    };
+    let cases = [
+        (
+            end(true, Some(PlanStatus::TargetVisible), 900),
+            SimOutcome::Found,
+            "found",
+        ),
+        (
+            end(
+                false,
+                Some(PlanStatus::Planned),
+                super::episode::RECOGNISABLE_PIXELS,
+            ),
+            SimOutcome::NotRecognised,
+            "not_recognised",
+        ),
+        (
+            end(false, Some(PlanStatus::Planned), 10),
+            SimOutcome::Iterations,
+            "iterations",
+        ),
+        (end(false, None, 0), SimOutcome::Iterations, "iterations"),
+        (
+            end(false, Some(PlanStatus::Explored), 0),
+            SimOutcome::Explored,
+            "explored",
+        ),
+        (
+            end(false, Some(PlanStatus::NoMovesLeft), 0),
+            SimOutcome::NoMovesLeft,
+            "no_moves_left",
+        ),
+        (
+            end(false, Some(PlanStatus::NoInformativePlan), 0),
+            SimOutcome::NoInformativePlan,
+            "no_informative_plan",
+        ),
+    ];
+    for (end, outcome, name) in cases {
+        assert_eq!(end.outcome(), outcome, "{end:?}");
+        assert_eq!(outcome.as_str(), name);
+        assert_eq!(
+            serde_json::to_string(&outcome).expect("encodes"),
+            format!("\"{name}\"")
+        );
+    }
+}
