@@ -9,6 +9,7 @@
 
 pub(crate) mod bus;
 pub mod cli;
+pub(crate) mod controller;
 pub mod daemon;
 mod logging;
 pub(crate) mod picture;

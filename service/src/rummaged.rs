@@ -10,9 +10,9 @@ use rummage_schemas::config::DaemonConfig;
 use rummage_schemas::keys::SceneId;
 use tokio::sync::mpsc;
 use tokio_util::sync::CancellationToken;
-use tokio_util::task::TaskTracker;
 
 use crate::bus::{BusError, open_session, serve};
+use crate::controller::TaskController;
 use crate::daemon::{Scene, SceneContext, Scenes, ScenesConfig, Stats};
 use crate::store::{SceneStore, StoreError};
 use crate::viz::Viz;
@@ -121,8 +121,7 @@ pub async fn run_with(
     );
 
     let (events_tx, events_rx) = mpsc::channel(1024);
-    let scene_shutdown = CancellationToken::new();
-    let tracker = TaskTracker::new();
+    let controller = TaskController::new();
     let cx = SceneContext {
         store,
         stats: Arc::new(Stats::default()),
@@ -134,7 +133,7 @@ pub async fn run_with(
             max_range: world.max_range,
             incremental: true,
         },
-        shutdown: scene_shutdown.clone(),
+        shutdown: controller.work().clone(),
         sequence_restart: Duration::from_millis(config.limits.sequence_restart_ms),
         cpu: crate::daemon::Cores::new(std::thread::available_parallelism().map_or(2, |n| n.get())),
         hooks: Default::default(),
@@ -149,12 +148,19 @@ pub async fn run_with(
             observation_wait: Duration::from_millis(config.limits.observation_wait_ms),
         },
         cx,
-        tracker.clone(),
+        controller.scenes().clone(),
         restored,
         quarantined,
     ));
-    let session = open_session(&config.zenoh).await?;
-    let queries = TaskTracker::new();
+    let grace = Duration::from_millis(config.limits.shutdown_grace_ms);
+    let session = match open_session(&config.zenoh).await {
+        Ok(session) => session,
+        Err(e) => {
+            drop(scenes);
+            controller.terminate(grace).await;
+            return Err(e.into());
+        }
+    };
     let options = crate::bus::ServeOptions {
         owned: &owned,
         feeds: &config.ros2,
@@ -163,40 +169,34 @@ pub async fn run_with(
             .saturating_mul(64)
             .saturating_add(1 << 16),
     };
-    let server = serve(
+    let served = serve(
         session.clone(),
         scenes.clone(),
         events_rx,
         &id,
-        queries.clone(),
+        &controller,
         &options,
     )
-    .await?;
-    tracing::info!("rummaged {id} serving as zenoh {}", session.zid());
-
-    shutdown.cancelled().await;
-    tracing::info!("shutting down");
-    let grace = Duration::from_millis(config.limits.shutdown_grace_ms);
-    // 1. No new requests; 2. in-flight queries and scene work get the grace period;
-    // 3. then the scenes stop (queued requests are refused), their state already stored.
-    let stop_serving = server.stop();
-    queries.close();
-    let drained = tokio::time::timeout(grace, async {
-        stop_serving.await;
-        queries.wait().await;
-    })
     .await;
-    if drained.is_err() {
+    drop(scenes);
+    // A declaration that failed is returned after the teardown of what did start.
+    if served.is_ok() {
+        tracing::info!("rummaged {id} serving as zenoh {}", session.zid());
+        shutdown.cancelled().await;
+        tracing::info!("shutting down");
+    }
+    // 1. No new requests (keys and tokens undeclared); in-flight queries and scene work
+    // get the grace period; 2. then the scenes stop (queued requests are refused), their
+    // state already stored.
+    let teardown = controller.terminate(grace).await;
+    if !teardown.requests_finished {
         tracing::warn!("in-flight requests did not finish within {grace:?}; cancelling them");
     }
-    scene_shutdown.cancel();
-    tracker.close();
-    drop(scenes);
-    if tokio::time::timeout(grace, tracker.wait()).await.is_err() {
+    if !teardown.scenes_stopped {
         tracing::warn!("scene tasks did not stop within {grace:?}");
     }
     if let Err(e) = tokio::time::timeout(grace, session.close()).await {
         tracing::warn!("closing the zenoh session timed out: {e}");
     }
-    Ok(())
+    served.map_err(DaemonError::from)
 }

@@ -13,13 +13,13 @@ use rummage_schemas::keys::SceneId;
 use rummage_schemas::ros2::{
     Ros2KeyStyle, RosPointCloud2, point_cloud_key, rmw_node_token, rmw_subscription_token,
 };
-use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
 use zenoh::Session;
 use zenoh::sample::Sample;
 
 use super::events::{count_refusal, publish_refusal};
 use super::session::BusError;
+use crate::controller::TaskController;
 use crate::daemon::{RequestError, Scenes};
 
 /// One configured feed, ready to subscribe.
@@ -41,7 +41,8 @@ async fn declare_token(session: &Session, key: &str) -> Result<zenoh::liveliness
         })
 }
 
-/// Subscribes to every feed of `feeds`; each runs on `loops` until `stop`. A feed over
+/// Subscribes to every feed of `feeds`; each runs on the controller's request tracker
+/// until its intake stops. A feed over
 /// rmw_zenoh also declares the liveliness tokens of a ROS 2 node and its subscription, so
 /// the robot's ROS 2 graph shows the daemon; they live as long as the feed's loop.
 pub(super) async fn serve_feeds(
@@ -49,10 +50,10 @@ pub(super) async fn serve_feeds(
     scenes: &Arc<Scenes>,
     feeds: &[Ros2Feed],
     max_bytes: u64,
-    stop: &CancellationToken,
-    loops: &TaskTracker,
-    tasks: &TaskTracker,
+    controller: &TaskController,
 ) -> Result<(), BusError> {
+    let (stop, loops) = (controller.intake(), controller.requests());
+    let tasks = loops;
     let zid = session.zid().to_string();
     // One node token per ROS 2 domain, shared by that domain's feeds.
     let mut nodes: Vec<(u32, Arc<zenoh::liveliness::LivelinessToken>)> = Vec::new();

@@ -7,7 +7,6 @@ use rummage_schemas::Encoding;
 use rummage_schemas::bus::{Event, ExecutedPut, ObservationPut, PlanRequest, WorldRequest};
 use rummage_schemas::keys::{self, SceneId, SceneKey};
 use tokio::sync::mpsc;
-use tokio_util::sync::CancellationToken;
 use tokio_util::task::TaskTracker;
 use zenoh::Session;
 use zenoh::query::Query;
@@ -16,6 +15,7 @@ use zenoh::sample::Sample;
 use super::events::{count_refusal, publish, publish_refusal};
 use super::payload::{decode_request_aside, encode_reply, encoding_of, error_payload, zenoh_encoding};
 use super::session::BusError;
+use crate::controller::TaskController;
 use crate::daemon::{CloudSizeError, Oversize, ParameterError, RequestError, Scenes};
 
 /// What the daemon serves besides its own protocol's defaults: the scenes it owns, the
@@ -30,34 +30,6 @@ pub struct ServeOptions<'a> {
     pub owned: &'a rummage_schemas::keys::ScenePattern,
 }
 
-/// What the daemon declared; dropping it (or [`Server::stop`]) undeclares everything.
-pub struct Server {
-    stop: CancellationToken,
-    tracker: TaskTracker,
-    tokens: Vec<zenoh::liveliness::LivelinessToken>,
-}
-
-impl std::fmt::Debug for Server {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("Server").finish_non_exhaustive()
-    }
-}
-
-impl Server {
-    /// Stops taking requests and undeclares the daemon's keys and token; in-flight
-    /// queries are left to finish (the daemon bounds that).
-    pub async fn stop(mut self) {
-        self.stop.cancel();
-        self.tracker.close();
-        self.tracker.wait().await;
-        for token in std::mem::take(&mut self.tokens) {
-            if let Err(e) = token.undeclare().await {
-                tracing::warn!("undeclaring a liveliness token: {e}");
-            }
-        }
-    }
-}
-
 fn declare_error(key: &str, e: impl std::fmt::Display) -> BusError {
     BusError::Declare {
         key: key.to_string(),
@@ -66,28 +38,20 @@ fn declare_error(key: &str, e: impl std::fmt::Display) -> BusError {
 }
 
 /// Declares the daemon's keys on `session`; requests go to `scenes`, events from
-/// `events` are published. Query tasks run on `queries` (the daemon waits for them on
-/// shutdown).
+/// `events` are published. Its loops and the tasks answering requests run on the
+/// controller's request tracker until its intake stops; then every key and token is
+/// undeclared (the requests in flight finish, the daemon bounds that).
 pub async fn serve(
     session: Session,
     scenes: Arc<Scenes>,
     mut events: mpsc::Receiver<Event>,
     daemon_id: &SceneId,
-    queries: TaskTracker,
+    controller: &TaskController,
     options: &ServeOptions<'_>,
-) -> Result<Server, BusError> {
-    let stop = CancellationToken::new();
-    let loops = TaskTracker::new();
-    super::ros2::serve_feeds(
-        &session,
-        &scenes,
-        options.feeds,
-        options.max_bytes,
-        &stop,
-        &loops,
-        &queries,
-    )
-    .await?;
+) -> Result<(), BusError> {
+    let (stop, loops) = (controller.intake(), controller.requests());
+    let queries = loops;
+    super::ros2::serve_feeds(&session, &scenes, options.feeds, options.max_bytes, controller).await?;
 
     let max_bytes = usize::try_from(options.max_bytes).unwrap_or(usize::MAX);
     let status_key = keys::daemon_status(daemon_id);
@@ -173,11 +137,17 @@ pub async fn serve(
             }
         });
     }
-    Ok(Server {
-        stop,
-        tracker: loops,
-        tokens,
-    })
+    // The daemon's tokens go when it stops taking requests, with its keys.
+    let stop = stop.clone();
+    loops.spawn(async move {
+        stop.cancelled().await;
+        for token in tokens {
+            if let Err(e) = token.undeclare().await {
+                tracing::warn!("undeclaring a liveliness token: {e}");
+            }
+        }
+    });
+    Ok(())
 }
 
 /// The largest executed report accepted, bytes: [`crate::daemon::MAX_REPORT_MOVES`] moves

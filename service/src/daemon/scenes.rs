@@ -68,8 +68,9 @@ impl Scenes {
         Self::with_quarantined(config, cx, tracker, restored, BTreeMap::new())
     }
 
-    /// Scenes restored from `restored`, their tasks on `tracker`, with the scenes whose stored records failed their check (and
-    /// why): each is refused until reset, and announced as an `error` event.
+    /// Scenes restored from `restored`, their tasks on `tracker`, with the scenes whose
+    /// stored records failed their check (and why): each is refused until reset, and
+    /// announced as an `error` event.
     pub fn with_quarantined(
         config: ScenesConfig,
         cx: SceneContext,
