@@ -5,10 +5,11 @@
 use std::time::{Duration, Instant};
 
 use rummage_client::{Client, SceneId};
+use rummage_engine::scene::{ObservationLimits, PlanJob};
 use rummage_schemas::bus::{ExecutedPut, ObservationPut, PlanReply, PlanRequest};
 
 use super::episode::PlanBackend;
-use crate::daemon::{ObservationLimits, PlanJob, Scene};
+use crate::daemon::Scene;
 use crate::math::Isometry3;
 use crate::planner::Strategy;
 use crate::planner::shelf::ShelfPlan;
