@@ -213,7 +213,7 @@ pub struct SampleCounts {
 }
 
 /// Stage times, milliseconds (medians over `--repeat`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PlanTimings {
     /// Perception.
     pub perceive: f64,

@@ -42,7 +42,8 @@ impl ColourHistogram {
         let mut dense = vec![0u32; COLOUR_BINS];
         let (mut sum, mut n) = ([0u64; 3], 0u64);
         for c in colours {
-            dense[bin_of(c)] = dense[bin_of(c)].saturating_add(1);
+            let bin = &mut dense[bin_of(c)];
+            *bin = bin.saturating_add(1);
             for (acc, v) in sum.iter_mut().zip(c) {
                 *acc += u64::from(v);
             }

@@ -39,6 +39,14 @@ pub struct Mapped {
     pub failed: Vec<FailedMove>,
 }
 
+impl Mapped {
+    /// The model (support) frame in the observations' world frame: every pose of a plan
+    /// is in it.
+    pub fn world_from_support(&self) -> Isometry3 {
+        self.model_from_world.inverse()
+    }
+}
+
 /// Where an object now stands: a planned move done, a push stopped short, or a person's.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ObjectMove {

@@ -67,7 +67,7 @@ fn record(
             scene: RECORDED_SCENE.into(),
             iteration: 1,
             observation_sequence: 1,
-            world_from_support: crate::wire::pose3(&mapped.model_from_world.inverse()),
+            world_from_support: crate::wire::pose3(&mapped.world_from_support()),
             plan: report.clone(),
         }),
         samples: plan.samples.clone(),

@@ -65,7 +65,9 @@ impl Scene {
 
     /// The support (model) frame in the observations' world frame, once mapped.
     pub fn world_from_support(&self) -> Option<Isometry3> {
-        self.engine.mapped().map(|m| m.model_from_world.inverse())
+        self.engine
+            .mapped()
+            .map(rummage_engine::scene::Mapped::world_from_support)
     }
 
     /// What it has seen, once it has.
@@ -151,7 +153,7 @@ impl Scene {
                 colour: request.target.colour,
                 ..TargetSpec::of_size(size)
             },
-            density: crate::wire::density_prior(request),
+            density: crate::wire::engine_density(request.hidden_density_per_m),
             strategy: crate::wire::strategy(request),
             limits: SearchLimits::default(),
         };

@@ -73,13 +73,7 @@ fn planned_scene() -> Scene {
             hidden: 100,
         },
         moves_considered: 10,
-        timings_ms: PlanTimings {
-            perceive: 0.0,
-            map: 0.0,
-            sample: 0.0,
-            plan: 0.0,
-            total: 0.0,
-        },
+        timings_ms: PlanTimings::default(),
     };
     let record = SceneRecord {
         version: rummage_schemas::PROTOCOL_VERSION,

@@ -387,13 +387,7 @@ mod tests {
                 hidden: 10,
             },
             moves_considered: 3,
-            timings_ms: PlanTimings {
-                perceive: 0.0,
-                map: 0.0,
-                sample: 0.0,
-                plan: 0.0,
-                total: 0.0,
-            },
+            timings_ms: PlanTimings::default(),
         });
         let bytes = encode(&old, Encoding::Bincode).expect("encodes");
         let read = decode_record(&bytes).expect("the protocol 1 layout decodes");
@@ -444,13 +438,7 @@ mod tests {
                 hidden: 10,
             },
             moves_considered: 3,
-            timings_ms: PlanTimings {
-                perceive: 0.0,
-                map: 0.0,
-                sample: 0.0,
-                plan: 0.0,
-                total: 0.0,
-            },
+            timings_ms: PlanTimings::default(),
         });
         old.failed_moves.push(FailedMoveRecordV1 {
             kind: "pick_and_place".into(),

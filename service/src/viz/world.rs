@@ -159,7 +159,7 @@ pub fn transforms(scene: &str, stamp_ns: u64, mapped: &Mapped) -> FrameTransform
             link(
                 SceneFrame::World,
                 SceneFrame::Support,
-                &mapped.model_from_world.inverse(),
+                &mapped.world_from_support(),
             ),
             link(SceneFrame::Support, SceneFrame::Camera, &mapped.model_from_camera),
         ],

@@ -16,8 +16,7 @@ pub(crate) use observation::{ObservationError, observation};
 pub(crate) use perception::{millis, object_info, perception_report};
 pub(crate) use plan::{failed_move, plan_report};
 pub(crate) use plan_request::{
-    MAX_HIDDEN_DENSITY_PER_M, PlanRequestError, check_plan, density_prior, engine_density, engine_strategy,
-    strategy,
+    MAX_HIDDEN_DENSITY_PER_M, PlanRequestError, check_plan, engine_density, engine_strategy, strategy,
 };
 pub(crate) use record::{Progress, plan_reply, scene_from_record, scene_record};
 pub(crate) use scene::{camera_intrinsics, isometry, pose3};

@@ -83,11 +83,6 @@ pub fn engine_density(per_m: Option<f32>) -> crate::planner::shelf::DensityPrior
     per_m.map_or(DensityPrior::Learnt, |d| DensityPrior::Fixed(f64::from(d)))
 }
 
-/// The engine's prior of unseen objects a (checked) plan request asks for.
-pub fn density_prior(request: &PlanRequest) -> crate::planner::shelf::DensityPrior {
-    engine_density(request.hidden_density_per_m)
-}
-
 /// The engine's strategy for a wire strategy and the horizon range `horizon..=max_horizon`.
 pub fn engine_strategy(
     strategy: rummage_schemas::plan::PlanStrategy,

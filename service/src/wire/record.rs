@@ -84,7 +84,7 @@ pub fn scene_from_record(record: &SceneRecord) -> Result<(EngineScene, Progress)
 pub fn plan_reply(id: &str, engine: &EngineScene, iteration: u64, plan: PlanReport) -> PlanReply {
     let world_from_support = engine
         .mapped()
-        .map_or_else(Isometry3::identity, |m| m.model_from_world.inverse());
+        .map_or_else(Isometry3::identity, Mapped::world_from_support);
     PlanReply {
         version: PROTOCOL_VERSION,
         scene: id.to_string(),

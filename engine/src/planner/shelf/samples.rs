@@ -6,12 +6,12 @@
 //! bottom corners raised by one and a half voxels (so the support it stands on does not
 //! hide it), each pulled half a voxel inwards.
 
-use super::geometry::Obb2;
+use super::geometry::{Obb2, Slab};
 use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::sample_set::SampleSet;
 use super::scene::{ShelfParams, ShelfScene};
 use super::shadow::Shadow;
-use crate::math::{Point2, Point3, Vector2};
+use crate::math::{Point2, Point3, Vector2, Vector3};
 use crate::perception::Rectangle;
 use crate::world::{UprightBox, VisibilityMap, VoxelState, WorldModel};
 
@@ -333,32 +333,6 @@ impl FreeColumns {
 /// front alone is shallower than what the earlier clouds marked occupied), metres.
 pub const BACK_REACH: f32 = 0.05;
 
-/// Whether `p` lies in `b` or in what `b` sweeps moving up to `reach` along `away` (unit,
-/// floor plane).
-fn swept_contains(b: &UprightBox, away: &Vector2, reach: f32, p: &Point3) -> bool {
-    let d = p - b.center;
-    if d.z.abs() > b.size.z / 2.0 {
-        return false;
-    }
-    let (s, c) = b.yaw.sin_cos();
-    let (pu, pv) = (c * d.x + s * d.y, -s * d.x + c * d.y);
-    let (du, dv) = (c * away.x + s * away.y, -s * away.x + c * away.y);
-    // Some t in [0, reach] with |pu - t du| <= hu and |pv - t dv| <= hv.
-    let (mut lo, mut hi) = (0.0f32, reach);
-    for (q, dq, h) in [(pu, du, b.size.x / 2.0), (pv, dv, b.size.y / 2.0)] {
-        if dq.abs() < 1e-6 {
-            if q.abs() > h {
-                return false;
-            }
-            continue;
-        }
-        let (t0, t1) = ((q - h) / dq, (q + h) / dq);
-        lo = lo.max(t0.min(t1));
-        hi = hi.min(t0.max(t1));
-    }
-    lo <= hi
-}
-
 /// Whether `p` lies under footprint `r`.
 fn under(r: &Rectangle, p: &Point2) -> bool {
     let (u, v) = r.axes();
@@ -476,21 +450,20 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
             ..*b
         })
         .collect();
+    // A voxel is a box's own when the segment from it [`BACK_REACH`] towards the camera
+    // (on the floor plane) meets the box: it lies in what the box sweeps moving away.
     let camera_xy = scene.model_from_camera.translation.vector.xy();
-    let away: Vec<Vector2> = grown
+    let owners: Vec<(Slab, Vector3)> = grown
         .iter()
         .map(|b| {
-            (b.center.xy().coords - camera_xy)
+            let away = (b.center.xy().coords - camera_xy)
                 .try_normalize(1e-6)
-                .unwrap_or_else(Vector2::y)
+                .unwrap_or_else(Vector2::y);
+            (Slab::from(b), Vector3::new(away.x, away.y, 0.0) * BACK_REACH)
         })
         .collect();
     let view = VisibilityMap::with_filter(world, &scene.model_from_camera, &scene.intrinsics, |c| {
-        c.z > res
-            && !grown
-                .iter()
-                .zip(&away)
-                .any(|(b, away)| swept_contains(b, away, BACK_REACH, c))
+        c.z > res && !owners.iter().any(|(slab, back)| slab.hit(c, &(c - back)))
     });
     let camera_from_model = scene.model_from_camera.inverse();
     let mut points = Vec::with_capacity(footprints.len());
