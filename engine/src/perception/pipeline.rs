@@ -12,7 +12,7 @@ use super::frame::SupportFrame;
 use super::objects::{ClusterShape, ObjectBox, fit_box, relate};
 use super::plane::Plane;
 use super::raw::RawCloud;
-use super::support::{find_support, find_walls};
+use super::support::{find_support, find_walls, remove_indices};
 use super::voxel::voxel_grid;
 use crate::math::{Point2, Point3, Vector3};
 
@@ -105,10 +105,8 @@ pub fn perceive_decoded(
     let in_support = |i: u32| frame.to_support(&points[i as usize]);
     let mut above = support.above.clone();
     let walls = find_walls(&points, &above, &support, config);
-    if !walls.is_empty() {
-        let mut on_walls: Vec<u32> = walls.iter().flat_map(|w| w.inliers.iter().copied()).collect();
-        on_walls.sort_unstable();
-        above.retain(|i| on_walls.binary_search(i).is_err());
+    for wall in &walls {
+        remove_indices(&mut above, &wall.inliers, points.len());
     }
     let t_plane = t1.elapsed();
 

@@ -25,6 +25,19 @@ pub struct Support {
     pub above: Vec<u32>,
 }
 
+/// Removes from `from` every index that `taken` holds (both index a cloud of `len` points),
+/// keeping the order: one pass over each and a flag per point, where searching a sorted
+/// `taken` for every index cost a quarter of a sim cloud's perception.
+pub(super) fn remove_indices(from: &mut Vec<u32>, taken: &[u32], len: usize) {
+    let mut gone = vec![false; len];
+    for &i in taken {
+        if let Some(flag) = gone.get_mut(i as usize) {
+            *flag = true;
+        }
+    }
+    from.retain(|&i| !gone.get(i as usize).copied().unwrap_or(false));
+}
+
 /// The frame, extent and standing points of `found`.
 fn support_of(
     points: &[Point3],
@@ -106,9 +119,7 @@ pub fn find_support(
         if support.above.len() >= config.min_cluster_points {
             return Ok(support);
         }
-        let mut taken = support.found.inliers.clone();
-        taken.sort_unstable();
-        remaining.retain(|i| taken.binary_search(i).is_err());
+        remove_indices(&mut remaining, &support.found.inliers, points.len());
         if largest
             .as_ref()
             .is_none_or(|l| support.found.inliers.len() > l.found.inliers.len())
@@ -161,9 +172,7 @@ pub fn find_walls(
             .iter()
             .filter(|&&i| wall.plane.distance(&points[i as usize]) < -config.plane.threshold)
             .count();
-        let mut taken = wall.inliers.clone();
-        taken.sort_unstable();
-        remaining.retain(|i| taken.binary_search(i).is_err());
+        remove_indices(&mut remaining, &wall.inliers, points.len());
         if wall.inliers.len() >= config.wall_min_points && behind * 20 <= support.found.inliers.len() {
             walls.push(wall.plane);
         }

@@ -9,7 +9,7 @@ use rummage_schemas::bus::{
 use rummage_schemas::plan::{MoveKind, PlanStatus};
 use rummage_schemas::study::SimOutcome;
 
-use super::camera::SimCamera;
+use super::camera::{Rendered, SimCamera};
 use super::robot::execute;
 use super::shelf::{SceneSpec, SimShelf};
 use crate::wire::{camera_intrinsics, isometry, pose3};
@@ -144,6 +144,28 @@ pub fn workspace(shelf: &SimShelf) -> WorkspaceBox {
     }
 }
 
+/// What `camera` sends of `shelf` as observation `sequence` (its noise drawn with `seed`):
+/// the rendered cloud with the camera's pose and pinhole and the shelf's workspace, and the
+/// rendering itself.
+pub fn observation(
+    camera: &SimCamera,
+    shelf: &SimShelf,
+    sequence: u64,
+    seed: u64,
+) -> (Rendered, ObservationPut) {
+    let rendered = camera.render(shelf, seed);
+    let observation = ObservationPut {
+        version: PROTOCOL_VERSION,
+        sequence,
+        stamp_ns: 0,
+        cloud: rendered.cloud.clone(),
+        world_from_camera: Some(pose3(&camera.world_from_camera)),
+        intrinsics: Some(camera_intrinsics(&camera.intrinsics())),
+        workspace: Some(workspace(shelf)),
+    };
+    (rendered, observation)
+}
+
 /// A closed loop on one shelf.
 #[derive(Debug)]
 pub struct Episode {
@@ -174,16 +196,12 @@ impl Episode {
             target_pixels: 0,
         };
         for iteration in 1..=self.config.max_iterations {
-            let rendered = camera.render(&self.shelf, self.config.seed.wrapping_add(u64::from(iteration)));
-            let observation = ObservationPut {
-                version: PROTOCOL_VERSION,
-                sequence: u64::from(iteration),
-                stamp_ns: 0,
-                cloud: rendered.cloud.clone(),
-                world_from_camera: Some(pose3(&camera.world_from_camera)),
-                intrinsics: Some(camera_intrinsics(&camera.intrinsics())),
-                workspace: Some(workspace(&self.shelf)),
-            };
+            let (rendered, observation) = observation(
+                &camera,
+                &self.shelf,
+                u64::from(iteration),
+                self.config.seed.wrapping_add(u64::from(iteration)),
+            );
             backend.know_target(&self.shelf.objects[target].pose());
             let reply = backend.observe_and_plan(observation.clone(), &self.config.request)?;
             end.iterations = iteration;

@@ -15,11 +15,11 @@ pub use camera::Rendered;
 #[cfg(test)]
 pub(crate) use camera::SAW_SHELF;
 pub use camera::SimCamera;
+pub(crate) use episode::workspace;
 pub use episode::{Episode, EpisodeConfig, EpisodeEnd, IterationLog, PlanBackend};
-pub(crate) use episode::{hidden_scene, workspace};
+pub use episode::{hidden_scene, observation};
 #[cfg(test)]
 pub(crate) use robot::execute;
 #[cfg(test)]
 pub(crate) use shelf::GAP;
-pub(crate) use shelf::SceneSpec;
-pub use shelf::{ShelfSize, SimObject, SimShelf, Solid};
+pub use shelf::{SceneSpec, ShelfSize, SimObject, SimShelf, Solid};

@@ -1,0 +1,130 @@
+//! Criterion benchmark of a steady-state iteration (issue 19's goal: at most 10 ms in the
+//! daemon): a fixed camera's next cloud of a simulated shelf, one object moved since the
+//! last one, observed and planned at H = 1 by the daemon's scene code (decode, perceive,
+//! integrate, sample, search, commit), beside the same with every cloud integrated in full
+//! and beside the belief strategy. Prints each stage's median after its group.
+#![allow(clippy::expect_used)] // fixed, valid inputs
+
+use std::time::{Duration, Instant};
+
+use criterion::{Criterion, criterion_group, criterion_main};
+use rummage_engine::scene::ObservationLimits;
+use rummage_schemas::bus::{ObservationPut, PlanRequest};
+use rummage_schemas::plan::PlanStrategy;
+use rummage_service::daemon::Scene;
+use rummage_service::math::Point2;
+use rummage_service::sim::{SceneSpec, SimCamera, SimShelf, hidden_scene, observation};
+
+/// The simulated scene (5 objects and the hidden target).
+const SEED: u64 = 1_050_031;
+
+/// How far the moved object goes, metres.
+const SHIFT: f32 = 0.15;
+
+/// The shelf with its first object (not the target) shifted sideways to a free place.
+fn one_moved(shelf: &SimShelf) -> SimShelf {
+    let target = shelf.target();
+    let mut moved = shelf.clone();
+    for i in (0..shelf.objects.len()).filter(|&i| Some(i) != target) {
+        let o = &shelf.objects[i];
+        for dx in [SHIFT, -SHIFT] {
+            let to = o.position + Point2::new(dx, 0.0).coords;
+            if shelf.is_free(i, to, o.yaw, 0.01) {
+                moved.objects[i].position = to;
+                return moved;
+            }
+        }
+    }
+    panic!("no object of scene {SEED} can move {SHIFT} m sideways");
+}
+
+/// Stage times of the iterations measured.
+#[derive(Default)]
+struct Stages {
+    perceive: Vec<Duration>,
+    map: Vec<Duration>,
+    sample: Vec<Duration>,
+    search: Vec<Duration>,
+    total: Vec<Duration>,
+}
+
+fn median(v: &mut [Duration]) -> f64 {
+    v.sort_unstable();
+    v.get(v.len() / 2).map_or(f64::NAN, |d| d.as_secs_f64() * 1e3)
+}
+
+impl Stages {
+    fn report(mut self, name: &str) {
+        if self.total.is_empty() {
+            return; // filtered out
+        }
+        println!(
+            "{name}: stage medians over {} iterations: perceive {:.2} ms, map {:.2} ms, sample {:.2} ms, \
+             search {:.2} ms, total {:.2} ms",
+            self.total.len(),
+            median(&mut self.perceive),
+            median(&mut self.map),
+            median(&mut self.sample),
+            median(&mut self.search),
+            median(&mut self.total),
+        );
+    }
+}
+
+fn steady(c: &mut Criterion) {
+    let spec = SceneSpec {
+        objects: 5,
+        ..SceneSpec::default()
+    };
+    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
+    let before = hidden_scene(&spec, &camera, SEED).expect("a scene");
+    let after = one_moved(&before);
+    // Two frames of each state, their noise drawn apart: the cycle A, B, A', B' moves one
+    // object between every two clouds.
+    let frames: Vec<ObservationPut> = [(&before, 1), (&after, 2), (&before, 3), (&after, 4)]
+        .into_iter()
+        .map(|(shelf, seed)| observation(&camera, shelf, 0, seed).1)
+        .collect();
+    let mut group = c.benchmark_group("steady_state_iteration_5_objects");
+    group.sample_size(20);
+    for (name, strategy, incremental) in [
+        ("H = 1, by tiles", PlanStrategy::Adaptive, true),
+        ("H = 1, in full", PlanStrategy::Adaptive, false),
+        ("belief, by tiles", PlanStrategy::Belief, true),
+    ] {
+        let mut request = PlanRequest::for_target(spec.target_size.into());
+        request.target.colour = Some(spec.target_colour);
+        request.strategy = strategy;
+        request.max_horizon = 1;
+        let limits = ObservationLimits {
+            incremental,
+            ..ObservationLimits::default()
+        };
+        let mut scene = Scene::new("steady");
+        let mut sequence = 0u64;
+        let mut stages = Stages::default();
+        let mut iterate = |stages: &mut Stages| {
+            sequence += 1;
+            let mut put = frames[(sequence % 4) as usize].clone();
+            put.sequence = sequence;
+            let started = Instant::now();
+            let observed = scene.observe(&put, &limits, Duration::MAX).expect("observes");
+            let plan = scene.plan_job(&request).expect("plans").run();
+            let total = started.elapsed();
+            scene.commit_plan(&plan, total.as_secs_f64() * 1e3, Some(&observed));
+            stages.perceive.push(observed.perceive_time);
+            stages.map.push(observed.map_time);
+            stages.sample.push(plan.sample_time);
+            stages.search.push(plan.plan_time);
+            stages.total.push(total);
+        };
+        // The first cloud frames the scene; the second is the first steady one.
+        iterate(&mut Stages::default());
+        group.bench_function(name, |b| b.iter(|| iterate(&mut stages)));
+        stages.report(name);
+    }
+    group.finish();
+}
+
+criterion_group!(benches, steady);
+criterion_main!(benches);
