@@ -2,7 +2,8 @@
 //! daemon): a fixed camera's next cloud of a simulated shelf, one object moved since the
 //! last one, observed and planned at H = 1 by the daemon's scene code (decode, perceive,
 //! integrate, sample, search, commit), beside the same with every cloud integrated in full
-//! and beside the belief strategy. Prints each stage's median after its group.
+//! and beside the belief strategy; and the perception of that cloud alone, its support
+//! and walls searched or refined from the cloud before. Prints each stage's median.
 #![allow(clippy::expect_used)] // fixed, valid inputs
 
 use std::time::{Duration, Instant};
@@ -14,6 +15,7 @@ use rummage_schemas::plan::PlanStrategy;
 use rummage_service::daemon::Scene;
 use rummage_service::math::Point2;
 use rummage_service::sim::{SceneSpec, SimCamera, SimShelf, hidden_scene, observation};
+use rummage_service::wire::raw_cloud;
 
 /// The simulated scene (5 objects and the hidden target).
 const SEED: u64 = 1_050_031;
@@ -126,5 +128,63 @@ fn steady(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, steady);
+/// Perception alone of the moved frame: searched, and given the planes of the frame before
+/// it (what a steady-state cloud does), with each stage's median.
+fn perception(c: &mut Criterion) {
+    use rummage_service::perception::{
+        PerceptionConfig, Workspace, decode, perceive_decoded, perceive_tracked,
+    };
+    let spec = SceneSpec {
+        objects: 5,
+        ..SceneSpec::default()
+    };
+    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
+    let before = hidden_scene(&spec, &camera, SEED).expect("a scene");
+    let after = one_moved(&before);
+    let (_, first) = observation(&camera, &before, 1, 1);
+    let (_, next) = observation(&camera, &after, 2, 2);
+    let workspace = first
+        .workspace
+        .clone()
+        .expect("the simulator sends its workspace");
+    let config = PerceptionConfig {
+        workspace: Workspace::Box {
+            min: workspace.min.into(),
+            max: workspace.max.into(),
+        },
+        world_from_camera: Some(camera.world_from_camera),
+        ..PerceptionConfig::default()
+    };
+    let decoded = |put: &ObservationPut| decode(raw_cloud(&put.cloud), 5_000_000).expect("decodes");
+    let last = perceive_decoded(&decoded(&first), &config).expect("perceives");
+    let cloud = decoded(&next);
+    let mut group = c.benchmark_group("steady_state_perception_5_objects");
+    group.sample_size(30);
+    for (name, tracks) in [("searched", None), ("tracked", Some(&last.tracks))] {
+        let mut stages: Vec<[Duration; 6]> = Vec::new();
+        group.bench_function(name, |b| {
+            b.iter(|| {
+                let p = perceive_tracked(&cloud, &config, tracks).expect("perceives");
+                let t = p.timings;
+                stages.push([t.crop, t.plane, t.downsample, t.cluster, t.boxes, t.total]);
+            })
+        });
+        if !stages.is_empty() {
+            let column = |k: usize| median(&mut stages.iter().map(|s| s[k]).collect::<Vec<_>>());
+            println!(
+                "{name}: stage medians: crop {:.2}, plane and walls {:.2}, downsample {:.2}, cluster {:.2}, \
+                 boxes {:.2}, total {:.2} ms (decoded points)",
+                column(0),
+                column(1),
+                column(2),
+                column(3),
+                column(4),
+                column(5),
+            );
+        }
+    }
+    group.finish();
+}
+
+criterion_group!(benches, steady, perception);
 criterion_main!(benches);

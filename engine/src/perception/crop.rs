@@ -29,13 +29,15 @@ pub fn crop(
                 });
             }
             let pose = world_from_camera.copied().unwrap_or_else(Isometry3::identity);
+            // The rotation as a matrix, once: a quaternion applied per point costs more.
+            let (rotation, translation) = (pose.rotation.to_rotation_matrix(), pose.translation.vector);
             (0..cloud.points.len() as u32)
                 .filter(|&i| {
                     let p = cloud.points[i as usize];
                     if !p.x.is_finite() {
                         return false;
                     }
-                    let q = pose * p;
+                    let q = rotation * p + translation;
                     (0..3).all(|k| q[k] >= min[k] && q[k] <= max[k])
                 })
                 .collect()

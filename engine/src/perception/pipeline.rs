@@ -10,7 +10,7 @@ use super::crop::crop;
 use super::error::PerceptionError;
 use super::frame::SupportFrame;
 use super::objects::{ClusterShape, ObjectBox, fit_box, relate};
-use super::plane::Plane;
+use super::plane::{Plane, PlaneTracks};
 use super::raw::RawCloud;
 use super::support::{find_support, find_walls, remove_indices};
 use super::voxel::voxel_grid;
@@ -60,6 +60,10 @@ pub struct Perception {
     pub walls: Vec<Plane>,
     /// The objects, left to right.
     pub objects: Vec<ObjectBox>,
+    /// The support and the walls, for the same camera's next cloud.
+    pub tracks: PlaneTracks,
+    /// Whether the support and the walls are the tracked ones refined (no RANSAC search).
+    pub tracked: bool,
     /// Per-stage times.
     pub timings: StageTimings,
 }
@@ -91,6 +95,17 @@ pub fn perceive_decoded(
     cloud: &CameraCloud,
     config: &PerceptionConfig,
 ) -> Result<Perception, PerceptionError> {
+    perceive_tracked(cloud, config, None)
+}
+
+/// Runs perception on decoded camera-frame points; with `last` (the planes of the same
+/// camera's previous cloud), the support and the walls are checked and refined from those
+/// (RANSAC runs only when one no longer holds).
+pub fn perceive_tracked(
+    cloud: &CameraCloud,
+    config: &PerceptionConfig,
+    last: Option<&PlaneTracks>,
+) -> Result<Perception, PerceptionError> {
     let t0 = Instant::now();
     let cropped = crop(cloud, &config.workspace, config.world_from_camera.as_ref())?;
     let t_crop = t0.elapsed();
@@ -100,11 +115,24 @@ pub fn perceive_decoded(
     // below are into `points` unless named pixels.
     let points: Vec<Point3> = cropped.iter().map(|&p| cloud.points[p as usize]).collect();
     let all: Vec<u32> = (0..points.len() as u32).collect();
-    let support = find_support(&points, &all, &up_in_camera(config), config)?;
+    let support = find_support(
+        &points,
+        &all,
+        &up_in_camera(config),
+        config,
+        last.map(|l| &l.support),
+    )?;
     let (frame, extent) = (support.frame, support.extent);
     let in_support = |i: u32| frame.to_support(&points[i as usize]);
     let mut above = support.above.clone();
-    let walls = find_walls(&points, &above, &support, config);
+    // Walls are tracked only on a tracked support (the frame they were found in).
+    let wall_tracks = last.filter(|_| support.found.tracked).map(|l| l.walls.as_slice());
+    let (walls, walls_tracked) = find_walls(&points, &above, &support, config, wall_tracks);
+    let tracked = support.found.tracked && walls_tracked;
+    let tracks = PlaneTracks {
+        support: support.found.track,
+        walls: walls.iter().map(|w| w.track).collect(),
+    };
     for wall in &walls {
         remove_indices(&mut above, &wall.inliers, points.len());
     }
@@ -207,6 +235,8 @@ pub fn perceive_decoded(
         extent,
         walls: walls.iter().map(|w| w.plane).collect(),
         objects,
+        tracks,
+        tracked,
         timings: StageTimings {
             crop: t_crop,
             plane: t_plane,

@@ -23,6 +23,11 @@ impl Plane {
         self.normal.dot(&p.coords) + self.offset
     }
 
+    /// Its point nearest the camera (the origin).
+    pub fn point(&self) -> Point3 {
+        Point3::from(self.normal * -self.offset)
+    }
+
     /// The plane through three points, oriented towards the camera at the origin.
     fn through(a: &Point3, b: &Point3, c: &Point3) -> Option<Self> {
         let n = (b - a).cross(&(c - a));
@@ -132,10 +137,52 @@ pub struct FoundPlane {
     pub plane: Plane,
     /// Indices of its inliers.
     pub inliers: Vec<u32>,
+    /// The plane as the next cloud of the same camera may check it.
+    pub track: PlaneTrack,
+    /// Whether it was refined from an earlier cloud's plane ([`PlaneTrack`]) rather than
+    /// found by RANSAC.
+    pub tracked: bool,
+}
+
+/// A plane of an earlier cloud of the same camera (camera frame), and the share of the
+/// RANSAC sample that lay on it then. A fixed camera sees its support and walls where they
+/// were: the next cloud checks the plane on its own sample and, when it still holds,
+/// refines it instead of drawing hypotheses.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlaneTrack {
+    /// The plane.
+    pub plane: Plane,
+    /// Share of its sample within the threshold when it was found (0 to 1).
+    pub share: f32,
+}
+
+/// The planes of one cloud that the next cloud of the same camera checks first: the
+/// support and the walls.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlaneTracks {
+    /// The support.
+    pub support: PlaneTrack,
+    /// The walls.
+    pub walls: Vec<PlaneTrack>,
+}
+
+/// A tracked plane holds when at least this share of what lay on it then lies on it now
+/// (an object moved changes a few percent; a camera moved, most).
+pub const TRACK_HOLDS: f32 = 0.9;
+
+/// Share of `scored` within `threshold` of `plane`.
+fn share_on(plane: &Plane, scored: &[Point3], threshold: f32) -> f32 {
+    let on = scored
+        .iter()
+        .filter(|p| plane.distance(p).abs() < threshold)
+        .count();
+    on as f32 / scored.len().max(1) as f32
 }
 
 /// Best plane by RANSAC over `candidates` (indices into `points`) whose normal passes
-/// `accept`, refined twice by least squares over all of `candidates`.
+/// `accept`, refined twice by least squares over all of `candidates`. With `track`, the
+/// earlier plane is checked on the sample first and, when it holds ([`TRACK_HOLDS`]),
+/// refined the same way in place of the hypotheses.
 pub(super) fn ransac(
     points: &[Point3],
     candidates: &[u32],
@@ -143,6 +190,7 @@ pub(super) fn ransac(
     config: &super::config::PlaneConfig,
     rng: &mut ChaCha8Rng,
     level: Option<&Vector3>,
+    track: Option<&PlaneTrack>,
 ) -> Option<FoundPlane> {
     if candidates.len() < 3 {
         return None;
@@ -151,14 +199,45 @@ pub(super) fn ransac(
         .into_iter()
         .map(|i| points[candidates[i] as usize])
         .collect();
-    if let Some(up) = level {
-        return level_plane(points, candidates, &scored, up, config, rng);
-    }
-    let mut plane = most_supported(&scored, config, || {
-        let pick = |rng: &mut ChaCha8Rng| scored[rng.random_range(0..scored.len())];
-        let (a, b, c) = (pick(rng), pick(rng), pick(rng));
-        Plane::through(&a, &b, &c).filter(|plane| accept(&plane.normal))
-    })?;
+    let held = track
+        .filter(|t| {
+            accept(&t.plane.normal) && share_on(&t.plane, &scored, config.threshold) >= TRACK_HOLDS * t.share
+        })
+        .map(|t| t.plane);
+    let found = match level {
+        Some(up) => level_plane(points, candidates, &scored, up, config, rng, held),
+        None => general_plane(points, candidates, &scored, accept, config, rng, held),
+    };
+    found.map(|(plane, inliers)| FoundPlane {
+        plane,
+        inliers,
+        track: PlaneTrack {
+            plane,
+            share: share_on(&plane, &scored, config.threshold),
+        },
+        tracked: held.is_some(),
+    })
+}
+
+/// A plane of any orientation `accept` takes: `held`, or the best of the hypotheses, then
+/// refined; with its inliers among `candidates`.
+fn general_plane(
+    points: &[Point3],
+    candidates: &[u32],
+    scored: &[Point3],
+    accept: &dyn Fn(&Vector3) -> bool,
+    config: &super::config::PlaneConfig,
+    rng: &mut ChaCha8Rng,
+    held: Option<Plane>,
+) -> Option<(Plane, Vec<u32>)> {
+    let mut plane = match held {
+        Some(plane) => plane,
+        None => most_supported(scored, config, || {
+            let pick = |rng: &mut ChaCha8Rng| scored[rng.random_range(0..scored.len())];
+            let (a, b, c) = (pick(rng), pick(rng), pick(rng));
+            Plane::through(&a, &b, &c).filter(|plane| accept(&plane.normal))
+        })?,
+    };
     // Refine on the scored sample (thousands of points fix a plane well), then take every
     // inlier of the whole candidate set once, and fit those (strided) for the final plane.
     for _ in 0..2 {
@@ -207,7 +286,7 @@ pub(super) fn ransac(
         band = (2.5 * rms).clamp(0.002, config.threshold);
         plane = refined;
     }
-    Some(FoundPlane { plane, inliers })
+    Some((plane, inliers))
 }
 
 /// Of `config.iterations` hypotheses (`None`: a draw that makes none), the first plane with
@@ -233,8 +312,9 @@ fn most_supported(
     best.map(|(plane, _)| plane)
 }
 
-/// [`ransac`] for a plane whose normal is known (`up`, from the camera pose): one point per
-/// hypothesis, and only the height refined (the mean of the inliers', twice).
+/// [`ransac`] for a plane whose normal is known (`up`, from the camera pose): `held` (at
+/// its height, with that normal) or one point per hypothesis, and only the height refined
+/// (the mean of the inliers', twice).
 fn level_plane(
     points: &[Point3],
     candidates: &[u32],
@@ -242,10 +322,14 @@ fn level_plane(
     up: &Vector3,
     config: &super::config::PlaneConfig,
     rng: &mut ChaCha8Rng,
-) -> Option<FoundPlane> {
-    let mut plane = most_supported(scored, config, || {
-        Some(Plane::oriented(*up, &scored[rng.random_range(0..scored.len())]))
-    })?;
+    held: Option<Plane>,
+) -> Option<(Plane, Vec<u32>)> {
+    let mut plane = match held {
+        Some(plane) => Plane::oriented(*up, &plane.point()),
+        None => most_supported(scored, config, || {
+            Some(Plane::oriented(*up, &scored[rng.random_range(0..scored.len())]))
+        })?,
+    };
     let mut band = config.threshold;
     for _ in 0..2 {
         let near: Vec<f32> = scored
@@ -266,5 +350,5 @@ fn level_plane(
         .copied()
         .filter(|&i| plane.distance(&points[i as usize]).abs() < config.threshold)
         .collect();
-    Some(FoundPlane { plane, inliers })
+    Some((plane, inliers))
 }

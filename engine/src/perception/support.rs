@@ -9,7 +9,7 @@ use rand_chacha::ChaCha8Rng;
 use super::config::PerceptionConfig;
 use super::error::PerceptionError;
 use super::frame::SupportFrame;
-use super::plane::{FoundPlane, ransac};
+use super::plane::{FoundPlane, PlaneTrack, ransac};
 use crate::math::{Point2, Point3, Vector3};
 
 /// The support plane, its frame, and the points standing on it.
@@ -87,12 +87,17 @@ fn support_of(
 /// Finds the support: the largest up-facing plane that has objects standing on it, trying
 /// up to `candidates` planes (each found after removing the previous one's inliers, which
 /// then count as objects on none); the largest plane if none has.
+///
+/// With `track` (the support of the same camera's last cloud), the first plane is that one
+/// refined when it still holds, RANSAC's otherwise.
 pub fn find_support(
     points: &[Point3],
     candidates: &[u32],
     up: &Vector3,
     config: &PerceptionConfig,
+    track: Option<&PlaneTrack>,
 ) -> Result<Support, PerceptionError> {
+    let mut track = track;
     let plane_config = &config.plane;
     let max_tilt_deg = if config.world_from_camera.is_some() {
         plane_config.max_tilt_known_up_deg.min(plane_config.max_tilt_deg)
@@ -108,7 +113,15 @@ pub fn find_support(
     let mut largest: Option<Support> = None;
     // Planes come largest first, so the first one with objects on it is the support.
     for _ in 0..plane_config.candidates.max(1) {
-        let Some(plane) = ransac(points, &remaining, &accept, plane_config, &mut rng, level) else {
+        let Some(plane) = ransac(
+            points,
+            &remaining,
+            &accept,
+            plane_config,
+            &mut rng,
+            level,
+            track.take(),
+        ) else {
             break;
         };
         if plane.inliers.len() < plane_config.min_inliers {
@@ -138,12 +151,17 @@ pub fn find_support(
 /// edge are searched, so objects in the middle never look like walls; a plane there is a
 /// wall when it has at least `wall_min_points` inliers and under 5% of the support lies
 /// behind it. Each wall takes every point of `above` within twice the inlier threshold.
+///
+/// With `tracks` (the walls of the same camera's last cloud), those walls refined, when
+/// every one of them still holds and still passes as a wall; the search otherwise. Returns
+/// the walls and whether they are the tracked ones.
 pub fn find_walls(
     points: &[Point3],
     above: &[u32],
     support: &Support,
     config: &PerceptionConfig,
-) -> Vec<FoundPlane> {
+    tracks: Option<&[PlaneTrack]>,
+) -> (Vec<FoundPlane>, bool) {
     let (lo, hi) = support.extent;
     let band = config.wall_band;
     let near_edge: Vec<u32> = above
@@ -154,39 +172,74 @@ pub fn find_walls(
             p.x < lo.x + band || p.x > hi.x - band || p.y > hi.y - band
         })
         .collect();
-    let up = support.found.plane.normal;
-    let accept = |n: &Vector3| n.dot(&up).abs() < 20f32.to_radians().sin();
-    let mut rng = ChaCha8Rng::seed_from_u64(config.plane.seed ^ 0x5741_4C4C);
-    let mut remaining = near_edge;
-    let mut walls = Vec::new();
-    for _ in 0..6 {
-        if remaining.len() < config.wall_min_points || walls.len() == 3 {
-            break;
-        }
-        let Some(wall) = ransac(points, &remaining, &accept, &config.plane, &mut rng, None) else {
-            break;
-        };
-        let behind = support
-            .found
-            .inliers
-            .iter()
-            .filter(|&&i| wall.plane.distance(&points[i as usize]) < -config.plane.threshold)
-            .count();
-        remove_indices(&mut remaining, &wall.inliers, points.len());
-        if wall.inliers.len() >= config.wall_min_points && behind * 20 <= support.found.inliers.len() {
-            walls.push(wall.plane);
-        }
-    }
+    let tracked =
+        tracks.and_then(|tracks| walls_among(points, near_edge.clone(), support, config, Some(tracks)));
+    let from_tracks = tracked.is_some();
+    let walls = tracked
+        .or_else(|| walls_among(points, near_edge, support, config, None))
+        .unwrap_or_default();
     let reach = 2.0 * config.plane.threshold;
-    walls
+    let walls = walls
         .into_iter()
-        .map(|plane| FoundPlane {
-            plane,
+        .map(|wall| FoundPlane {
             inliers: above
                 .iter()
                 .copied()
-                .filter(|&i| plane.distance(&points[i as usize]).abs() < reach)
+                .filter(|&i| wall.plane.distance(&points[i as usize]).abs() < reach)
                 .collect(),
+            ..wall
         })
-        .collect()
+        .collect();
+    (walls, from_tracks)
+}
+
+/// The walls among `remaining` (see [`find_walls`]): searched, or with `tracks` those
+/// walls refined, `None` when one of them no longer holds or passes.
+fn walls_among(
+    points: &[Point3],
+    mut remaining: Vec<u32>,
+    support: &Support,
+    config: &PerceptionConfig,
+    tracks: Option<&[PlaneTrack]>,
+) -> Option<Vec<FoundPlane>> {
+    let up = support.found.plane.normal;
+    let accept = |n: &Vector3| n.dot(&up).abs() < 20f32.to_radians().sin();
+    let mut rng = ChaCha8Rng::seed_from_u64(config.plane.seed ^ 0x5741_4C4C);
+    let mut walls = Vec::new();
+    let tries = tracks.map_or(6, <[PlaneTrack]>::len);
+    for k in 0..tries {
+        if remaining.len() < config.wall_min_points || walls.len() == 3 {
+            if tracks.is_some() {
+                return None;
+            }
+            break;
+        }
+        let track = tracks.map(|t| &t[k]);
+        let found = ransac(points, &remaining, &accept, &config.plane, &mut rng, None, track);
+        let Some(wall) = found.filter(|w| w.tracked == track.is_some()) else {
+            if tracks.is_some() {
+                return None;
+            }
+            break;
+        };
+        remove_indices(&mut remaining, &wall.inliers, points.len());
+        // The support behind it is counted only for a plane large enough to be a wall, and
+        // not again for a tracked wall (it passed when it was found, and has barely moved).
+        let is_wall = wall.inliers.len() >= config.wall_min_points
+            && (wall.tracked || {
+                let behind = support
+                    .found
+                    .inliers
+                    .iter()
+                    .filter(|&&i| wall.plane.distance(&points[i as usize]) < -config.plane.threshold)
+                    .count();
+                behind * 20 <= support.found.inliers.len()
+            });
+        if is_wall {
+            walls.push(wall);
+        } else if tracks.is_some() {
+            return None;
+        }
+    }
+    Some(walls)
 }

@@ -48,7 +48,9 @@ pub struct ObservationLimits {
     /// Range of the automatic workspace, metres.
     pub max_range: f32,
     /// A later cloud from the same camera integrates only the tiles whose depth changed
-    /// and those a reported move touched (true); false: every cloud in full.
+    /// and those a reported move touched, and its perception refines the support and walls
+    /// of the camera's last cloud where they still hold (true); false: every cloud in full,
+    /// its planes searched by RANSAC.
     pub incremental: bool,
 }
 

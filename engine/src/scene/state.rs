@@ -9,11 +9,13 @@ use super::job::{PlanJob, PlanSettings};
 use super::observe::{Integrated, Observation, ObservationLimits, SequenceRule};
 use crate::math::{Isometry3, Point2, Point3, Vector3};
 use crate::perception::{
-    Intrinsics, ObjectBox, PerceptionConfig, Workspace, decode, estimate_intrinsics, perceive_decoded,
+    CameraCloud, Intrinsics, ObjectBox, PerceptionConfig, PlaneTracks, Workspace, decode,
+    estimate_intrinsics, perceive_tracked,
 };
 use crate::planner::shelf::{DensityEvidence, DensityPrior, FailedMove, hidden_floor_m2};
 use crate::world::{
     Changes, DepthReference, SensorModel, UprightBox, WorldModel, frame_of, integrate, integrate_tiles,
+    same_pose,
 };
 
 /// Failed moves a scene remembers (the oldest are forgotten first).
@@ -70,10 +72,41 @@ pub struct Scene {
     /// The boxes moves have touched since the latest observation (where they were and
     /// where they went): their tiles are integrated again whatever the depth says.
     pub(super) moved: Vec<UprightBox>,
+    /// The support and the walls the latest camera saw, with that camera: its next cloud
+    /// checks them before any RANSAC search (not stored: after a restore the next cloud
+    /// searches).
+    planes: Option<CameraPlanes>,
     /// The first cloud's hidden floor and objects, and its support extent, whose floor is
     /// looked at again at plan time (not stored: after a restore it starts again at the
     /// next cloud).
     density: Option<(DensityEvidence, (Point2, Point2))>,
+}
+
+/// The planes one camera saw, and that camera: its pose as the observation gave it, its
+/// pinhole and its image size.
+#[derive(Debug, Clone)]
+struct CameraPlanes {
+    tracks: PlaneTracks,
+    world_from_camera: Option<Isometry3>,
+    intrinsics: Intrinsics,
+    size: (usize, usize),
+}
+
+impl CameraPlanes {
+    /// Whether `cloud`, seen from `world_from_camera` through `k`, comes from this camera.
+    fn same_camera(
+        &self,
+        world_from_camera: Option<&Isometry3>,
+        k: &Intrinsics,
+        cloud: &CameraCloud,
+    ) -> bool {
+        let pose = match (&self.world_from_camera, world_from_camera) {
+            (Some(a), Some(b)) => same_pose(a, b),
+            (None, None) => true,
+            _ => false,
+        };
+        pose && *k == self.intrinsics && (cloud.width, cloud.height) == self.size
+    }
 }
 
 /// `support_from_camera` of a later cloud re-expressed in the model frame: the objects'
@@ -148,6 +181,7 @@ impl Scene {
             observations,
             last_sequence,
             reference: None,
+            planes: None,
             moved: Vec::new(),
             density: None,
         }
@@ -196,13 +230,25 @@ impl Scene {
         };
         let perceive_started = Instant::now();
         let cloud = decode(obs.cloud.clone(), limits.max_points)?;
-        let perception = perceive_decoded(&cloud, &config)?;
-        let perceive_time = perceive_started.elapsed();
-        let map_started = Instant::now();
         let k = obs
             .intrinsics
             .or_else(|| estimate_intrinsics(&cloud))
             .unwrap_or(Intrinsics::KINECT);
+        // A fixed camera's support and walls are where they were: checked first.
+        let last = self
+            .planes
+            .as_ref()
+            .filter(|p| limits.incremental && p.same_camera(obs.world_from_camera.as_ref(), &k, &cloud))
+            .map(|p| &p.tracks);
+        let perception = perceive_tracked(&cloud, &config, last)?;
+        let perceive_time = perceive_started.elapsed();
+        let map_started = Instant::now();
+        let planes = CameraPlanes {
+            tracks: perception.tracks.clone(),
+            world_from_camera: obs.world_from_camera,
+            intrinsics: k,
+            size: (cloud.width, cloud.height),
+        };
         let pose = obs.world_from_camera.unwrap_or_else(Isometry3::identity);
         let objects = perception.objects.len() as u32;
         let sensor = SensorModel::default();
@@ -261,6 +307,7 @@ impl Scene {
             let evidence = DensityEvidence::first(hidden_floor_m2(&m.world, &m.extent), m.objects.len());
             self.density = Some((evidence, m.extent));
         }
+        self.planes = Some(planes);
         self.observations += 1;
         self.last_sequence = Some(obs.sequence);
         Ok(Integrated {

@@ -21,6 +21,7 @@ pub use mapping::{MapError, SceneFrame, frame_of, map_clouds, scene_frame};
 pub use model::{MAX_VOXELS, VoxelKey, WorldModel};
 pub use octomap::{OctomapCounts, OctomapError, read_octomap_counts, write_octomap};
 pub use pcd::write_voxel_pcd;
+pub(crate) use reference::same_pose;
 pub use reference::{DepthReference, TileMask};
 pub use region::UprightBox;
 pub use snapshot::WorldParts;

@@ -107,7 +107,8 @@ pub struct DepthReference {
     depth: Vec<f32>,
 }
 
-fn same_pose(a: &Isometry3, b: &Isometry3) -> bool {
+/// Whether two camera poses are the same within [`SAME_POSE`] (metres and radians).
+pub(crate) fn same_pose(a: &Isometry3, b: &Isometry3) -> bool {
     let d = a.inverse() * b;
     d.translation.vector.norm() < SAME_POSE && d.rotation.angle() < SAME_POSE
 }

@@ -209,7 +209,8 @@ pub struct SimStudyArgs {
     #[arg(long)]
     pub per_scene: bool,
     /// Integrate every cloud in full, not only the image tiles that changed since the
-    /// camera's last cloud (to compare the two; the daemon integrates incrementally).
+    /// camera's last cloud, and search every cloud's support and walls by RANSAC instead of
+    /// refining the last cloud's (to compare the two; the daemon does both incrementally).
     #[arg(long)]
     pub full_integration: bool,
 }

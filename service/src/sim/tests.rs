@@ -465,3 +465,65 @@ fn issue_15_a_runs_outcome_is_typed_and_named_as_before() {
         );
     }
 }
+
+/// A fixed camera's next cloud (one object moved) refines the support and the walls of
+/// its last cloud instead of searching them: the planes and the objects come out as the
+/// search finds them, within a millimetre. Another camera's cloud given those planes
+/// searches, and perceives exactly what it perceives without them.
+#[test]
+fn issue_19_a_fixed_cameras_next_cloud_refines_its_last_support_and_walls() {
+    use crate::perception::{Plane, perceive_decoded, perceive_tracked};
+    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
+    let spec = SceneSpec {
+        objects: 5,
+        ..SceneSpec::default()
+    };
+    let shelf = hidden_scene(&spec, &camera, 1050031).expect("the scene draws");
+    let mut moved = shelf.clone();
+    let (i, to) = (0..shelf.objects.len())
+        .filter(|&i| !shelf.objects[i].is_target)
+        .flat_map(|i| [0.15, -0.15].map(|dx| (i, shelf.objects[i].position + Vector3::x().xy() * dx)))
+        .find(|&(i, to)| shelf.is_free(i, to, shelf.objects[i].yaw, 0.01))
+        .expect("an object can move 15 cm sideways");
+    moved.objects[i].position = to;
+    let first = camera.render(&shelf, 1);
+    let (cloud, config) = cloud_and_config(&camera, &shelf, &first);
+    let last = perceive_decoded(&cloud, &config).expect("perception");
+    assert!(!last.tracked);
+    assert!(!last.walls.is_empty(), "the shelf's walls are seen");
+
+    let next = camera.render(&moved, 2);
+    let (cloud, config) = cloud_and_config(&camera, &moved, &next);
+    let tracked = perceive_tracked(&cloud, &config, Some(&last.tracks)).expect("perception");
+    let searched = perceive_decoded(&cloud, &config).expect("perception");
+    assert!(tracked.tracked, "the support and the walls still hold");
+    let close = |a: &Plane, b: &Plane| {
+        let angle = a.normal.angle(&b.normal).to_degrees();
+        let offset = (a.offset - b.offset).abs();
+        assert!(
+            angle < 0.2 && offset < 0.001,
+            "planes {angle}° and {offset} m apart"
+        );
+    };
+    close(&tracked.support, &searched.support);
+    assert_eq!(tracked.walls.len(), searched.walls.len());
+    for (a, b) in tracked.walls.iter().zip(&searched.walls) {
+        close(a, b);
+    }
+    assert_eq!(tracked.objects.len(), searched.objects.len());
+    for (a, b) in tracked.objects.iter().zip(&searched.objects) {
+        assert!((a.center - b.center).norm() < 0.001, "{a:?} against {b:?}");
+    }
+
+    // Another camera: the last planes do not hold, and the search runs as without them.
+    let other = SimCamera::in_front(0.7, 0.45, 35.0);
+    let seen = other.render(&moved, 3);
+    let (cloud, config) = cloud_and_config(&other, &moved, &seen);
+    let given = perceive_tracked(&cloud, &config, Some(&last.tracks)).expect("perception");
+    let without = perceive_decoded(&cloud, &config).expect("perception");
+    assert!(!given.tracked);
+    assert_eq!(
+        (&given.support, &given.walls, &given.objects),
+        (&without.support, &without.walls, &without.objects)
+    );
+}
