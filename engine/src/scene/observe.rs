@@ -80,4 +80,7 @@ pub struct Integrated {
     pub perceive_time: Duration,
     /// Framing the cloud and integrating it into the world model.
     pub map_time: Duration,
+    /// Whether perception refined the support and walls of the same camera's last cloud
+    /// instead of searching them.
+    pub planes_tracked: bool,
 }

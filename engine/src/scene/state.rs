@@ -241,6 +241,7 @@ impl Scene {
             .filter(|p| limits.incremental && p.same_camera(obs.world_from_camera.as_ref(), &k, &cloud))
             .map(|p| &p.tracks);
         let perception = perceive_tracked(&cloud, &config, last)?;
+        let planes_tracked = perception.tracked;
         let perceive_time = perceive_started.elapsed();
         let map_started = Instant::now();
         let planes = CameraPlanes {
@@ -316,6 +317,7 @@ impl Scene {
             changed,
             perceive_time,
             map_time: map_started.elapsed(),
+            planes_tracked,
         })
     }
 

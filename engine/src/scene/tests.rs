@@ -6,7 +6,7 @@ use crate::math::{Isometry3, Point2, Point3};
 use crate::perception::{Intrinsics, XyzRgbCloud};
 use crate::testing::scene::{Solid, block, board, camera, render};
 
-use super::{ObjectMove, Observation, ObservationLimits, Scene};
+use super::{Integrated, ObjectMove, Observation, ObservationLimits, Scene};
 
 const W: u32 = 320;
 const H: u32 = 240;
@@ -36,11 +36,21 @@ fn shelf(left_x: f32) -> Vec<Solid> {
 }
 
 fn observe(scene: &mut Scene, cloud: &XyzRgbCloud, sequence: u64, incremental: bool) {
+    observe_from(scene, cloud, &pose(), sequence, incremental);
+}
+
+fn observe_from(
+    scene: &mut Scene,
+    cloud: &XyzRgbCloud,
+    world_from_camera: &Isometry3,
+    sequence: u64,
+    incremental: bool,
+) -> Integrated {
     let obs = Observation {
         sequence,
         sequence_rule: Default::default(),
         cloud: cloud.raw(),
-        world_from_camera: Some(pose()),
+        world_from_camera: Some(*world_from_camera),
         intrinsics: Some(pinhole()),
         workspace: None,
     };
@@ -48,7 +58,39 @@ fn observe(scene: &mut Scene, cloud: &XyzRgbCloud, sequence: u64, incremental: b
         incremental,
         ..ObservationLimits::default()
     };
-    scene.observe(&obs, &limits).unwrap();
+    scene.observe(&obs, &limits).unwrap()
+}
+
+/// Only the same camera's next cloud refines the planes of its last one: a cloud from
+/// another pose searches them (and its own next cloud then tracks those), and so does every
+/// cloud when later clouds are integrated in full.
+#[test]
+fn issue_19_only_the_same_cameras_next_cloud_tracks_its_planes() {
+    let other = camera(Point3::new(0.05, -0.55, 0.5), 35.0, 0.0);
+    let (near, far) = (shelf(-0.15), shelf(-0.3));
+    let mut scene = Scene::default();
+    let tracked =
+        |scene: &mut Scene, solids: &[Solid], pose: &Isometry3, sequence: u64, incremental: bool| {
+            let cloud = render(solids, pose, W, H, false, sequence);
+            observe_from(scene, &cloud, pose, sequence, incremental).planes_tracked
+        };
+    assert!(
+        !tracked(&mut scene, &near, &pose(), 1, true),
+        "a first cloud searches"
+    );
+    assert!(
+        tracked(&mut scene, &far, &pose(), 2, true),
+        "the same camera, an object moved"
+    );
+    assert!(!tracked(&mut scene, &far, &other, 3, true), "another pose");
+    assert!(
+        tracked(&mut scene, &near, &other, 4, true),
+        "that camera's next cloud"
+    );
+    assert!(
+        !tracked(&mut scene, &far, &other, 5, false),
+        "later clouds in full"
+    );
 }
 
 /// Voxels whose state differs between the two scenes' models (the same bounds).

@@ -206,6 +206,14 @@ impl Actor {
     /// waiting for it, its event, its frame for the view.
     fn integrated(&mut self, done: Integrated, put: Box<ObservationPut>) {
         self.cx.stats.count(Counter::Observation);
+        tracing::debug!(
+            scene = self.scene.id(),
+            sequence = done.sequence,
+            perceive_ms = done.perceive_time.as_secs_f64() * 1e3,
+            map_ms = done.map_time.as_secs_f64() * 1e3,
+            planes_tracked = done.planes_tracked,
+            "observation integrated"
+        );
         self.sequence.send_replace(self.scene.last_sequence());
         self.emit(EventKind::ObservationIntegrated {
             sequence: done.sequence,
