@@ -40,6 +40,18 @@ fn one_moved(shelf: &SimShelf) -> SimShelf {
     panic!("no object of scene {SEED} can move {SHIFT} m sideways");
 }
 
+/// The scene, its camera, and the shelf before and after one object moved.
+fn scene() -> (SceneSpec, SimCamera, SimShelf, SimShelf) {
+    let spec = SceneSpec {
+        objects: 5,
+        ..SceneSpec::default()
+    };
+    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
+    let before = hidden_scene(&spec, &camera, SEED).expect("a scene");
+    let after = one_moved(&before);
+    (spec, camera, before, after)
+}
+
 /// Stage times of the iterations measured.
 #[derive(Default)]
 struct Stages {
@@ -74,13 +86,7 @@ impl Stages {
 }
 
 fn steady(c: &mut Criterion) {
-    let spec = SceneSpec {
-        objects: 5,
-        ..SceneSpec::default()
-    };
-    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
-    let before = hidden_scene(&spec, &camera, SEED).expect("a scene");
-    let after = one_moved(&before);
+    let (spec, camera, before, after) = scene();
     // Two frames of each state, their noise drawn apart: the cycle A, B, A', B' moves one
     // object between every two clouds.
     let frames: Vec<ObservationPut> = [(&before, 1), (&after, 2), (&before, 3), (&after, 4)]
@@ -134,13 +140,7 @@ fn perception(c: &mut Criterion) {
     use rummage_service::perception::{
         PerceptionConfig, Workspace, decode, perceive_decoded, perceive_tracked,
     };
-    let spec = SceneSpec {
-        objects: 5,
-        ..SceneSpec::default()
-    };
-    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
-    let before = hidden_scene(&spec, &camera, SEED).expect("a scene");
-    let after = one_moved(&before);
+    let (_, camera, before, after) = scene();
     let (_, first) = observation(&camera, &before, 1, 1);
     let (_, next) = observation(&camera, &after, 2, 2);
     let workspace = first
