@@ -10,7 +10,7 @@ use super::crop::crop;
 use super::error::PerceptionError;
 use super::frame::SupportFrame;
 use super::objects::{ClusterShape, ObjectBox, fit_box, relate};
-use super::plane::{Plane, PlaneTracks};
+use super::plane::{FoundPlane, Plane, PlaneTracks};
 use super::raw::RawCloud;
 use super::support::{find_support, find_walls, remove_indices};
 use super::voxel::voxel_grid;
@@ -130,12 +130,10 @@ pub fn perceive_tracked(
     let (walls, walls_tracked) = find_walls(&points, &above, &support, config, wall_tracks);
     let tracked = support.found.tracked && walls_tracked;
     let tracks = PlaneTracks {
-        support: support.found.track,
-        walls: walls.iter().map(|w| w.track).collect(),
+        support: support.found.track(),
+        walls: walls.iter().map(FoundPlane::track).collect(),
     };
-    for wall in &walls {
-        remove_indices(&mut above, &wall.inliers, points.len());
-    }
+    remove_indices(&mut above, walls.iter().flat_map(|w| &w.inliers), points.len());
     let t_plane = t1.elapsed();
 
     let t2 = Instant::now();

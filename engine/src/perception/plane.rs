@@ -137,8 +137,8 @@ pub struct FoundPlane {
     pub plane: Plane,
     /// Indices of its inliers.
     pub inliers: Vec<u32>,
-    /// The plane as the next cloud of the same camera may check it.
-    pub track: PlaneTrack,
+    /// Share of the RANSAC sample within the threshold of it (0 to 1).
+    pub share: f32,
     /// Whether it was refined from an earlier cloud's plane ([`PlaneTrack`]) rather than
     /// found by RANSAC.
     pub tracked: bool,
@@ -211,12 +211,19 @@ pub(super) fn ransac(
     found.map(|(plane, inliers)| FoundPlane {
         plane,
         inliers,
-        track: PlaneTrack {
-            plane,
-            share: share_on(&plane, &scored, config.threshold),
-        },
+        share: share_on(&plane, &scored, config.threshold),
         tracked: held.is_some(),
     })
+}
+
+impl FoundPlane {
+    /// The plane as the next cloud of the same camera checks it.
+    pub fn track(&self) -> PlaneTrack {
+        PlaneTrack {
+            plane: self.plane,
+            share: self.share,
+        }
+    }
 }
 
 /// A plane of any orientation `accept` takes: `held`, or the best of the hypotheses, then

@@ -25,10 +25,16 @@ pub struct Support {
     pub above: Vec<u32>,
 }
 
+/// Planes a wall search draws at most.
+const WALL_SEARCHES: usize = 6;
+
+/// Walls kept at most (a shelf's back and two sides).
+const MAX_WALLS: usize = 3;
+
 /// Removes from `from` every index that `taken` holds (both index a cloud of `len` points),
 /// keeping the order: one pass over each and a flag per point, where searching a sorted
 /// `taken` for every index cost a quarter of a sim cloud's perception.
-pub(super) fn remove_indices(from: &mut Vec<u32>, taken: &[u32], len: usize) {
+pub(super) fn remove_indices<'a>(from: &mut Vec<u32>, taken: impl IntoIterator<Item = &'a u32>, len: usize) {
     let mut gone = vec![false; len];
     for &i in taken {
         if let Some(flag) = gone.get_mut(i as usize) {
@@ -205,22 +211,19 @@ fn walls_among(
     let up = support.found.plane.normal;
     let accept = |n: &Vector3| n.dot(&up).abs() < 20f32.to_radians().sin();
     let mut rng = ChaCha8Rng::seed_from_u64(config.plane.seed ^ 0x5741_4C4C);
+    // A search stops at its first plane that fails and keeps what it found; the tracked
+    // walls are all or nothing.
+    let searching = tracks.is_none();
+    let slots: Vec<Option<&PlaneTrack>> =
+        tracks.map_or_else(|| vec![None; WALL_SEARCHES], |t| t.iter().map(Some).collect());
     let mut walls = Vec::new();
-    let tries = tracks.map_or(6, <[PlaneTrack]>::len);
-    for k in 0..tries {
-        if remaining.len() < config.wall_min_points || walls.len() == 3 {
-            if tracks.is_some() {
-                return None;
-            }
-            break;
-        }
-        let track = tracks.map(|t| &t[k]);
-        let found = ransac(points, &remaining, &accept, &config.plane, &mut rng, None, track);
-        let Some(wall) = found.filter(|w| w.tracked == track.is_some()) else {
-            if tracks.is_some() {
-                return None;
-            }
-            break;
+    for track in slots {
+        let wall = (remaining.len() >= config.wall_min_points && walls.len() < MAX_WALLS)
+            .then(|| ransac(points, &remaining, &accept, &config.plane, &mut rng, None, track))
+            .flatten()
+            .filter(|w| w.tracked == track.is_some());
+        let Some(wall) = wall else {
+            return searching.then_some(walls);
         };
         remove_indices(&mut remaining, &wall.inliers, points.len());
         // The support behind it is counted only for a plane large enough to be a wall, and
@@ -237,7 +240,7 @@ fn walls_among(
             });
         if is_wall {
             walls.push(wall);
-        } else if tracks.is_some() {
+        } else if !searching {
             return None;
         }
     }
