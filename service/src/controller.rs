@@ -1,10 +1,13 @@
 //! The daemon's tasks and their teardown in one place (zenoh's `TaskController` is the
-//! model): the tasks that take and answer requests, and the scene tasks that do the work,
-//! each with its own stop signal, stopped in that order and each stage bounded in time.
+//! model): one stop signal and one tracker for every task, and a teardown bounded in time.
 //!
-//! Two stages, not one, because an answer in flight needs its scene: first no new requests
-//! and the ones in flight finish, then the scenes stop (whatever is still queued is
-//! refused), their state already stored.
+//! The order of the teardown comes from ownership, not from a second signal. The stop
+//! signal ends the bus loops, which stop taking requests and drop their handles on the
+//! scenes; the requests in flight finish and drop theirs; a scene's task ends when the
+//! last handle to it is gone, after the work already queued to it (a request accepted is
+//! answered, an observation accepted is stored); the event loop ends when the last scene
+//! has. Every one of those tasks is on the tracker, and the teardown waits for all of them
+//! at most the grace period.
 
 use std::time::Duration;
 
@@ -13,20 +16,19 @@ use tokio_util::task::TaskTracker;
 
 /// How a teardown went.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct Teardown {
-    /// The requests in flight finished within the grace period.
-    pub requests_finished: bool,
-    /// The scene tasks stopped within the grace period.
-    pub scenes_stopped: bool,
+pub enum Teardown {
+    /// Every task ended within the grace period.
+    Finished,
+    /// Some task was still running when the grace period ran out (it is dropped with the
+    /// runtime).
+    TimedOut,
 }
 
 /// Owns every task of a running daemon.
 #[derive(Debug, Clone, Default)]
 pub struct TaskController {
-    intake: CancellationToken,
-    requests: TaskTracker,
-    work: CancellationToken,
-    scenes: TaskTracker,
+    stop: CancellationToken,
+    tracker: TaskTracker,
 }
 
 impl TaskController {
@@ -36,38 +38,22 @@ impl TaskController {
     }
 
     /// Cancelled when the daemon stops taking requests: the bus loops watch it.
-    pub fn intake(&self) -> &CancellationToken {
-        &self.intake
+    pub fn stop(&self) -> &CancellationToken {
+        &self.stop
     }
 
-    /// The bus loops and the tasks answering requests.
-    pub fn requests(&self) -> &TaskTracker {
-        &self.requests
+    /// Every task of the daemon: the bus loops, the tasks answering requests, the scenes.
+    pub fn tracker(&self) -> &TaskTracker {
+        &self.tracker
     }
 
-    /// Cancelled when the scenes stop, after the requests in flight.
-    pub fn work(&self) -> &CancellationToken {
-        &self.work
-    }
-
-    /// The scene tasks.
-    pub fn scenes(&self) -> &TaskTracker {
-        &self.scenes
-    }
-
-    /// Stops taking requests and gives those in flight `grace` to finish; then stops the
-    /// scenes and gives them `grace` more. Returns how each stage went (a stage that ran
-    /// out of time has its tasks left to be dropped with the runtime).
+    /// Stops taking requests and gives every task `grace` to end.
     pub async fn terminate(&self, grace: Duration) -> Teardown {
-        self.intake.cancel();
-        self.requests.close();
-        let requests_finished = tokio::time::timeout(grace, self.requests.wait()).await.is_ok();
-        self.work.cancel();
-        self.scenes.close();
-        let scenes_stopped = tokio::time::timeout(grace, self.scenes.wait()).await.is_ok();
-        Teardown {
-            requests_finished,
-            scenes_stopped,
+        self.stop.cancel();
+        self.tracker.close();
+        match tokio::time::timeout(grace, self.tracker.wait()).await {
+            Ok(()) => Teardown::Finished,
+            Err(_) => Teardown::TimedOut,
         }
     }
 }
@@ -76,51 +62,40 @@ impl TaskController {
 mod tests {
     use super::*;
 
-    /// A request in flight finishes before the scenes are told to stop; a task that
-    /// outlives the grace period is reported, not waited for.
+    /// Every tracked task is waited for; one that outlives the grace period is reported,
+    /// not waited for.
     #[tokio::test(flavor = "current_thread")]
-    async fn issue_15_requests_finish_before_the_scenes_stop_and_each_stage_is_bounded() {
+    async fn issue_15_one_stop_signal_one_tracker_and_a_bounded_teardown() {
         let controller = TaskController::new();
-        let order = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
-        {
-            let (work, order) = (controller.work().clone(), order.clone());
-            controller.requests().spawn(async move {
-                tokio::time::sleep(Duration::from_millis(50)).await;
-                let stopped = work.is_cancelled();
-                order
-                    .lock()
-                    .unwrap_or_else(|p| p.into_inner())
-                    .push(("request", stopped));
-            });
-        }
-        {
-            let (work, order) = (controller.work().clone(), order.clone());
-            controller.scenes().spawn(async move {
-                work.cancelled().await;
-                order
-                    .lock()
-                    .unwrap_or_else(|p| p.into_inner())
-                    .push(("scene", true));
-            });
-        }
-        let teardown = controller.terminate(Duration::from_millis(500)).await;
+        let (tx, mut rx) = tokio::sync::mpsc::channel::<()>(1);
+        let stop = controller.stop().clone();
+        // A bus loop: ends on the stop signal, dropping its handle on the worker.
+        controller.tracker().spawn(async move {
+            stop.cancelled().await;
+            drop(tx);
+        });
+        // A worker: ends when its last handle is gone, not on the signal.
+        let ended = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+        let worker_ended = ended.clone();
+        controller.tracker().spawn(async move {
+            while rx.recv().await.is_some() {}
+            tokio::time::sleep(Duration::from_millis(20)).await;
+            worker_ended.store(true, std::sync::atomic::Ordering::SeqCst);
+        });
         assert_eq!(
-            teardown,
-            Teardown {
-                requests_finished: true,
-                scenes_stopped: true
-            }
+            controller.terminate(Duration::from_millis(500)).await,
+            Teardown::Finished
         );
-        assert_eq!(
-            *order.lock().unwrap_or_else(|p| p.into_inner()),
-            [("request", false), ("scene", true)],
-            "the request ran to its end with the scenes still up"
+        assert!(
+            ended.load(std::sync::atomic::Ordering::SeqCst),
+            "the worker was waited for"
         );
 
         let stuck = TaskController::new();
-        stuck.requests().spawn(std::future::pending::<()>());
-        let teardown = stuck.terminate(Duration::from_millis(100)).await;
-        assert!(!teardown.requests_finished);
-        assert!(teardown.scenes_stopped, "no scene task: nothing to wait for");
+        stuck.tracker().spawn(std::future::pending::<()>());
+        assert_eq!(
+            stuck.terminate(Duration::from_millis(100)).await,
+            Teardown::TimedOut
+        );
     }
 }

@@ -133,7 +133,6 @@ pub async fn run_with(
             max_range: world.max_range,
             incremental: true,
         },
-        shutdown: controller.work().clone(),
         sequence_restart: Duration::from_millis(config.limits.sequence_restart_ms),
         cpu: crate::daemon::Cores::new(std::thread::available_parallelism().map_or(2, |n| n.get())),
         hooks: Default::default(),
@@ -148,7 +147,7 @@ pub async fn run_with(
             observation_wait: Duration::from_millis(config.limits.observation_wait_ms),
         },
         cx,
-        controller.scenes().clone(),
+        controller.tracker().clone(),
         restored,
         quarantined,
     ));
@@ -185,15 +184,10 @@ pub async fn run_with(
         shutdown.cancelled().await;
         tracing::info!("shutting down");
     }
-    // 1. No new requests (keys and tokens undeclared); in-flight queries and scene work
-    // get the grace period; 2. then the scenes stop (queued requests are refused), their
-    // state already stored.
-    let teardown = controller.terminate(grace).await;
-    if !teardown.requests_finished {
-        tracing::warn!("in-flight requests did not finish within {grace:?}; cancelling them");
-    }
-    if !teardown.scenes_stopped {
-        tracing::warn!("scene tasks did not stop within {grace:?}");
+    // No new requests (keys and tokens undeclared); the requests in flight and the work
+    // queued to the scenes get the grace period, their state stored as it is done.
+    if controller.terminate(grace).await == crate::controller::Teardown::TimedOut {
+        tracing::warn!("the daemon's tasks did not end within {grace:?}; dropping them");
     }
     if let Err(e) = tokio::time::timeout(grace, session.close()).await {
         tracing::warn!("closing the zenoh session timed out: {e}");

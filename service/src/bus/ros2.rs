@@ -41,8 +41,8 @@ async fn declare_token(session: &Session, key: &str) -> Result<zenoh::liveliness
         })
 }
 
-/// Subscribes to every feed of `feeds`; each runs on the controller's request tracker
-/// until its intake stops. A feed over
+/// Subscribes to every feed of `feeds`; each runs on the controller's tracker until its
+/// stop signal. A feed over
 /// rmw_zenoh also declares the liveliness tokens of a ROS 2 node and its subscription, so
 /// the robot's ROS 2 graph shows the daemon; they live as long as the feed's loop.
 pub(super) async fn serve_feeds(
@@ -52,7 +52,7 @@ pub(super) async fn serve_feeds(
     max_bytes: u64,
     controller: &TaskController,
 ) -> Result<(), BusError> {
-    let (stop, loops) = (controller.intake(), controller.requests());
+    let (stop, loops) = (controller.stop(), controller.tracker());
     let tasks = loops;
     let zid = session.zid().to_string();
     // One node token per ROS 2 domain, shared by that domain's feeds.

@@ -39,8 +39,10 @@ fn declare_error(key: &str, e: impl std::fmt::Display) -> BusError {
 
 /// Declares the daemon's keys on `session`; requests go to `scenes`, events from
 /// `events` are published. Its loops and the tasks answering requests run on the
-/// controller's request tracker until its intake stops; then every key and token is
-/// undeclared (the requests in flight finish, the daemon bounds that).
+/// controller's tracker. On its stop signal every key and token is undeclared and the
+/// loops drop their handles on the scenes (the requests in flight finish, the daemon bounds
+/// that); the event loop goes on until the last scene has ended, so what a scene says
+/// while it finishes its queue still goes out.
 pub async fn serve(
     session: Session,
     scenes: Arc<Scenes>,
@@ -49,7 +51,7 @@ pub async fn serve(
     controller: &TaskController,
     options: &ServeOptions<'_>,
 ) -> Result<(), BusError> {
-    let (stop, loops) = (controller.intake(), controller.requests());
+    let (stop, loops) = (controller.stop(), controller.tracker());
     let queries = loops;
     super::ros2::serve_feeds(&session, &scenes, options.feeds, options.max_bytes, controller).await?;
 
@@ -122,17 +124,10 @@ pub async fn serve(
         });
     }
     {
-        let (session, stop) = (session.clone(), stop.clone());
+        let session = session.clone();
         loops.spawn(async move {
-            loop {
-                let event = tokio::select! {
-                    e = events.recv() => match e { Some(e) => e, None => break },
-                    () = stop.cancelled() => break,
-                };
-                publish(&session, &event).await;
-            }
-            // Whatever the scenes said before the stop still goes out.
-            while let Ok(event) = events.try_recv() {
+            // Ends when every sender is gone: the scenes' tasks and the scene table.
+            while let Some(event) = events.recv().await {
                 publish(&session, &event).await;
             }
         });

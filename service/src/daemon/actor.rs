@@ -11,7 +11,6 @@ use rummage_schemas::bus::{
     Event, EventKind, ExecutedPut, ObservationPut, PlanReply, PlanRequest, ResetReply, SceneBrief, WorldReply,
 };
 use tokio::sync::{mpsc, oneshot, watch};
-use tokio_util::sync::CancellationToken;
 
 use super::budget::{Charge, SceneBudget};
 use super::cores::{Cores, is_heavy};
@@ -56,8 +55,6 @@ pub struct SceneContext {
     /// After how long without observations an older sequence number starts the scene's
     /// sequence over.
     pub sequence_restart: Duration,
-    /// Cancelled on shutdown.
-    pub shutdown: CancellationToken,
     /// One permit per core: engine work (perception, integration, planning) of all scenes
     /// runs at most this many at once, so parallel scenes share the cores instead of
     /// oversubscribing them (and each blocking thread's allocations stay bounded); heavy
@@ -346,13 +343,10 @@ impl Actor {
             })
             .await
         };
-        let plan = tokio::select! {
-            r = tokio::time::timeout(left, run) => match r {
-                Ok(Ok(plan)) => plan,
-                Ok(Err(e)) => return Err(RequestError::Internal(e.to_string())),
-                Err(_) => return Err(RequestError::Deadline(request.deadline_ms)),
-            },
-            () = self.cx.shutdown.cancelled() => return Err(RequestError::ShuttingDown),
+        let plan = match tokio::time::timeout(left, run).await {
+            Ok(Ok(plan)) => plan,
+            Ok(Err(e)) => return Err(RequestError::Internal(e.to_string())),
+            Err(_) => return Err(RequestError::Deadline(request.deadline_ms)),
         };
         let total_ms = started.elapsed().as_secs_f64() * 1e3;
         let (iteration, report) = self.scene.commit_plan(&plan, total_ms, observed);
@@ -505,8 +499,9 @@ pub struct SceneHandle {
 }
 
 impl SceneHandle {
-    /// Starts the task of `scene`; it ends when every handle is dropped, on shutdown, or
-    /// when `retire` takes it out of the table (it holds no state and is idle).
+    /// Starts the task of `scene`; it ends when every handle is dropped (on shutdown, once
+    /// the bus and the requests in flight have let go of it, after what is queued), or when
+    /// `retire` takes it out of the table (it holds no state and is idle).
     pub fn spawn(
         scene: Scene,
         cx: SceneContext,
@@ -530,7 +525,6 @@ impl SceneHandle {
                 let holds_state = actor.scene.is_mapped() || actor.poisoned;
                 let command = tokio::select! {
                     c = rx.recv() => c,
-                    () = actor.cx.shutdown.cancelled() => None,
                     () = tokio::time::sleep(IDLE_CHECK), if !holds_state => {
                         if retire(&|| rx.is_empty() && actor.sequence.receiver_count() == 1) {
                             break;
@@ -545,7 +539,7 @@ impl SceneHandle {
                     break;
                 }
             }
-            // Refuse whatever is still queued, so no asker waits for nothing.
+            // Refuse whatever came in after a retire, so no asker waits for nothing.
             rx.close();
             while let Ok(command) = rx.try_recv() {
                 refuse(command, || RequestError::ShuttingDown);

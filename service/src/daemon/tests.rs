@@ -260,7 +260,6 @@ pub(crate) mod engine_panic {
     use rummage_schemas::bus::ObservationPut;
     use rummage_schemas::cloud::{PointCloud2, PointField};
     use rummage_schemas::keys::SceneId;
-    use tokio_util::sync::CancellationToken;
     use tokio_util::task::TaskTracker;
 
     use crate::daemon::actor::SceneContext;
@@ -330,7 +329,6 @@ pub(crate) mod engine_panic {
                 incremental: true,
             },
             sequence_restart: Duration::from_secs(5),
-            shutdown: CancellationToken::new(),
             cpu: crate::daemon::Cores::new(2),
             hooks: crate::daemon::actor::EngineHooks {
                 observe: Some(panic_on_666),
@@ -379,6 +377,54 @@ pub(crate) mod engine_panic {
         assert_eq!((stored.observations, stored.last_sequence), (2, Some(2)));
     }
 
+    /// The engine hook: observations 10 to 17 take 60 ms each.
+    fn slow_from_10(put: &ObservationPut) {
+        if (10..=17).contains(&put.sequence) {
+            std::thread::sleep(Duration::from_millis(60));
+        }
+    }
+
+    /// The daemon's teardown: the stop signal lets go of the scenes, and a scene's task
+    /// does the work already queued to it before it ends (it used to refuse it on a second
+    /// stop signal), its results stored; the teardown waits for that within its grace.
+    #[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+    async fn issue_15_on_shutdown_a_scene_does_its_queued_work_and_stores_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let store = Arc::new(SceneStore::open(dir.path()).unwrap());
+        let controller = crate::controller::TaskController::new();
+        let cx = SceneContext {
+            hooks: crate::daemon::actor::EngineHooks {
+                observe: Some(slow_from_10),
+                ..Default::default()
+            },
+            ..context(store.clone())
+        };
+        let scenes = Scenes::new(
+            scenes_config(4, Duration::from_secs(30)),
+            cx,
+            controller.tracker().clone(),
+            Vec::new(),
+        );
+        let id = SceneId::new("shelf").unwrap();
+        Scenes::outcome(scenes.observe(&id, observation(1)).unwrap())
+            .await
+            .unwrap();
+        let queued: Vec<_> = (10..=17)
+            .map(|sequence| scenes.observe(&id, observation(sequence)).unwrap())
+            .collect();
+        // What the bus loops do on the stop signal: let go of the scenes.
+        drop(scenes);
+        let teardown = controller.terminate(Duration::from_secs(10)).await;
+        assert_eq!(teardown, crate::controller::Teardown::Finished);
+        for pending in queued {
+            Scenes::outcome(pending)
+                .await
+                .expect("work queued before the stop is done, not refused");
+        }
+        let stored = store.get("shelf").unwrap().unwrap();
+        assert_eq!((stored.observations, stored.last_sequence), (9, Some(17)));
+    }
+
     /// What the test scenes share: `store`, the default limits, two cores, no hooks.
     pub(crate) fn context(store: Arc<SceneStore>) -> SceneContext {
         let (events, _) = tokio::sync::mpsc::channel(64);
@@ -388,7 +434,6 @@ pub(crate) mod engine_panic {
             events,
             limits: ObservationLimits::default(),
             sequence_restart: Duration::from_secs(5),
-            shutdown: CancellationToken::new(),
             cpu: crate::daemon::Cores::new(2),
             hooks: Default::default(),
             viz: None,
@@ -796,7 +841,6 @@ pub(crate) mod engine_panic {
             events,
             limits: ObservationLimits::default(),
             sequence_restart: Duration::from_secs(5),
-            shutdown: CancellationToken::new(),
             cpu: crate::daemon::Cores::new(2),
             hooks: Default::default(),
             viz: None,
