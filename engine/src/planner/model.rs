@@ -80,6 +80,16 @@ pub trait ExplorationModel {
         vec![0; actions.len()]
     }
 
+    /// Per action of `actions` (valid in `belief`): how much it gets in the way of what
+    /// must still move, where it leaves its object (on the shelf, the objects a sequence
+    /// that reveals more must move whose approach it would stand in). The belief planner
+    /// weighs, of the moves of equal gain and rank, those that hinder least first; the
+    /// adaptive search never asks. The default: no action hinders.
+    fn hindrances(&self, belief: &Self::Belief, actions: &[Self::Action]) -> Vec<u8> {
+        let _ = belief;
+        vec![0; actions.len()]
+    }
+
     /// How open a belief leaves the scene: the number of objects that stay visible and so
     /// movable. Higher wins ties between sequences of equal gain and length.
     fn openness(&self, belief: &Self::Belief) -> u32;

@@ -112,38 +112,45 @@ fn greedy_step<M: ExplorationModel>(
     best
 }
 
-/// A move worth a rollout: the move, the belief after it, its gain and its rank.
+/// A move worth a rollout: the move, the belief after it, its gain, its rank and its
+/// hindrance.
 struct Candidate<M: ExplorationModel> {
     action: M::Action,
     belief: M::Belief,
     gain: Gain,
     rank: u8,
+    hindrance: u8,
 }
 
 /// The moves from `belief` worth a rollout: the [`ROLLOUT_CANDIDATES`] that reveal most,
 /// and besides them the best [`ROLLOUT_PER_OBJECT`] of each object, so that a move that
 /// reveals nothing itself but clears the way to what does (an object in front of another)
-/// is weighed too. Empty when no move is valid.
+/// is weighed too. Of moves that reveal alike, those that leave their object in the way of
+/// less come first ([`ExplorationModel::hindrances`]): an object moved to clear the way must
+/// not be put down in front of the next one. Empty when no move is valid.
 fn candidates<M: ExplorationModel>(model: &M, belief: &M::Belief, cap: usize) -> Vec<Candidate<M>> {
     let mut actions = Vec::new();
     model.actions(belief, &mut actions);
     let ranks = model.rank_actions(belief, &actions);
+    let hindrances = model.hindrances(belief, &actions);
     let children = model.predict_each(belief, &actions);
     let mut all: Vec<Candidate<M>> = actions
         .into_iter()
         .zip(children)
         .zip(ranks.into_iter().chain(std::iter::repeat(0)))
-        .map(|((action, child), rank)| {
+        .zip(hindrances.into_iter().chain(std::iter::repeat(0)))
+        .map(|(((action, child), rank), hindrance)| {
             let gain = model.gain(belief, &child);
             Candidate {
                 action,
                 belief: child,
                 gain,
                 rank,
+                hindrance,
             }
         })
         .collect();
-    all.sort_by_key(|c| (std::cmp::Reverse(c.gain), std::cmp::Reverse(c.rank)));
+    all.sort_by_key(|c| (std::cmp::Reverse(c.gain), std::cmp::Reverse(c.rank), c.hindrance));
     let mut kept_of: FxHashMap<ObjectKey, usize> = FxHashMap::default();
     let mut place = 0usize;
     all.retain(|c| {
@@ -154,6 +161,15 @@ fn candidates<M: ExplorationModel>(model: &M, belief: &M::Belief, cap: usize) ->
         keep
     });
     all
+}
+
+/// The moves [`plan_by_rollout`] weighs first from `belief`, for tests.
+#[cfg(test)]
+pub(crate) fn first_candidates<M: ExplorationModel>(model: &M, belief: &M::Belief) -> Vec<M::Action> {
+    candidates(model, belief, ROLLOUT_CANDIDATES)
+        .into_iter()
+        .map(|c| c.action)
+        .collect()
 }
 
 /// Expected actions from `belief`, where the share `found` of the reachable mass has been

@@ -394,6 +394,26 @@ impl ExplorationModel for ShelfModel {
             .collect()
     }
 
+    fn hindrances(&self, b: &ShelfBelief, actions: &[ShelfMove]) -> Vec<u8> {
+        let wanted = self.wanted(b);
+        let corridors: Vec<(usize, Rectangle)> = (0..self.objects.len())
+            .filter(|&k| wanted.contains(k))
+            .filter_map(|k| approach_corridor(&self.footprint(b, k), self.extent.0.y).map(|c| (k, c)))
+            .collect();
+        actions
+            .iter()
+            .map(|a| {
+                let j = a.object as usize;
+                let to = &self.placements[j][a.placement as usize].footprint;
+                let hindered = corridors
+                    .iter()
+                    .filter(|(k, c)| *k != j && footprints_overlap(c, to, self.clearance / 2.0))
+                    .count();
+                u8::try_from(hindered).unwrap_or(u8::MAX)
+            })
+            .collect()
+    }
+
     fn openness(&self, b: &ShelfBelief) -> u32 {
         (0..self.objects.len()).filter(|&j| self.movable(b, j)).count() as u32
     }

@@ -774,6 +774,71 @@ fn issue_16_belief_first_clears_the_way_to_the_largest_shadow() {
 }
 
 #[test]
+fn issue_16_belief_does_not_put_what_it_clears_away_in_front_of_the_next_object() {
+    // A wide tall box (1) hides most of the shelf, behind a short box (0) whose move
+    // reveals nothing; much of the free floor lies in front of 1, where 0 put down would
+    // stand in 1's way again. A small box (2) at the side hides a little. Of 0's moves,
+    // which all reveal nothing, belief weighs first those that leave 1's approach clear
+    // (seed 1080081 of the simulated shelf was lost so: each object cleared away was put
+    // down in front of the next).
+    let short = object(0, 0.0, 0.52, 0.12, 0.05, 0.12, true);
+    let mut wide = object(1, 0.0, 0.6, 0.36, 0.05, 0.25, true);
+    wide.movable = false;
+    wide.occluded_by = vec![0];
+    let side = object(2, 0.34, 0.7, 0.08, 0.04, 0.14, true);
+    let p = params(2000);
+    with_scene(vec![short, wide, side], |scene| {
+        let model = ShelfModel::new(scene, &p);
+        let root = model.root();
+        let mut actions = Vec::new();
+        model.actions(root, &mut actions);
+        let clears: Vec<bool> = actions
+            .iter()
+            .filter(|a| a.object == 0)
+            .map(|a| model.movable(&model.predict(root, a), 1))
+            .collect();
+        assert!(clears.iter().any(|&c| c), "some place of 0 leaves 1's way clear");
+        let blocking = clears.iter().filter(|&&c| !c).count();
+        assert!(
+            blocking * 3 > clears.len(),
+            "many places of 0 block 1: {blocking} of {}",
+            clears.len()
+        );
+        let hindrances = model.hindrances(root, &actions);
+        for (a, h) in actions.iter().zip(&hindrances) {
+            if a.object == 0 {
+                let clear = model.movable(&model.predict(root, a), 1);
+                assert!(clear || *h > 0, "0's move {a:?} blocks 1: hindrance {h}");
+            }
+        }
+        // Of 0's moves, the ones weighed are those that leave 1's way clear.
+        let weighed: Vec<ShelfMove> = crate::planner::rollout::first_candidates(&model, root)
+            .into_iter()
+            .filter(|a| a.object == 0)
+            .collect();
+        assert!(!weighed.is_empty(), "0's moves are weighed");
+        for a in &weighed {
+            assert!(
+                model.movable(&model.predict(root, a), 1),
+                "0's move {a:?}, weighed, blocks 1"
+            );
+        }
+        let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(p.seed);
+        let crate::planner::PlanDecision::Plan(plan) =
+            crate::planner::plan(&model, root, belief(), SearchLimits::default(), &mut rng)
+        else {
+            panic!("belief plans a move");
+        };
+        let first = &plan.actions[0];
+        assert_eq!(first.object, 0, "belief clears the way first: {first:?}");
+        assert!(
+            model.movable(&model.predict(root, first), 1),
+            "and puts 0 where 1 can still be taken: {first:?}"
+        );
+    });
+}
+
+#[test]
 fn issue_16_predicting_many_moves_at_once_equals_predicting_each() {
     let [front, back] = tall_behind_short(0, 1);
     let side = object(2, 0.3, 0.6, 0.08, 0.04, 0.14, true);
