@@ -82,7 +82,7 @@ pub trait ExplorationModel {
 
     /// Per action of `actions` (valid in `belief`): how much it gets in the way of what
     /// must still move, where it leaves its object (on the shelf, the objects a sequence
-    /// that reveals more must move whose approach it would stand in). The belief planner
+    /// that reveals more must move whose approach, or push, it would stand in). The belief planner
     /// weighs, of the moves of equal gain and rank, those that hinder least first; the
     /// adaptive search never asks. The default: no action hinders.
     fn hindrances(&self, belief: &Self::Belief, actions: &[Self::Action]) -> Vec<u8> {

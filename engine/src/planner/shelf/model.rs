@@ -396,18 +396,33 @@ impl ExplorationModel for ShelfModel {
 
     fn hindrances(&self, b: &ShelfBelief, actions: &[ShelfMove]) -> Vec<u8> {
         let wanted = self.wanted(b);
-        let corridors: Vec<(usize, Rectangle)> = (0..self.objects.len())
+        // The ways each object still to move is taken: the gripper's approach, and for an
+        // object still where it was seen, the slides of its pushes.
+        let ways: Vec<(usize, Vec<Rectangle>)> = (0..self.objects.len())
             .filter(|&k| wanted.contains(k))
-            .filter_map(|k| approach_corridor(&self.footprint(b, k), self.extent.0.y).map(|c| (k, c)))
+            .map(|k| {
+                let mut ways: Vec<Rectangle> = approach_corridor(&self.footprint(b, k), self.extent.0.y)
+                    .into_iter()
+                    .collect();
+                if b.at[k] == Place::Seen {
+                    ways.extend(self.placements[k].iter().filter_map(|p| p.sweep));
+                }
+                (k, ways)
+            })
             .collect();
         actions
             .iter()
             .map(|a| {
                 let j = a.object as usize;
                 let to = &self.placements[j][a.placement as usize].footprint;
-                let hindered = corridors
+                let hindered = ways
                     .iter()
-                    .filter(|(k, c)| *k != j && footprints_overlap(c, to, self.clearance / 2.0))
+                    .filter(|(k, ways)| {
+                        *k != j
+                            && ways
+                                .iter()
+                                .any(|w| footprints_overlap(w, to, self.clearance / 2.0))
+                    })
                     .count();
                 u8::try_from(hindered).unwrap_or(u8::MAX)
             })
