@@ -52,8 +52,7 @@ pub(super) async fn serve_feeds(
     max_bytes: u64,
     controller: &TaskController,
 ) -> Result<(), BusError> {
-    let (stop, loops) = (controller.stop(), controller.tracker());
-    let tasks = loops;
+    let (stop, tasks) = (controller.stop(), controller.tracker());
     let zid = session.zid().to_string();
     // One node token per ROS 2 domain, shared by that domain's feeds.
     let mut nodes: Vec<(u32, Arc<zenoh::liveliness::LivelinessToken>)> = Vec::new();
@@ -89,14 +88,15 @@ pub(super) async fn serve_feeds(
             scene,
             key,
         };
-        let (scenes, session, stop, tasks) = (scenes.clone(), session.clone(), stop.clone(), tasks.clone());
-        loops.spawn(async move {
+        let (scenes, session, stop, feed_tasks) =
+            (scenes.clone(), session.clone(), stop.clone(), tasks.clone());
+        tasks.spawn(async move {
             loop {
                 let sample = tokio::select! {
                     s = sub.recv_async() => match s { Ok(s) => s, Err(_) => break },
                     () = stop.cancelled() => break,
                 };
-                on_cloud(&scenes, &session, &feed, &sample, max_bytes, &tasks).await;
+                on_cloud(&scenes, &session, &feed, &sample, max_bytes, &feed_tasks).await;
             }
             if let Err(e) = sub.undeclare().await {
                 tracing::warn!("undeclaring {}: {e}", feed.key);

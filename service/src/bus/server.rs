@@ -51,8 +51,7 @@ pub async fn serve(
     controller: &TaskController,
     options: &ServeOptions<'_>,
 ) -> Result<(), BusError> {
-    let (stop, loops) = (controller.stop(), controller.tracker());
-    let queries = loops;
+    let (stop, tasks) = (controller.stop(), controller.tracker());
     super::ros2::serve_feeds(&session, &scenes, options.feeds, options.max_bytes, controller).await?;
 
     let max_bytes = usize::try_from(options.max_bytes).unwrap_or(usize::MAX);
@@ -93,8 +92,8 @@ pub async fn serve(
 
     for (part, sub) in subscribers {
         let (scenes, session, stop) = (scenes.clone(), session.clone(), stop.clone());
-        let queries = queries.clone();
-        loops.spawn(async move {
+        let queries = tasks.clone();
+        tasks.spawn(async move {
             loop {
                 let sample = tokio::select! {
                     s = sub.recv_async() => match s { Ok(s) => s, Err(_) => break },
@@ -108,8 +107,8 @@ pub async fn serve(
         });
     }
     for q in [scene_queries, status] {
-        let (scenes, stop, queries) = (scenes.clone(), stop.clone(), queries.clone());
-        loops.spawn(async move {
+        let (scenes, stop, queries) = (scenes.clone(), stop.clone(), tasks.clone());
+        tasks.spawn(async move {
             loop {
                 let query = tokio::select! {
                     q = q.recv_async() => match q { Ok(q) => q, Err(_) => break },
@@ -125,7 +124,7 @@ pub async fn serve(
     }
     {
         let session = session.clone();
-        loops.spawn(async move {
+        tasks.spawn(async move {
             // Ends when every sender is gone: the scenes' tasks and the scene table.
             while let Some(event) = events.recv().await {
                 publish(&session, &event).await;
@@ -134,7 +133,7 @@ pub async fn serve(
     }
     // The daemon's tokens go when it stops taking requests, with its keys.
     let stop = stop.clone();
-    loops.spawn(async move {
+    tasks.spawn(async move {
         stop.cancelled().await;
         for token in tokens {
             if let Err(e) = token.undeclare().await {

@@ -244,6 +244,18 @@ fn a_pick_into_a_hidden_object_fails_and_a_push_stops_at_contact() {
     assert_eq!(free.object, None, "nothing stands at the old place any more");
 }
 
+/// The studies' camera, in front of a drawn shelf of `objects` objects (and the hidden
+/// target) laid out by `seed`, with the spec it was drawn from.
+fn drawn_shelf(objects: usize, seed: u64) -> (SimCamera, SceneSpec, SimShelf) {
+    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
+    let spec = SceneSpec {
+        objects,
+        ..SceneSpec::default()
+    };
+    let shelf = hidden_scene(&spec, &camera, seed).expect("the scene draws");
+    (camera, spec, shelf)
+}
+
 /// The decoded cloud of `rendered` and the perception settings a robot would send with
 /// it: the shelf's workspace and the camera pose.
 fn cloud_and_config(
@@ -277,12 +289,7 @@ fn cloud_and_config(
 #[test]
 fn issue_7_a_cluttered_shelf_is_perceived_level_and_true_to_size() {
     use crate::perception::perceive_decoded;
-    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
-    let spec = SceneSpec {
-        objects: 8,
-        ..SceneSpec::default()
-    };
-    let shelf = hidden_scene(&spec, &camera, 1080067).expect("the scene draws");
+    let (camera, _, shelf) = drawn_shelf(8, 1080067);
     let rendered = camera.render(&shelf, 1080068);
     let (cloud, config) = cloud_and_config(&camera, &shelf, &rendered);
     let perception = perceive_decoded(&cloud, &config).expect("perception");
@@ -365,13 +372,8 @@ fn issue_7_a_target_1_cm_in_front_of_another_box_is_its_own_cluster() {
 #[test]
 fn issue_7_a_push_that_stopped_short_is_not_planned_again() {
     use rummage_schemas::bus::PlanRequest;
-    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
-    let spec = SceneSpec {
-        objects: 7,
-        ..SceneSpec::default()
-    };
     let seed = 1070074;
-    let shelf = hidden_scene(&spec, &camera, seed).expect("the scene draws");
+    let (camera, spec, shelf) = drawn_shelf(7, seed);
     // The demo's request (`rummage demo --seed 1070074 --objects 7`), with a deadline no
     // debug build reaches.
     let mut request = PlanRequest::for_target(spec.target_size.into());
@@ -473,12 +475,7 @@ fn issue_15_a_runs_outcome_is_typed_and_named_as_before() {
 #[test]
 fn issue_19_a_fixed_cameras_next_cloud_refines_its_last_support_and_walls() {
     use crate::perception::{Plane, perceive_decoded, perceive_tracked};
-    let camera = SimCamera::in_front(0.55, 0.35, 25.0);
-    let spec = SceneSpec {
-        objects: 5,
-        ..SceneSpec::default()
-    };
-    let shelf = hidden_scene(&spec, &camera, 1050031).expect("the scene draws");
+    let (camera, _, shelf) = drawn_shelf(5, 1050031);
     let mut moved = shelf.clone();
     let (i, to) = (0..shelf.objects.len())
         .filter(|&i| !shelf.objects[i].is_target)

@@ -53,14 +53,27 @@ fn with_scene<R>(objects: Vec<ShelfObject>, f: impl FnOnce(&ShelfScene) -> R) ->
     })
 }
 
+/// `back`, starting hidden behind `front`, so that it cannot move until `front` has.
+fn hidden_behind(front: ShelfObject, mut back: ShelfObject) -> [ShelfObject; 2] {
+    back.movable = false;
+    back.occluded_by = vec![front.id];
+    [front, back]
+}
+
 /// A wide tall box (`back`) that starts hidden behind a short one (`front`), so it cannot
 /// move until the short one has: the pair of the chain tests.
 fn tall_behind_short(front: u32, back: u32) -> [ShelfObject; 2] {
-    let short = object(front, 0.0, 0.5, 0.12, 0.05, 0.12, true);
-    let mut tall = object(back, 0.0, 0.56, 0.2, 0.05, 0.25, true);
-    tall.movable = false;
-    tall.occluded_by = vec![front];
-    [short, tall]
+    hidden_behind(
+        object(front, 0.0, 0.5, 0.12, 0.05, 0.12, true),
+        object(back, 0.0, 0.56, 0.2, 0.05, 0.25, true),
+    )
+}
+
+/// The valid moves of `model`'s observation.
+fn root_actions(model: &ShelfModel) -> Vec<ShelfMove> {
+    let mut actions = Vec::new();
+    model.actions(model.root(), &mut actions);
+    actions
 }
 
 fn plan_of(scene: &ShelfScene, p: &ShelfParams) -> ShelfPlan {
@@ -218,8 +231,7 @@ fn issue_7_an_object_over_the_front_edge_is_pushed_along_it() {
     let p = params(2000);
     with_scene(vec![front.clone()], |scene| {
         let model = ShelfModel::new(scene, &p);
-        let mut actions = Vec::new();
-        model.actions(model.root(), &mut actions);
+        let actions = root_actions(&model);
         let sideways: Vec<f32> = actions
             .iter()
             .map(|a| model.placements_of(0)[a.placement as usize].footprint.center - front.footprint.center)
@@ -456,8 +468,7 @@ fn predictions_reveal_only_what_every_occluder_uncovers() {
         ],
         &params(1000),
     );
-    let mut actions = Vec::new();
-    model.actions(model.root(), &mut actions);
+    let actions = root_actions(&model);
     assert!(!actions.is_empty());
     for a in actions.iter().take(20) {
         let after = model.predict(model.root(), a);
@@ -723,8 +734,7 @@ fn issue_16_a_hidden_object_prior_weighs_deep_samples_less() {
     let (uniform, weighted) = with_scene(one, |scene| {
         let mass = |p: &ShelfParams| {
             let model = ShelfModel::new(scene, p);
-            let mut actions = Vec::new();
-            model.actions(model.root(), &mut actions);
+            let actions = root_actions(&model);
             let child = model.predict(model.root(), &actions[0]);
             (
                 model.gain(model.root(), &child) as f64,
@@ -752,8 +762,7 @@ fn issue_16_belief_first_clears_the_way_to_the_largest_shadow() {
     with_scene(vec![front, back, side], |scene| {
         let model = ShelfModel::new(scene, &p);
         let root = model.root();
-        let mut actions = Vec::new();
-        model.actions(root, &mut actions);
+        let actions = root_actions(&model);
         let revealing: Vec<u16> = actions
             .iter()
             .filter(|a| model.gain(root, &model.predict(root, a)) > 0)
@@ -781,17 +790,16 @@ fn issue_16_belief_does_not_put_what_it_clears_away_in_front_of_the_next_object(
     // which all reveal nothing, belief weighs first those that leave 1's approach clear
     // (seed 1080081 of the simulated shelf was lost so: each object cleared away was put
     // down in front of the next).
-    let short = object(0, 0.0, 0.52, 0.12, 0.05, 0.12, true);
-    let mut wide = object(1, 0.0, 0.6, 0.36, 0.05, 0.25, true);
-    wide.movable = false;
-    wide.occluded_by = vec![0];
+    let [short, wide] = hidden_behind(
+        object(0, 0.0, 0.52, 0.12, 0.05, 0.12, true),
+        object(1, 0.0, 0.6, 0.36, 0.05, 0.25, true),
+    );
     let side = object(2, 0.34, 0.7, 0.08, 0.04, 0.14, true);
     let p = params(2000);
     with_scene(vec![short, wide, side], |scene| {
         let model = ShelfModel::new(scene, &p);
         let root = model.root();
-        let mut actions = Vec::new();
-        model.actions(root, &mut actions);
+        let actions = root_actions(&model);
         let clears: Vec<bool> = actions
             .iter()
             .filter(|a| a.object == 0)
