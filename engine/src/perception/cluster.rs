@@ -8,13 +8,13 @@ use super::voxel::{VoxelGrid, packed};
 use crate::math::Point3;
 
 /// Disjoint sets with path halving and union by size.
-struct DisjointSets {
+pub(super) struct DisjointSets {
     parent: Vec<u32>,
     size: Vec<u32>,
 }
 
 impl DisjointSets {
-    fn new(n: usize) -> Self {
+    pub(super) fn new(n: usize) -> Self {
         Self {
             parent: (0..n as u32).collect(),
             size: vec![1; n],
@@ -30,7 +30,7 @@ impl DisjointSets {
         x
     }
 
-    fn union(&mut self, a: u32, b: u32) {
+    pub(super) fn union(&mut self, a: u32, b: u32) {
         let (mut a, mut b) = (self.find(a), self.find(b));
         if a == b {
             return;
@@ -43,7 +43,7 @@ impl DisjointSets {
     }
 
     /// Dense labels 0..k, numbered in order of first appearance.
-    fn labels(mut self) -> (Vec<u32>, usize) {
+    pub(super) fn labels(mut self) -> (Vec<u32>, usize) {
         let n = self.parent.len();
         let mut label_of_root = vec![u32::MAX; n];
         let mut labels = Vec::with_capacity(n);
@@ -149,13 +149,23 @@ pub fn cluster_voxels(grid: &VoxelGrid, tolerance: f32) -> (Vec<u32>, usize) {
     sets.labels()
 }
 
-/// Occlusion seen in the image: for every pair of `kept` clusters whose pixels meet
-/// (within `reach` pixels along the 8 directions, looking past NaN shadow pixels and the
-/// pixels of clusters not kept, such as the few pixels of a face seen edge-on), how many
-/// boundary pixels of the back cluster have a front-cluster neighbour nearer by more than
-/// `min_gap` metres. Returns `(front, back, count)` triples, sorted.
+/// Where two clusters meet in the image, counted in boundary pixels.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Contacts {
+    /// `(front, back, count)`: boundary pixels of the back cluster with a front-cluster
+    /// neighbour nearer by more than the gap (occlusion seen in the image), sorted.
+    pub steps: Vec<(u32, u32, u32)>,
+    /// `(a, b, count)` with `a < b`: neighbouring pixels of the two within the gap in depth
+    /// (what only the colour test, or a sideways gap, kept apart), sorted.
+    pub level: Vec<(u32, u32, u32)>,
+}
+
+/// Where `kept` clusters meet in the image: for every pair whose pixels meet (within
+/// `reach` pixels along the 8 directions, looking past NaN shadow pixels and the pixels of
+/// clusters not kept, such as the few pixels of a face seen edge-on), how many boundary
+/// pixels meet across a depth step of more than `min_gap` metres, and how many without one.
 #[allow(clippy::too_many_arguments)] // the image, its object pixels, two thresholds
-pub fn occlusion_pairs(
+pub fn contacts(
     points: &[Point3],
     width: usize,
     pixels: &[u32],
@@ -164,7 +174,7 @@ pub fn occlusion_pairs(
     kept: &[bool],
     reach: usize,
     min_gap: f32,
-) -> Vec<(u32, u32, u32)> {
+) -> Contacts {
     const TRANSPARENT: u32 = u32::MAX - 1;
     let height = points.len() / width.max(1);
     // The label each object point counts as: its own if kept, else see-through.
@@ -185,7 +195,8 @@ pub fn occlusion_pairs(
     // Half the 8 directions suffice: a pair met along d is met along -d from its other end,
     // so each meeting is judged here both ways.
     const DIRECTIONS: [(isize, isize); 4] = [(1, 0), (0, 1), (1, 1), (-1, 1)];
-    let mut counts: FxHashMap<(u32, u32), u32> = FxHashMap::default();
+    let mut steps: FxHashMap<(u32, u32), u32> = FxHashMap::default();
+    let mut level: FxHashMap<(u32, u32), u32> = FxHashMap::default();
     for (&p, &mine) in pixels.iter().zip(labels) {
         if label_at(p as usize) == TRANSPARENT {
             continue;
@@ -205,17 +216,26 @@ pub fn occlusion_pairs(
                     continue; // a shadow or a dropped sliver: look past it
                 }
                 if other != u32::MAX && other != mine {
-                    if z < depth - min_gap {
-                        *counts.entry((other, mine)).or_insert(0) += 1;
+                    let pair = if z < depth - min_gap {
+                        steps.entry((other, mine))
                     } else if depth < z - min_gap {
-                        *counts.entry((mine, other)).or_insert(0) += 1;
-                    }
+                        steps.entry((mine, other))
+                    } else {
+                        level.entry((mine.min(other), mine.max(other)))
+                    };
+                    *pair.or_insert(0) += 1;
                 }
                 break;
             }
         }
     }
-    let mut pairs: Vec<(u32, u32, u32)> = counts.into_iter().map(|((f, b), n)| (f, b, n)).collect();
-    pairs.sort_unstable();
-    pairs
+    let sorted = |counts: FxHashMap<(u32, u32), u32>| {
+        let mut pairs: Vec<(u32, u32, u32)> = counts.into_iter().map(|((a, b), n)| (a, b, n)).collect();
+        pairs.sort_unstable();
+        pairs
+    };
+    Contacts {
+        steps: sorted(steps),
+        level: sorted(level),
+    }
 }

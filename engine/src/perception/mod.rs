@@ -10,6 +10,7 @@ mod footprint;
 mod frame;
 mod intrinsics;
 mod objects;
+mod parts;
 mod pipeline;
 mod plane;
 mod raw;

@@ -4,12 +4,13 @@
 use std::time::{Duration, Instant};
 
 use super::cloud::{CameraCloud, decode};
-use super::cluster::{cluster_organized, cluster_voxels, occlusion_pairs, pixel_slots};
+use super::cluster::{cluster_organized, cluster_voxels, contacts, pixel_slots};
 use super::config::PerceptionConfig;
 use super::crop::crop;
 use super::error::PerceptionError;
 use super::frame::SupportFrame;
 use super::objects::{ClusterShape, ObjectBox, fit_box, relate};
+use super::parts::join_parts;
 use super::plane::{FoundPlane, Plane, PlaneTracks};
 use super::raw::RawCloud;
 use super::support::{find_support, find_walls, remove_indices};
@@ -177,28 +178,23 @@ pub fn perceive_tracked(
     for (k, &label) in labels.iter().enumerate() {
         members[label as usize].push(k as u32);
     }
-    let mut labelled: Vec<(u32, ObjectBox)> = members
+    let mut shape = |m: &[u32]| shape_of(m, &grid, stride, &above, &cropped, cloud, &mut seen);
+    let fitted = |s: ClusterShape| fit_box(&s, config).map(|o| (s, o));
+    // The clusters of an object's size that make a box, with their boxes.
+    let mut fits: Vec<Option<(ClusterShape, ObjectBox)>> = members
         .iter()
-        .enumerate()
-        .filter(|(_, m)| (config.min_cluster_points..=config.max_cluster_points).contains(&m.len()))
-        .filter_map(|(label, m)| {
-            fit_box(
-                &shape_of(m, &grid, stride, &above, &cropped, cloud, &mut seen),
-                config,
-            )
-            .map(|o| (label as u32, o))
+        .map(|m| {
+            (config.min_cluster_points..=config.max_cluster_points)
+                .contains(&m.len())
+                .then(|| shape(m))
+                .and_then(fitted)
         })
         .collect();
-    labelled.sort_by(|a, b| a.1.center.x.total_cmp(&b.1.center.x));
-    let mut id_of_label = vec![None; clusters];
-    for (id, (label, o)) in labelled.iter_mut().enumerate() {
-        o.id = id as u32;
-        id_of_label[*label as usize] = Some(id as u32);
-    }
-    // Organized clouds show occlusion directly: object pixels next to nearer ones.
-    let seen_occlusion = cloud.is_organized().then(|| {
-        let kept: Vec<bool> = id_of_label.iter().map(Option::is_some).collect();
-        occlusion_pairs(
+    // Organized clouds show where clusters meet in the image: occlusion, and parts of one
+    // object seen apart.
+    let contacts = cloud.is_organized().then(|| {
+        let kept: Vec<bool> = fits.iter().map(Option::is_some).collect();
+        contacts(
             &cloud.points,
             cloud.width,
             &pixels,
@@ -208,10 +204,52 @@ pub fn perceive_tracked(
             OCCLUSION_REACH,
             config.cluster_tolerance,
         )
+    });
+    let group: Vec<u32> = match &contacts {
+        Some(c) => {
+            let shapes: Vec<Option<&ClusterShape>> =
+                fits.iter().map(|f| f.as_ref().map(|(s, _)| s)).collect();
+            join_parts(c, &shapes, config)
+        }
+        None => (0..clusters as u32).collect(),
+    };
+    // Each group's parts go to its first cluster, whose box is fitted again once.
+    let mut grown = vec![false; clusters];
+    for label in 0..clusters {
+        let into = group[label] as usize;
+        if into != label && fits[label].is_some() {
+            fits[label] = None;
+            let part = std::mem::take(&mut members[label]);
+            members[into].extend(part);
+            grown[into] = true;
+        }
+    }
+    for label in (0..clusters).filter(|&label| grown[label]) {
+        fits[label] = fitted(shape(&members[label]));
+    }
+    let mut labelled: Vec<(u32, ObjectBox)> = fits
         .into_iter()
-        .filter(|&(_, _, n)| n >= MIN_OCCLUSION_PIXELS)
-        .filter_map(|(front, back, _)| Some((id_of_label[front as usize]?, id_of_label[back as usize]?)))
-        .collect::<Vec<_>>()
+        .enumerate()
+        .filter_map(|(label, f)| Some((label as u32, f?.1)))
+        .collect();
+    labelled.sort_by(|a, b| a.1.center.x.total_cmp(&b.1.center.x));
+    let mut id_of_label = vec![None; clusters];
+    for (id, (label, o)) in labelled.iter_mut().enumerate() {
+        o.id = id as u32;
+        id_of_label[*label as usize] = Some(id as u32);
+    }
+    let id_of = |label: u32| id_of_label[group[label as usize] as usize];
+    let seen_occlusion = contacts.map(|c| {
+        let mut pairs: Vec<(u32, u32)> = c
+            .steps
+            .into_iter()
+            .filter(|&(_, _, n)| n >= MIN_OCCLUSION_PIXELS)
+            .filter_map(|(front, back, _)| Some((id_of(front)?, id_of(back)?)))
+            .filter(|(front, back)| front != back)
+            .collect();
+        pairs.sort_unstable();
+        pairs.dedup();
+        pairs
     });
     let mut objects: Vec<ObjectBox> = labelled.into_iter().map(|(_, o)| o).collect();
     relate(

@@ -1,0 +1,60 @@
+//! Issue 19: a part of one object that perception saw apart, and objects that stand close
+//! and must stay apart. Rendered scenes, a camera above the board, left of the objects.
+
+use crate::math::Point3;
+use crate::perception::{ObjectBox, PerceptionConfig, perceive};
+use crate::testing::scene::{Solid, block, board, camera, render};
+
+const GREY_BLUE: [u8; 3] = [60, 90, 180];
+
+/// The objects perception finds in `scene`, with the colour test on or off.
+fn objects(scene: &[Solid], colour: bool) -> Vec<ObjectBox> {
+    // Left of the objects and above them: a far part's front face is seen beside the near
+    // part's, the near part's right side is not.
+    let pose = camera(Point3::new(-0.12, -0.3, 0.42), 32.0, 0.0);
+    let cloud = render(scene, &pose, 640, 480, true, 11);
+    let config = PerceptionConfig {
+        world_from_camera: Some(pose),
+        colour_break: if colour {
+            PerceptionConfig::default().colour_break
+        } else {
+            None
+        },
+        ..PerceptionConfig::default()
+    };
+    perceive(&cloud, &config).expect("perception").objects
+}
+
+#[test]
+fn issue_19_two_boxes_3_5_cm_apart_stay_two() {
+    // A box 3.5 cm behind another and to its right, same colour, seen beside it across a
+    // depth step: two objects.
+    let scene = [
+        board(1.0, 0.8),
+        block(-0.03, 0.33, 0.06, 0.06, 0.18, GREY_BLUE),
+        block(0.02, 0.36 + 0.035 + 0.04, 0.04, 0.08, 0.12, GREY_BLUE),
+    ];
+    for colour in [true, false] {
+        let found = objects(&scene, colour);
+        assert_eq!(found.len(), 2, "colour test {colour}: {found:#?}");
+    }
+}
+
+#[test]
+fn issue_19_a_box_with_a_label_of_another_colour_is_one_object() {
+    // A label across the whole front face, 6 cm high, in a colour the colour test breaks
+    // at (their channels differ by 410 in all, above its 300): the face above it, the label
+    // and the face below it are one box.
+    let scene = [
+        board(1.0, 0.8),
+        block(0.0, 0.35, 0.08, 0.06, 0.2, GREY_BLUE),
+        Solid {
+            min: Point3::new(-0.04, 0.319, 0.06),
+            max: Point3::new(0.04, 0.32, 0.12),
+            rgb: [230, 40, 40],
+        },
+    ];
+    let found = objects(&scene, true);
+    assert_eq!(found.len(), 1, "{found:#?}");
+    assert!((found[0].size.z - 0.2).abs() < 0.02, "{:?}", found[0]);
+}
