@@ -5,9 +5,11 @@
 //! of the surface: free; all behind: untouched), so the cost follows the surface, not the
 //! frustum's volume.
 
+use std::cell::Cell;
+
 use super::bricks::{BRICK, BRICK_VOXELS};
 use super::model::WorldModel;
-use super::reference::TileMask;
+use super::reference::{TileMask, TileSums};
 use super::state::VoxelState;
 use crate::math::{Isometry3, Point3, Vector3};
 use crate::perception::{CameraCloud, Intrinsics, estimate_intrinsics};
@@ -109,7 +111,9 @@ pub fn integrate(
 
 /// Integrates only what `cloud` shows in the tiles of `only`: every voxel whose image falls
 /// in other tiles is left as it is. The cloud must be organized with `k`'s size (as
-/// [`super::DepthReference`] checks); otherwise the whole cloud is integrated.
+/// [`super::DepthReference`] checks); otherwise the whole cloud is integrated. A mask made
+/// by [`super::DepthReference::changed_tiles`] carries the tiles' depths of the cloud it
+/// compared, and must be given that cloud.
 pub fn integrate_tiles(
     model: &mut WorldModel,
     cloud: &CameraCloud,
@@ -129,58 +133,138 @@ pub fn integrate_tiles(
 pub(crate) const TILE: usize = 8;
 const NEAR: f32 = 0.02;
 
-/// Per 8 x 8 pixel tile: nearest and farthest valid depth, and whether any pixel is NaN.
-struct DepthTiles {
-    cols: usize,
-    rows: usize,
-    min: Vec<f32>,
-    max: Vec<f32>,
-    holes: Vec<bool>,
+/// Nearest and farthest valid depth of a tile, and whether any of its pixels is NaN.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct TileDepth {
+    min: f32,
+    max: f32,
+    holes: bool,
 }
 
-impl DepthTiles {
-    fn new(depth: &[f32], width: usize, height: usize) -> Self {
-        let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
-        let mut tiles = Self {
-            cols,
-            rows,
-            min: vec![f32::INFINITY; cols * rows],
-            max: vec![f32::NEG_INFINITY; cols * rows],
-            holes: vec![false; cols * rows],
-        };
-        for (v, row) in depth.chunks_exact(width).enumerate().take(height) {
-            let first = (v / TILE) * cols;
-            for (tu, span) in row.chunks(TILE).enumerate() {
-                let t = first + tu;
-                let (mut lo, mut hi, mut hole) = (tiles.min[t], tiles.max[t], false);
-                for &d in span {
-                    if d.is_nan() {
-                        hole = true;
-                    } else {
-                        lo = lo.min(d);
-                        hi = hi.max(d);
-                    }
-                }
-                tiles.min[t] = lo;
-                tiles.max[t] = hi;
-                tiles.holes[t] |= hole;
-            }
-        }
-        tiles
+/// Tiles along each side of a block of tiles, whose [`TileDepth`] is kept too: a cube near
+/// the camera covers hundreds of tiles, and its query reads the blocks it covers whole.
+const BLOCK: usize = 8;
+
+/// Per 8 x 8 pixel tile of the depth image, and per block of [`BLOCK`] x [`BLOCK`] tiles:
+/// its [`TileDepth`], worked out the first time a cube's image covers it (a cloud integrated
+/// by tiles looks at the few around what changed, not at the whole image).
+struct DepthTiles<'a> {
+    points: &'a [Point3],
+    width: usize,
+    height: usize,
+    cols: usize,
+    rows: usize,
+    tiles: Vec<Cell<Option<TileDepth>>>,
+    block_cols: usize,
+    blocks: Vec<Cell<Option<TileDepth>>>,
+}
+
+impl TileDepth {
+    pub(crate) const EMPTY: Self = Self {
+        min: f32::INFINITY,
+        max: f32::NEG_INFINITY,
+        holes: false,
+    };
+
+    /// Takes in one more pixel's depth.
+    #[inline]
+    pub(crate) fn push(&mut self, d: f32) {
+        // Without branches: a NaN compares false, so it leaves the bounds as they are.
+        self.min = if d < self.min { d } else { self.min };
+        self.max = if d > self.max { d } else { self.max };
+        self.holes |= d.is_nan();
     }
 
-    /// Nearest and farthest depth and any hole over pixels `u0..=u1`, `v0..=v1`.
-    fn over(&self, u0: usize, u1: usize, v0: usize, v1: usize) -> (f32, f32, bool) {
-        let (mut lo, mut hi, mut holes) = (f32::INFINITY, f32::NEG_INFINITY, false);
-        for tv in v0 / TILE..=(v1 / TILE).min(self.rows - 1) {
-            for tu in u0 / TILE..=(u1 / TILE).min(self.cols - 1) {
-                let t = tv * self.cols + tu;
-                lo = lo.min(self.min[t]);
-                hi = hi.max(self.max[t]);
-                holes |= self.holes[t];
+    fn add(&mut self, other: &Self) {
+        self.min = self.min.min(other.min);
+        self.max = self.max.max(other.max);
+        self.holes |= other.holes;
+    }
+}
+
+impl<'a> DepthTiles<'a> {
+    /// The tiles of `points`, an organized `width` x `height` cloud; `known`: every tile's
+    /// depth already worked out (in row-major tile order), as [`TileMask`] keeps it.
+    fn new(points: &'a [Point3], width: usize, height: usize, known: Option<&[TileDepth]>) -> Self {
+        let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
+        let block_cols = cols.div_ceil(BLOCK);
+        let tiles = match known {
+            Some(known) if known.len() == cols * rows => known.iter().map(|&t| Cell::new(Some(t))).collect(),
+            _ => vec![Cell::new(None); cols * rows],
+        };
+        Self {
+            points,
+            width,
+            height,
+            cols,
+            rows,
+            tiles,
+            block_cols,
+            blocks: vec![Cell::new(None); block_cols * rows.div_ceil(BLOCK)],
+        }
+    }
+
+    fn tile(&self, tu: usize, tv: usize) -> TileDepth {
+        let cell = &self.tiles[tv * self.cols + tu];
+        if let Some(t) = cell.get() {
+            return t;
+        }
+        let mut t = TileDepth::EMPTY;
+        let (u0, u1) = (tu * TILE, ((tu + 1) * TILE).min(self.width));
+        for v in tv * TILE..((tv + 1) * TILE).min(self.height) {
+            for p in &self.points[v * self.width + u0..v * self.width + u1] {
+                t.push(p.z);
             }
         }
-        (lo, hi, holes)
+        cell.set(Some(t));
+        t
+    }
+
+    fn block(&self, bu: usize, bv: usize) -> TileDepth {
+        let cell = &self.blocks[bv * self.block_cols + bu];
+        if let Some(b) = cell.get() {
+            return b;
+        }
+        let b = self.tiles_over(
+            bu * BLOCK,
+            ((bu + 1) * BLOCK).min(self.cols) - 1,
+            bv * BLOCK,
+            ((bv + 1) * BLOCK).min(self.rows) - 1,
+        );
+        cell.set(Some(b));
+        b
+    }
+
+    fn tiles_over(&self, tu0: usize, tu1: usize, tv0: usize, tv1: usize) -> TileDepth {
+        let mut all = TileDepth::EMPTY;
+        for tv in tv0..=tv1 {
+            for tu in tu0..=tu1 {
+                all.add(&self.tile(tu, tv));
+            }
+        }
+        all
+    }
+
+    /// Nearest and farthest depth and any hole over pixels `u0..=u1`, `v0..=v1`: the
+    /// blocks the tile range covers whole, and the tiles of those it covers in part.
+    fn over(&self, u0: usize, u1: usize, v0: usize, v1: usize) -> (f32, f32, bool) {
+        let (tu0, tu1) = (u0 / TILE, (u1 / TILE).min(self.cols - 1));
+        let (tv0, tv1) = (v0 / TILE, (v1 / TILE).min(self.rows - 1));
+        let mut all = TileDepth::EMPTY;
+        for bv in tv0 / BLOCK..=tv1 / BLOCK {
+            let (rv0, rv1) = (tv0.max(bv * BLOCK), tv1.min((bv + 1) * BLOCK - 1));
+            let rows_whole = rv0 == bv * BLOCK && rv1 == ((bv + 1) * BLOCK).min(self.rows) - 1;
+            for bu in tu0 / BLOCK..=tu1 / BLOCK {
+                let (ru0, ru1) = (tu0.max(bu * BLOCK), tu1.min((bu + 1) * BLOCK - 1));
+                let whole = rows_whole && ru0 == bu * BLOCK && ru1 == ((bu + 1) * BLOCK).min(self.cols) - 1;
+                all.add(&if whole {
+                    self.block(bu, bv)
+                } else {
+                    self.tiles_over(ru0, ru1, rv0, rv1)
+                });
+            }
+        }
+        (all.min, all.max, all.holes)
     }
 }
 
@@ -202,12 +286,23 @@ struct View<'a> {
     /// `camera_from_model` as a matrix and a translation (a quaternion per point is slow).
     rotation: nalgebra::Matrix3<f32>,
     translation: Vector3,
-    depth: Vec<f32>,
-    tiles: DepthTiles,
+    /// The cloud's points, camera frame (a point's z is its pixel's depth).
+    points: &'a [Point3],
+    tiles: DepthTiles<'a>,
     sensor: &'a SensorModel,
     resolution: f32,
     /// Only the voxels whose image falls in these tiles (all, when `None`).
-    only: Option<&'a TileMask>,
+    only: Option<TileSums>,
+}
+
+/// The smaller of two finite values.
+fn lesser(a: f32, b: f32) -> f32 {
+    if b < a { b } else { a }
+}
+
+/// The larger of two finite values.
+fn greater(a: f32, b: f32) -> f32 {
+    if b > a { b } else { a }
 }
 
 impl View<'_> {
@@ -224,17 +319,18 @@ impl View<'_> {
         for c in 0..8u32 {
             let offset = Vector3::new((c & 1) as f32, ((c >> 1) & 1) as f32, ((c >> 2) & 1) as f32);
             let p = self.to_camera(&(corner0 + offset * edge));
-            zmin = zmin.min(p.z);
-            zmax = zmax.max(p.z);
+            // Every value here is finite: plain comparisons (f32::min also weighs NaN).
+            zmin = lesser(zmin, p.z);
+            zmax = greater(zmax, p.z);
             if p.z > NEAR {
                 let (u, v) = (
                     self.k.fx * p.x / p.z + self.k.cx,
                     self.k.fy * p.y / p.z + self.k.cy,
                 );
-                umin = umin.min(u);
-                umax = umax.max(u);
-                vmin = vmin.min(v);
-                vmax = vmax.max(v);
+                umin = lesser(umin, u);
+                umax = greater(umax, u);
+                vmin = lesser(vmin, v);
+                vmax = greater(vmax, v);
             }
         }
         if zmax <= NEAR {
@@ -249,7 +345,7 @@ impl View<'_> {
         let clamp = |x: f32, n: usize| ((x + 0.5).max(0.0) as usize).min(n - 1);
         let (u0, u1) = (clamp(umin, self.k.width), clamp(umax, self.k.width));
         let (v0, v1) = (clamp(vmin, self.k.height), clamp(vmax, self.k.height));
-        if self.only.is_some_and(|m| !m.any_in(u0, u1, v0, v1)) {
+        if self.only.as_ref().is_some_and(|m| !m.any_in(u0, u1, v0, v1)) {
             return Cube::Skip; // its image is where nothing changed
         }
         let (dmin, dmax, holes) = self.tiles.over(u0, u1, v0, v1);
@@ -284,7 +380,7 @@ impl View<'_> {
         if !(u >= 0.0 && v >= 0.0 && u < self.k.width as f32 && v < self.k.height as f32) {
             return None;
         }
-        let d = self.depth[v as usize * self.k.width + u as usize];
+        let d = self.points[v as usize * self.k.width + u as usize].z;
         if d.is_nan() {
             return None;
         }
@@ -310,18 +406,17 @@ fn integrate_projective(
     if only.is_some_and(|m| m.count() == 0) {
         return Changes::default(); // every cube's image is where nothing changed
     }
-    let depth: Vec<f32> = cloud.points.iter().map(|p| p.z).collect();
     let camera_from_model = model_from_camera.inverse();
     let view = View {
         k,
         camera_from_model,
         rotation: camera_from_model.rotation.to_rotation_matrix().into_inner(),
         translation: camera_from_model.translation.vector,
-        tiles: DepthTiles::new(&depth, k.width, k.height),
-        depth,
+        tiles: DepthTiles::new(&cloud.points, k.width, k.height, only.and_then(TileMask::depths)),
+        points: &cloud.points,
         sensor,
         resolution: model.resolution,
-        only,
+        only: only.map(TileMask::sums),
     };
     let rotation = view.camera_from_model.rotation.to_rotation_matrix();
     let res = model.resolution;

@@ -3,7 +3,7 @@
 //! tiles whose depth moved beyond the noise band, and those a reported move touched.
 //! Everything else in the image says again what the model already holds.
 
-use super::integrate::{LEAST_BAND_VOXELS, SensorModel, TILE};
+use super::integrate::{LEAST_BAND_VOXELS, SensorModel, TILE, TileDepth};
 use super::region::UprightBox;
 use crate::math::{Isometry3, Point3};
 use crate::perception::{CameraCloud, Intrinsics};
@@ -11,12 +11,15 @@ use crate::perception::{CameraCloud, Intrinsics};
 /// Camera poses closer than this (metres, radians) are the same camera.
 const SAME_POSE: f32 = 1e-5;
 
-/// One flag per 8 x 8 pixel tile: integrate it or not.
-#[derive(Debug, Clone, PartialEq, Eq)]
+/// One flag per 8 x 8 pixel tile: integrate it or not; and, for a mask of
+/// [`DepthReference::changed_tiles`], each tile's depth in the cloud it compared (read in the
+/// same pass, so that integrating that cloud does not read every pixel again).
+#[derive(Debug, Clone, PartialEq)]
 pub struct TileMask {
     cols: usize,
     rows: usize,
     dirty: Vec<bool>,
+    depths: Option<Vec<TileDepth>>,
 }
 
 impl TileMask {
@@ -27,7 +30,13 @@ impl TileMask {
             cols,
             rows,
             dirty: vec![false; cols * rows],
+            depths: None,
         }
+    }
+
+    /// Each tile's depth in the cloud the mask was made from, if it was read.
+    pub(crate) fn depths(&self) -> Option<&[TileDepth]> {
+        self.depths.as_deref()
     }
 
     /// Tiles to integrate.
@@ -52,12 +61,22 @@ impl TileMask {
         }
     }
 
-    /// Whether any tile over pixels `u0..=u1`, `v0..=v1` is to be integrated.
-    pub(crate) fn any_in(&self, u0: usize, u1: usize, v0: usize, v1: usize) -> bool {
-        (v0 / TILE..=(v1 / TILE).min(self.rows.saturating_sub(1))).any(|tv| {
-            (u0 / TILE..=(u1 / TILE).min(self.cols.saturating_sub(1)))
-                .any(|tu| self.dirty[tv * self.cols + tu])
-        })
+    /// The mask's tiles summed, to ask of any rectangle in constant time.
+    pub(crate) fn sums(&self) -> TileSums {
+        let stride = self.cols + 1;
+        let mut sums = vec![0u32; stride * (self.rows + 1)];
+        for tv in 0..self.rows {
+            let mut row = 0u32;
+            for tu in 0..self.cols {
+                row += u32::from(self.dirty[tv * self.cols + tu]);
+                sums[(tv + 1) * stride + tu + 1] = sums[tv * stride + tu + 1] + row;
+            }
+        }
+        TileSums {
+            cols: self.cols,
+            rows: self.rows,
+            sums,
+        }
     }
 
     /// Marks every tile the box's image covers (all of them when it reaches behind the
@@ -95,6 +114,30 @@ impl TileMask {
                 self.mark_pixel(u, v);
             }
         }
+    }
+}
+
+/// A [`TileMask`]'s summed-area table: how many tiles to integrate above and left of each.
+pub(crate) struct TileSums {
+    cols: usize,
+    rows: usize,
+    sums: Vec<u32>,
+}
+
+impl TileSums {
+    /// Whether any tile over pixels `u0..=u1`, `v0..=v1` is to be integrated.
+    pub(crate) fn any_in(&self, u0: usize, u1: usize, v0: usize, v1: usize) -> bool {
+        if self.cols == 0 || self.rows == 0 {
+            return false;
+        }
+        let (tu0, tu1) = ((u0 / TILE).min(self.cols), (u1 / TILE).min(self.cols - 1) + 1);
+        let (tv0, tv1) = ((v0 / TILE).min(self.rows), (v1 / TILE).min(self.rows - 1) + 1);
+        if tu0 >= tu1 || tv0 >= tv1 {
+            return false;
+        }
+        let stride = self.cols + 1;
+        let at = |u: usize, v: usize| self.sums[v * stride + u];
+        at(tu1, tv1) + at(tu0, tv0) > at(tu0, tv1) + at(tu1, tv0)
     }
 }
 
@@ -146,6 +189,7 @@ impl DepthReference {
             return None;
         }
         let mut mask = TileMask::none(k.width, k.height);
+        let mut depths = vec![TileDepth::EMPTY; mask.dirty.len()];
         let least_band = LEAST_BAND_VOXELS * resolution;
         let rows = cloud
             .points
@@ -154,23 +198,46 @@ impl DepthReference {
         for (v, (now_row, was_row)) in rows.enumerate() {
             let first = (v / TILE) * mask.cols;
             for (tu, (now, was)) in now_row.chunks(TILE).zip(was_row.chunks(TILE)).enumerate() {
-                let dirty = &mut mask.dirty[first + tu];
-                if *dirty {
-                    continue; // an earlier row of the tile moved
-                }
-                *dirty = now.iter().zip(was).any(|(p, &was)| {
-                    let now = p.z;
+                // One pass reads each pixel's depth into its tile's bounds and compares it.
+                let tile = &mut depths[first + tu];
+                let mut moved_here = false;
+                let mut weigh = |now: f32, was: f32| {
                     let moved = (now - was).abs();
-                    if moved <= least_band {
-                        false // within every band (the common case: noise)
-                    } else if moved.is_nan() {
-                        now.is_nan() != was.is_nan()
-                    } else {
-                        moved > sensor.band(now.min(was), resolution)
+                    // Within every band is the common case (noise); past the least band,
+                    // or seen in one image only, the pixel is weighed.
+                    if moved > least_band || moved.is_nan() {
+                        moved_here |= if moved.is_nan() {
+                            now.is_nan() != was.is_nan()
+                        } else {
+                            moved > sensor.band(now.min(was), resolution)
+                        };
                     }
-                });
+                };
+                if let (Ok(now), Ok(was)) = (<&[Point3; TILE]>::try_from(now), <&[f32; TILE]>::try_from(was))
+                {
+                    // A whole row of a tile: lanes the compiler can keep side by side.
+                    let z: [f32; TILE] = std::array::from_fn(|i| now[i].z);
+                    for &d in &z {
+                        tile.push(d);
+                    }
+                    let quiet = z.iter().zip(was).fold(true, |quiet, (&now, &was)| {
+                        quiet & ((now - was).abs() <= least_band)
+                    });
+                    if !quiet {
+                        for (&now, &was) in z.iter().zip(was) {
+                            weigh(now, was);
+                        }
+                    }
+                } else {
+                    for (p, &was) in now.iter().zip(was) {
+                        tile.push(p.z);
+                        weigh(p.z, was);
+                    }
+                }
+                mask.dirty[first + tu] |= moved_here;
             }
         }
+        mask.depths = Some(depths);
         Some(mask)
     }
 
@@ -239,7 +306,7 @@ mod tests {
         again.points[300 * k.width + 500].z = f32::NAN;
         let mask = reference.changed_tiles(&again, &k, &pose, &sensor, 0.01).unwrap();
         assert_eq!(mask.count(), 2);
-        assert!(mask.any_in(96, 103, 96, 103) && !mask.any_in(0, 50, 0, 50));
+        assert!(mask.sums().any_in(96, 103, 96, 103) && !mask.sums().any_in(0, 50, 0, 50));
         // Another camera: a full integration.
         let moved = Isometry3::translation(0.0, 0.0, 0.01);
         assert!(
@@ -286,13 +353,38 @@ mod tests {
         mask.mark_box(&k, &camera_from_model, &shape);
         // About 0.1 m at 0.95-1.05 m: some 55 pixels, 7-8 tiles across, around the centre.
         assert!((36..=100).contains(&mask.count()), "{}", mask.count());
-        assert!(mask.any_in(319, 320, 239, 240));
-        assert!(!mask.any_in(0, 100, 0, 100));
+        assert!(mask.sums().any_in(319, 320, 239, 240));
+        assert!(!mask.sums().any_in(0, 100, 0, 100));
         let behind = UprightBox {
             center: Point3::new(0.0, 0.0, -1.0),
             ..shape
         };
         mask.mark_box(&k, &camera_from_model, &behind);
         assert_eq!(mask.count(), mask.len());
+    }
+
+    #[test]
+    fn summed_tiles_answer_as_the_tiles_do() {
+        let k = Intrinsics::KINECT;
+        let mut mask = TileMask::none(k.width, k.height);
+        for (i, d) in mask.dirty.iter_mut().enumerate() {
+            *d = (i * 7919) % 23 == 0;
+        }
+        let sums = mask.sums();
+        let tiles = |u0: usize, u1: usize, v0: usize, v1: usize| {
+            (v0 / TILE..=(v1 / TILE).min(mask.rows - 1)).any(|tv| {
+                (u0 / TILE..=(u1 / TILE).min(mask.cols - 1)).any(|tu| mask.dirty[tv * mask.cols + tu])
+            })
+        };
+        for (u0, v0) in [(0, 0), (5, 9), (100, 37), (630, 470), (300, 200)] {
+            for (du, dv) in [(0, 0), (3, 1), (17, 8), (40, 90), (700, 700)] {
+                let (u1, v1) = ((u0 + du).min(k.width - 1), (v0 + dv).min(k.height - 1));
+                assert_eq!(
+                    sums.any_in(u0, u1, v0, v1),
+                    tiles(u0, u1, v0, v1),
+                    "{u0}..{u1} x {v0}..{v1}"
+                );
+            }
+        }
     }
 }
