@@ -1,7 +1,7 @@
 //! The picture of one shelf plan: a top view of the support with known-free, occupied and
 //! unknown space, the object boxes, the target's probability (the share of the target
-//! samples in each cell, those the plan reveals marked) and each planned move as a numbered
-//! arrow.
+//! samples' weight in each cell, under the prior of unseen objects the plan was made with,
+//! those the plan reveals marked) and each planned move as a numbered arrow.
 
 use std::path::Path;
 
@@ -77,8 +77,9 @@ pub fn plan_picture(
         }
     }
     chart.draw_series(cells).map_err(|e| fail(e.to_string()))?;
-    // The target's probability: the share of the samples in each cell, white to dark red.
-    let density = TargetDensity::of(&plan.samples, lo);
+    // The target's probability: the share of the samples' weight in each cell, white to
+    // dark red.
+    let density = TargetDensity::of(&plan.samples, &plan.sample_weights, lo);
     chart
         .draw_series(density.cells().map(|(x, y, share)| {
             let t = share / density.max_share.max(f64::MIN_POSITIVE);
@@ -100,9 +101,10 @@ pub fn plan_picture(
     chart
         .draw_series(std::iter::once(Text::new(
             format!(
-                "shading: target probability per {:.0} cm cell, darkest {:.1}%; green: this plan reveals",
+                "shading: target probability per {:.0} cm cell, darkest {:.1}%, with {:.1} unseen objects per m of hidden floor; green: this plan reveals",
                 PROBABILITY_CELL * 100.0,
-                density.max_share * 100.0
+                density.max_share * 100.0,
+                plan.hidden_density_per_m
             ),
             (lo.x - pad + 0.01, hi.y + pad - 0.01),
             ("sans-serif", 14).into_font().color(&BLACK),
@@ -193,49 +195,48 @@ pub fn plan_picture(
 /// The side of a cell of the target's probability, metres.
 pub const PROBABILITY_CELL: f32 = 0.02;
 
-/// The share of the target samples in each [`PROBABILITY_CELL`] of the support: the
-/// target's posterior, each sample equally likely.
+/// The share of the target samples' weight in each [`PROBABILITY_CELL`] of the support: the
+/// target's posterior.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TargetDensity {
     origin: Point2,
-    counts: std::collections::BTreeMap<(i32, i32), u32>,
-    total: u32,
+    weights: std::collections::BTreeMap<(i32, i32), f64>,
+    total: f64,
     /// The largest share of one cell.
     pub max_share: f64,
 }
 
 impl TargetDensity {
-    /// The density of `samples` (centre, revealed by the plan), cells counted from `origin`.
-    pub fn of(samples: &[(Point2, bool)], origin: Point2) -> Self {
-        let mut counts = std::collections::BTreeMap::new();
-        for (c, _) in samples {
+    /// The density of `samples` (centre, revealed by the plan) weighted by `weights` (one
+    /// per sample; a sample without one weighs 1), cells counted from `origin`.
+    pub fn of(samples: &[(Point2, bool)], weights: &[f64], origin: Point2) -> Self {
+        let mut cells = std::collections::BTreeMap::new();
+        let mut total = 0.0;
+        for (k, (c, _)) in samples.iter().enumerate() {
             let key = (
                 ((c.x - origin.x) / PROBABILITY_CELL).floor() as i32,
                 ((c.y - origin.y) / PROBABILITY_CELL).floor() as i32,
             );
-            *counts.entry(key).or_insert(0u32) += 1;
+            let w = weights.get(k).copied().unwrap_or(1.0);
+            *cells.entry(key).or_insert(0.0) += w;
+            total += w;
         }
-        let total = samples.len() as u32;
-        let max = counts.values().copied().max().unwrap_or(0);
+        let max = cells.values().copied().fold(0.0, f64::max);
         Self {
             origin,
-            counts,
+            weights: cells,
             total,
-            max_share: if total == 0 {
-                0.0
-            } else {
-                f64::from(max) / f64::from(total)
-            },
+            max_share: if total > 0.0 { max / total } else { 0.0 },
         }
     }
 
     /// Every cell holding a sample: its lower corner and its share of the samples.
     pub fn cells(&self) -> impl Iterator<Item = (f32, f32, f64)> + '_ {
-        self.counts.iter().map(|(&(i, j), &n)| {
+        self.weights.iter().map(|(&(i, j), &w)| {
             (
                 self.origin.x + i as f32 * PROBABILITY_CELL,
                 self.origin.y + j as f32 * PROBABILITY_CELL,
-                f64::from(n) / f64::from(self.total.max(1)),
+                if self.total > 0.0 { w / self.total } else { 0.0 },
             )
         })
     }
@@ -252,7 +253,7 @@ mod tests {
             .iter()
             .map(|&(x, y)| (Point2::new(x, y), false))
             .collect();
-        let d = TargetDensity::of(&samples, origin);
+        let d = TargetDensity::of(&samples, &[], origin);
         let cells: Vec<_> = d.cells().collect();
         assert_eq!(cells.len(), 2, "{cells:?}");
         let sum: f64 = cells.iter().map(|c| c.2).sum();
@@ -267,6 +268,23 @@ mod tests {
             dense.1 <= 0.491 && 0.499 < dense.1 + PROBABILITY_CELL,
             "{dense:?}"
         );
-        assert_eq!(TargetDensity::of(&[], origin).max_share, 0.0);
+        assert_eq!(TargetDensity::of(&[], &[], origin).max_share, 0.0);
+    }
+
+    #[test]
+    fn issue_16_the_target_probability_follows_the_prior_of_unseen_objects() {
+        let origin = Point2::new(-0.4, 0.35);
+        let samples: Vec<(Point2, bool)> = [(0.005, 0.491), (0.011, 0.495), (0.015, 0.499), (0.2, 0.7)]
+            .iter()
+            .map(|&(x, y)| (Point2::new(x, y), false))
+            .collect();
+        // The lone sample in its cell weighing 3 (the three others 1 each) takes half.
+        let d = TargetDensity::of(&samples, &[1.0, 1.0, 1.0, 3.0], origin);
+        assert!((d.max_share - 0.5).abs() < 1e-12, "{d:?}");
+        let far = d
+            .cells()
+            .find(|c| c.0 <= 0.2 && 0.2 < c.0 + PROBABILITY_CELL)
+            .unwrap();
+        assert!((far.2 - 0.5).abs() < 1e-12, "{far:?}");
     }
 }

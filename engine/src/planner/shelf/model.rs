@@ -140,6 +140,13 @@ impl ShelfModel {
         &self.samples
     }
 
+    /// Each target sample's prior weight: the probability that no unseen object stands
+    /// across the hidden floor on its line of sight (1 for every sample when the prior's
+    /// density is 0).
+    pub fn weights(&self) -> &[f64] {
+        &self.weights
+    }
+
     /// The objects.
     pub fn objects(&self) -> &[ShelfObject] {
         &self.objects

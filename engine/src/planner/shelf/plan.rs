@@ -135,6 +135,12 @@ pub struct ShelfPlan {
     /// Every target sample's footprint centre, and whether the plan reveals it (for
     /// pictures).
     pub samples: Vec<(crate::math::Point2, bool)>,
+    /// Each of `samples`' prior weight ([`ShelfModel::weights`]; empty when none was drawn):
+    /// the target's probability is the weights' share.
+    pub sample_weights: Vec<f64>,
+    /// The prior of unseen objects the plan was made with, per metre of a line of sight
+    /// across hidden floor ([`ShelfParams::hidden_density_per_m`]).
+    pub hidden_density_per_m: f64,
     /// Time to sample and precompute.
     pub sample_time: Duration,
     /// Time to search.
@@ -197,6 +203,8 @@ pub fn plan_shelf(
         samples_hidden,
         moves_considered,
         samples: Vec::new(),
+        sample_weights: Vec::new(),
+        hidden_density_per_m: params.hidden_density_per_m,
         sample_time,
         plan_time: Duration::ZERO,
     };
@@ -220,6 +228,7 @@ pub fn plan_shelf(
     if hidden == 0 {
         return empty(ShelfStatus::Explored, total, hidden, considered, sample_time);
     }
+    let weights = model.weights().to_vec();
     let started = Instant::now();
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(params.seed);
     let decision = plan(&model, model.root(), strategy, limits, &mut rng);
@@ -256,6 +265,7 @@ pub fn plan_shelf(
                     )
                 })
                 .collect();
+            result.sample_weights = weights;
             return result;
         }
     }
@@ -265,6 +275,7 @@ pub fn plan_shelf(
         .iter()
         .map(|f| (f.center, false))
         .collect();
+    result.sample_weights = weights;
     result
 }
 
