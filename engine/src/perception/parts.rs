@@ -5,8 +5,10 @@
 //! cuts a box's face into clusters. Objects stand on the support, so two clusters that meet
 //! in the image without a depth step (what only the colour test kept apart) are one object
 //! when one of them does not reach down to the support (the label, or the face above it)
-//! and their footprints touch (no floor between them wider than the clustering tolerance).
-//! Two objects that each stand on the support stay two, whatever their colours.
+//! and lies on the other: most of its footprint is the other's (a label's voxels stand in
+//! the columns of the face around it). Two objects that each stand on the support stay two,
+//! whatever their colours, and so does an object seen only above a nearer one standing
+//! against it: its footprint lies behind the nearer one's, not on it.
 //!
 //! Parts seen across a depth step (the far side of a bottle beside its front) are not
 //! joined: the real fixture's laptop and the box standing against it meet so, their
@@ -22,6 +24,10 @@ use crate::math::Point2;
 /// Boundary pixels two clusters must meet along before they are weighed as one object.
 pub const MIN_JOIN_PIXELS: u32 = 10;
 
+/// The share of a part's footprint samples that must lie within a voxel of the other
+/// cluster's for the part to lie on it.
+pub const LIES_ON_SHARE: f32 = 0.75;
+
 /// For every cluster, the cluster it is joined to (its group's first), given where the
 /// kept clusters meet (`contacts`; only their meetings without a depth step count) and
 /// their shapes (`None`: not kept).
@@ -31,14 +37,16 @@ pub fn join_parts(
     config: &PerceptionConfig,
 ) -> Vec<u32> {
     let shape = |k: u32| shapes.get(k as usize).copied().flatten();
-    let touching = |a: &ClusterShape, b: &ClusterShape| footprints_touch(a, b, config.cluster_tolerance);
     let stands = |s: &ClusterShape| s.bottom <= config.touch_tolerance;
+    // A part that does not reach the support lies on the other.
+    let part_of = |part: &ClusterShape, other: &ClusterShape| {
+        !stands(part) && share_within(&part.footprint, &other.footprint, config.voxel) >= LIES_ON_SHARE
+    };
     let mut sets = DisjointSets::new(shapes.len());
     for &(a, b, n) in &contacts.level {
         if let (Some(sa), Some(sb)) = (shape(a), shape(b))
             && n >= MIN_JOIN_PIXELS
-            && !(stands(sa) && stands(sb))
-            && touching(sa, sb)
+            && (part_of(sa, sb) || part_of(sb, sa))
         {
             sets.union(a, b);
         }
@@ -54,32 +62,32 @@ pub fn join_parts(
     labels.iter().map(|&label| first[label as usize]).collect()
 }
 
-/// Whether some footprint sample of `a` lies within `gap` of one of `b` (on the support).
-fn footprints_touch(a: &ClusterShape, b: &ClusterShape, gap: f32) -> bool {
-    let (small, large) = if a.footprint.len() <= b.footprint.len() {
-        (&a.footprint, &b.footprint)
-    } else {
-        (&b.footprint, &a.footprint)
-    };
-    if gap <= 0.0 || small.is_empty() {
-        return false;
+/// The share of the samples of `part` that lie within `gap` of some sample of `other` (on
+/// the support); 0 for an empty part.
+fn share_within(part: &[Point2], other: &[Point2], gap: f32) -> f32 {
+    if gap <= 0.0 || part.is_empty() {
+        return 0.0;
     }
     let cell = |p: &Point2| ((p.x / gap).floor() as i32, (p.y / gap).floor() as i32);
     let mut cells: FxHashMap<(i32, i32), Vec<Point2>> = FxHashMap::default();
-    for p in large {
+    for p in other {
         cells.entry(cell(p)).or_default().push(*p);
     }
     let g2 = gap * gap;
-    small.iter().any(|p| {
-        let (x, y) = cell(p);
-        (-1..=1).any(|dx| {
-            (-1..=1).any(|dy| {
-                cells
-                    .get(&(x + dx, y + dy))
-                    .is_some_and(|near| near.iter().any(|q| (q - p).norm_squared() <= g2))
+    let near = part
+        .iter()
+        .filter(|p| {
+            let (x, y) = cell(p);
+            (-1..=1).any(|dx| {
+                (-1..=1).any(|dy| {
+                    cells
+                        .get(&(x + dx, y + dy))
+                        .is_some_and(|near| near.iter().any(|q| (q - *p).norm_squared() <= g2))
+                })
             })
         })
-    })
+        .count();
+    near as f32 / part.len() as f32
 }
 
 #[cfg(test)]
@@ -98,12 +106,23 @@ mod tests {
     }
 
     #[test]
-    fn parts_join_only_where_one_does_not_reach_the_support_and_their_footprints_touch() {
+    fn parts_join_only_where_one_does_not_reach_the_support_and_lies_on_the_other() {
         let config = PerceptionConfig::default();
         let blue = [60, 90, 180];
         let red = [230, 40, 40];
         let shapes = [
-            Some(shape(&[(0.0, 0.30), (0.05, 0.30)], 0.0, blue)),
+            Some(shape(
+                &[
+                    (0.0, 0.30),
+                    (0.01, 0.30),
+                    (0.02, 0.30),
+                    (0.03, 0.30),
+                    (0.04, 0.30),
+                    (0.05, 0.30),
+                ],
+                0.0,
+                blue,
+            )),
             // On 0's face, not reaching the support: a label.
             Some(shape(&[(0.01, 0.301), (0.04, 0.30)], 0.06, red)),
             // Beside 0, standing: an object of its own.
@@ -113,6 +132,8 @@ mod tests {
             None,
             // Above the label, not reaching the support either.
             Some(shape(&[(0.03, 0.30)], 0.12, red)),
+            // Not reaching the support, against 0's back: seen above it, mostly behind it.
+            Some(shape(&[(0.0, 0.312), (0.03, 0.33), (0.0, 0.35)], 0.1, red)),
         ];
         let level = |level: Vec<(u32, u32, u32)>| Contacts {
             steps: Vec::new(),
@@ -124,6 +145,7 @@ mod tests {
         assert_eq!(groups(&level(vec![(0, 1, 5)]))[1], 1, "too few pixels");
         assert_eq!(groups(&level(vec![(0, 2, 40)]))[2], 2, "both stand");
         assert_eq!(groups(&level(vec![(0, 3, 40)]))[3], 3, "floor between");
+        assert_eq!(groups(&level(vec![(0, 6, 40)]))[6], 6, "behind 0, not on it");
         assert_eq!(groups(&level(vec![(0, 4, 40)]))[4], 4, "not kept");
         // Across a depth step nothing joins.
         let step = Contacts {

@@ -58,3 +58,18 @@ fn issue_19_a_box_with_a_label_of_another_colour_is_one_object() {
     assert_eq!(found.len(), 1, "{found:#?}");
     assert!((found[0].size.z - 0.2).abs() < 0.02, "{:?}", found[0]);
 }
+
+#[test]
+fn issue_19_a_box_seen_only_above_a_nearer_one_standing_against_it_stays_its_own() {
+    // A narrow red box 1 cm behind a wide, short one: seen only above it, it does not reach
+    // the support in view and meets it in the image without a depth step, but its footprint
+    // lies behind the near box's, not on it (sim scene 1060059 with a hidden object lost its
+    // target so, and two boxes so placed were one).
+    let scene = [
+        board(1.0, 0.8),
+        block(0.0, 0.33, 0.14, 0.06, 0.1, GREY_BLUE),
+        block(0.0, 0.33 + 0.03 + 0.01 + 0.02, 0.04, 0.04, 0.22, [230, 40, 40]),
+    ];
+    let found = objects(&scene, true);
+    assert_eq!(found.len(), 2, "{found:#?}");
+}
