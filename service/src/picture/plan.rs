@@ -246,13 +246,18 @@ impl TargetDensity {
 mod tests {
     use super::*;
 
+    /// Three samples in one cell and one far from them, none revealed.
+    fn four_samples() -> Vec<(Point2, bool)> {
+        [(0.005, 0.491), (0.011, 0.495), (0.015, 0.499), (0.2, 0.7)]
+            .iter()
+            .map(|&(x, y)| (Point2::new(x, y), false))
+            .collect()
+    }
+
     #[test]
     fn issue_16_the_target_probability_sums_to_one_and_follows_the_samples() {
         let origin = Point2::new(-0.4, 0.35);
-        let samples: Vec<(Point2, bool)> = [(0.005, 0.491), (0.011, 0.495), (0.015, 0.499), (0.2, 0.7)]
-            .iter()
-            .map(|&(x, y)| (Point2::new(x, y), false))
-            .collect();
+        let samples = four_samples();
         let d = TargetDensity::of(&samples, &[], origin);
         let cells: Vec<_> = d.cells().collect();
         assert_eq!(cells.len(), 2, "{cells:?}");
@@ -274,10 +279,7 @@ mod tests {
     #[test]
     fn issue_16_the_target_probability_follows_the_prior_of_unseen_objects() {
         let origin = Point2::new(-0.4, 0.35);
-        let samples: Vec<(Point2, bool)> = [(0.005, 0.491), (0.011, 0.495), (0.015, 0.499), (0.2, 0.7)]
-            .iter()
-            .map(|&(x, y)| (Point2::new(x, y), false))
-            .collect();
+        let samples = four_samples();
         // The lone sample in its cell weighing 3 (the three others 1 each) takes half.
         let d = TargetDensity::of(&samples, &[1.0, 1.0, 1.0, 3.0], origin);
         assert!((d.max_share - 0.5).abs() < 1e-12, "{d:?}");
