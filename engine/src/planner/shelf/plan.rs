@@ -228,13 +228,13 @@ pub fn plan_shelf(
     if hidden == 0 {
         return empty(ShelfStatus::Explored, total, hidden, considered, sample_time);
     }
-    let weights = model.weights().to_vec();
     let started = Instant::now();
     let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(params.seed);
     let decision = plan(&model, model.root(), strategy, limits, &mut rng);
     let plan_time = started.elapsed();
     let mut result = empty(ShelfStatus::Planned, total, hidden, considered, sample_time);
     result.plan_time = plan_time;
+    result.sample_weights = model.weights().to_vec();
     match decision {
         PlanDecision::Explored => result.status = ShelfStatus::Explored,
         PlanDecision::NoMovesLeft => result.status = ShelfStatus::NoMovesLeft,
@@ -265,7 +265,6 @@ pub fn plan_shelf(
                     )
                 })
                 .collect();
-            result.sample_weights = weights;
             return result;
         }
     }
@@ -275,7 +274,6 @@ pub fn plan_shelf(
         .iter()
         .map(|f| (f.center, false))
         .collect();
-    result.sample_weights = weights;
     result
 }
 
