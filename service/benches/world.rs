@@ -44,7 +44,6 @@ fn integrate_fixture(c: &mut Criterion) {
     let k = estimate_intrinsics(cloud).expect("an organized cloud");
     let pose = frame.model_from_camera[0];
     let (model, _) = map_clouds(&frame, &clouds, 0.01, &sensor).expect("maps");
-    let reference = DepthReference::new(cloud, &k, &pose).expect("organized");
     // An object moved: a 96 x 96 pixel patch of the image (a box's size at this range)
     // now sees 30 cm further, and the patch it moved to 30 cm nearer.
     let mut moved: CameraCloud = cloud.clone();
@@ -56,9 +55,29 @@ fn integrate_fixture(c: &mut Criterion) {
             moved.points[to] = along_ray(cloud.points[to], (cloud.points[to].z - 0.3).max(0.3));
         }
     }
+    // A steady camera's reference has integrated a cloud by tiles before, which worked out
+    // where the model's bricks fall in its image; `fresh` has not.
+    let fresh = DepthReference::new(cloud, &k, &pose).expect("organized");
+    let mut reference = fresh.clone();
+    let mask = reference
+        .changed_tiles(&moved, &k, &pose, &sensor, 0.01)
+        .expect("the same camera");
+    integrate_tiles(
+        &mut model.clone(),
+        &moved,
+        &pose,
+        &k,
+        &sensor,
+        &mask,
+        reference.silhouettes(),
+    );
     let mut group = c.benchmark_group("integrate_again_floor_laptop_box_1cm");
     group.sample_size(30);
-    for (name, next) in [("same cloud", cloud), ("one object moved", &moved)] {
+    for (name, next, reference) in [
+        ("same cloud", cloud, &reference),
+        ("one object moved", &moved, &reference),
+        ("one object moved, bricks projected anew", &moved, &fresh),
+    ] {
         group.bench_function(name, |b| {
             b.iter_batched(
                 || (model.clone(), reference.clone()),
@@ -66,7 +85,15 @@ fn integrate_fixture(c: &mut Criterion) {
                     let mask = reference
                         .changed_tiles(next, &k, &pose, &sensor, 0.01)
                         .expect("the same camera");
-                    let changes = integrate_tiles(&mut model, next, &pose, &k, &sensor, &mask);
+                    let changes = integrate_tiles(
+                        &mut model,
+                        next,
+                        &pose,
+                        &k,
+                        &sensor,
+                        &mask,
+                        reference.silhouettes(),
+                    );
                     reference.update(next, &mask);
                     std::hint::black_box((model, changes))
                 },

@@ -150,19 +150,17 @@ fn integrate_again(
         .as_ref()
         .filter(|_| incremental)
         .and_then(|r| r.changed_tiles(cloud, k, model_from_camera, sensor, world.resolution()));
-    let changes = match mask {
-        Some(mut mask) => {
+    let changes = match (mask, reference.as_mut()) {
+        (Some(mut mask), Some(r)) => {
             let camera_from_model = model_from_camera.inverse();
             for shape in moved.iter() {
                 mask.mark_box(k, &camera_from_model, shape);
             }
-            let changes = integrate_tiles(world, cloud, model_from_camera, k, sensor, &mask);
-            if let Some(r) = reference.as_mut() {
-                r.update(cloud, &mask);
-            }
+            let changes = integrate_tiles(world, cloud, model_from_camera, k, sensor, &mask, r.silhouettes());
+            r.update(cloud, &mask);
             changes
         }
-        None => {
+        _ => {
             let changes = integrate(world, cloud, model_from_camera, Some(k), sensor);
             *reference = DepthReference::new(cloud, k, model_from_camera);
             changes

@@ -124,6 +124,13 @@ fn issue_19_an_object_moved_integrates_the_same_by_tiles_as_in_full() {
     // The same cloud again changes nothing either way.
     observe(&mut tiles, &second, 3, true);
     assert_eq!(differing(&tiles, &full), 0);
+    // The object moving back and forth: later clouds reuse where the bricks fell in the
+    // image for the clouds before, and still integrate as in full.
+    for (sequence, cloud) in [(4, &first), (5, &second), (6, &first)] {
+        observe(&mut tiles, cloud, sequence, true);
+        observe(&mut full, cloud, sequence, false);
+        assert_eq!(differing(&tiles, &full), 0, "cloud {sequence}");
+    }
 }
 
 /// Reports that the scene's first object was moved 20 cm to the left.

@@ -10,6 +10,7 @@ use std::cell::Cell;
 use super::bricks::{BRICK, BRICK_VOXELS};
 use super::model::WorldModel;
 use super::reference::{TileMask, TileSums};
+use super::silhouettes::{Silhouette, Silhouettes};
 use super::state::VoxelState;
 use crate::math::{Isometry3, Point3, Vector3};
 use crate::perception::{CameraCloud, Intrinsics, estimate_intrinsics};
@@ -103,7 +104,7 @@ pub fn integrate(
     };
     match intrinsics {
         Some(k) if cloud.is_organized() && k.width == cloud.width && k.height == cloud.height => {
-            integrate_projective(model, cloud, model_from_camera, k, sensor, None)
+            integrate_projective(model, cloud, model_from_camera, k, sensor, None, None)
         }
         _ => integrate_rays(model, cloud, model_from_camera),
     }
@@ -113,7 +114,8 @@ pub fn integrate(
 /// in other tiles is left as it is. The cloud must be organized with `k`'s size (as
 /// [`super::DepthReference`] checks); otherwise the whole cloud is integrated. A mask made
 /// by [`super::DepthReference::changed_tiles`] carries the tiles' depths of the cloud it
-/// compared, and must be given that cloud.
+/// compared, and must be given that cloud. `silhouettes` keeps where the model's bricks fall
+/// in this camera's image for its next cloud ([`super::DepthReference::silhouettes`]).
 pub fn integrate_tiles(
     model: &mut WorldModel,
     cloud: &CameraCloud,
@@ -121,9 +123,18 @@ pub fn integrate_tiles(
     k: &Intrinsics,
     sensor: &SensorModel,
     only: &TileMask,
+    silhouettes: &mut Silhouettes,
 ) -> Changes {
     if cloud.is_organized() && k.width == cloud.width && k.height == cloud.height {
-        integrate_projective(model, cloud, model_from_camera, k, sensor, Some(only))
+        integrate_projective(
+            model,
+            cloud,
+            model_from_camera,
+            k,
+            sensor,
+            Some(only),
+            Some(silhouettes),
+        )
     } else {
         integrate(model, cloud, model_from_camera, Some(k), sensor)
     }
@@ -310,9 +321,8 @@ impl View<'_> {
         self.rotation * p.coords + self.translation
     }
 
-    /// Classifies the cube with corner `corner0` (model frame) and edge `edge` metres.
-    fn classify(&self, corner0: &Point3, edge: f32) -> Cube {
-        let (w, h) = (self.k.width as f32, self.k.height as f32);
+    /// Where the cube with corner `corner0` (model frame) and edge `edge` metres falls.
+    fn project(&self, corner0: &Point3, edge: f32) -> Silhouette {
         let (mut zmin, mut zmax) = (f32::INFINITY, f32::NEG_INFINITY);
         let (mut umin, mut umax, mut vmin, mut vmax) =
             (f32::INFINITY, f32::NEG_INFINITY, f32::INFINITY, f32::NEG_INFINITY);
@@ -333,6 +343,27 @@ impl View<'_> {
                 vmax = greater(vmax, v);
             }
         }
+        Silhouette {
+            zmin,
+            zmax,
+            umin,
+            umax,
+            vmin,
+            vmax,
+        }
+    }
+
+    /// How a cube that falls at `s` stands against the depth image.
+    fn classify(&self, s: &Silhouette) -> Cube {
+        let (w, h) = (self.k.width as f32, self.k.height as f32);
+        let Silhouette {
+            zmin,
+            zmax,
+            umin,
+            umax,
+            vmin,
+            vmax,
+        } = *s;
         if zmax <= NEAR {
             return Cube::Skip;
         }
@@ -402,6 +433,7 @@ fn integrate_projective(
     k: &Intrinsics,
     sensor: &SensorModel,
     only: Option<&TileMask>,
+    mut silhouettes: Option<&mut Silhouettes>,
 ) -> Changes {
     if only.is_some_and(|m| m.count() == 0) {
         return Changes::default(); // every cube's image is where nothing changed
@@ -420,6 +452,9 @@ fn integrate_projective(
     };
     let rotation = view.camera_from_model.rotation.to_rotation_matrix();
     let res = model.resolution;
+    if let Some(kept) = silhouettes.as_deref_mut() {
+        kept.prepare(model_from_camera, k, model.origin, res, model.grid.brick_dims);
+    }
     let steps = [
         rotation * Vector3::new(res, 0.0, 0.0),
         rotation * Vector3::new(0.0, res, 0.0),
@@ -434,7 +469,12 @@ fn integrate_projective(
             for bx in 0..dims[0] {
                 let corner0 = model.origin + Vector3::new(bx as f32, by as f32, bz as f32) * brick_edge;
                 let slot = model.grid.slot_index([bx, by, bz]);
-                match view.classify(&corner0, brick_edge) {
+                let project = || view.project(&corner0, brick_edge);
+                let silhouette = match silhouettes.as_deref_mut() {
+                    Some(kept) => kept.brick(slot, project),
+                    None => project(),
+                };
+                match view.classify(&silhouette) {
                     Cube::Skip => continue,
                     Cube::Free => {
                         let before = model.grid.fill(slot, VoxelState::Free);
@@ -446,14 +486,24 @@ fn integrate_projective(
                 }
                 // Halves of the brick get their own test; mixed ones go voxel by voxel, with
                 // camera coordinates stepping linearly.
-                for octant in 0..8u32 {
-                    let o = [
+                let offset = |octant: u32| {
+                    [
                         (octant & 1) * HALF,
                         ((octant >> 1) & 1) * HALF,
                         ((octant >> 2) & 1) * HALF,
-                    ];
-                    let sub0 = corner0 + Vector3::new(o[0] as f32, o[1] as f32, o[2] as f32) * res;
-                    let class = view.classify(&sub0, res * HALF as f32);
+                    ]
+                };
+                let sub_corner =
+                    |o: [u32; 3]| corner0 + Vector3::new(o[0] as f32, o[1] as f32, o[2] as f32) * res;
+                let project = |octant: u32| view.project(&sub_corner(offset(octant)), res * HALF as f32);
+                let octants = match silhouettes.as_deref_mut() {
+                    Some(kept) => kept.octants(slot, project),
+                    None => std::array::from_fn(|o| project(o as u32)),
+                };
+                for (octant, silhouette) in (0..8u32).zip(&octants) {
+                    let o = offset(octant);
+                    let sub0 = sub_corner(o);
+                    let class = view.classify(silhouette);
                     if class == Cube::Skip {
                         continue;
                     }

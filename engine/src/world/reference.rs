@@ -5,6 +5,7 @@
 
 use super::integrate::{LEAST_BAND_VOXELS, SensorModel, TILE, TileDepth};
 use super::region::UprightBox;
+use super::silhouettes::Silhouettes;
 use crate::math::{Isometry3, Point3};
 use crate::perception::{CameraCloud, Intrinsics};
 
@@ -148,6 +149,8 @@ pub struct DepthReference {
     model_from_camera: Isometry3,
     /// Per pixel, the depth its tile was last integrated with (NaN: nothing seen).
     depth: Vec<f32>,
+    /// Where the model's bricks fall in this camera's image.
+    silhouettes: Silhouettes,
 }
 
 /// Whether two camera poses are the same within [`SAME_POSE`] (metres and radians).
@@ -164,7 +167,13 @@ impl DepthReference {
             intrinsics: *k,
             model_from_camera: *model_from_camera,
             depth: cloud.points.iter().map(|p| p.z).collect(),
+            silhouettes: Silhouettes::new(),
         })
+    }
+
+    /// Where the model's bricks fall in this camera's image, for [`super::integrate_tiles`].
+    pub fn silhouettes(&mut self) -> &mut Silhouettes {
+        &mut self.silhouettes
     }
 
     /// The tiles of `cloud` that differ from what was integrated: a pixel that became or
