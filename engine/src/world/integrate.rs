@@ -12,6 +12,7 @@ use super::model::WorldModel;
 use super::reference::{TileMask, TileSums};
 use super::silhouettes::{Silhouette, Silhouettes};
 use super::state::VoxelState;
+use super::visibility::pixel_index;
 use crate::math::{Isometry3, Point3, Vector3};
 use crate::perception::{CameraCloud, Intrinsics, estimate_intrinsics};
 
@@ -411,7 +412,7 @@ impl View<'_> {
         if !(u >= 0.0 && v >= 0.0 && u < self.k.width as f32 && v < self.k.height as f32) {
             return None;
         }
-        let d = self.points[v as usize * self.k.width + u as usize].z;
+        let d = self.points[pixel_index(u, v, self.k.width)].z;
         if d.is_nan() {
             return None;
         }

@@ -62,12 +62,14 @@ impl VisibilityMap {
                 (vv - r).floor().max(0.0) as usize,
                 ((vv + r).ceil().max(0.0) as usize).min(h),
             );
+            if u0 >= u1 {
+                return;
+            }
             for y in v0..v1 {
-                for x in u0..u1 {
-                    let d = &mut nearest[y * w + x];
-                    if z < *d {
-                        *d = z;
-                    }
+                // A row at a time, with no branch: the compiler keeps the lanes side by side
+                // (the nearest depths are never NaN).
+                for d in &mut nearest[y * w + u0..y * w + u1] {
+                    *d = if z < *d { z } else { *d };
                 }
             }
         };
@@ -130,7 +132,7 @@ impl VisibilityMap {
         if !(u >= 0.0 && v >= 0.0 && u < self.intrinsics.width as f32 && v < self.intrinsics.height as f32) {
             return false;
         }
-        z < self.nearest[v as usize * self.intrinsics.width + u as usize]
+        z < self.nearest[pixel_index(u, v, self.intrinsics.width)]
     }
 
     /// Whether the camera sees `point_in_model`: inside the image and nearer than every
@@ -145,6 +147,15 @@ impl VisibilityMap {
         if !(u >= 0.0 && v >= 0.0 && u < self.intrinsics.width as f32 && v < self.intrinsics.height as f32) {
             return false;
         }
-        p.z < self.nearest[v as usize * self.intrinsics.width + u as usize]
+        p.z < self.nearest[pixel_index(u, v, self.intrinsics.width)]
     }
+}
+
+/// The index of the pixel at `u`, `v` (both non-negative and inside an image `width` wide,
+/// which its callers have checked) in row-major order. Converting through `u32` is one
+/// instruction where a float's conversion to `usize` takes a branch, and gives the same
+/// index for every coordinate an image holds.
+#[inline]
+pub(crate) fn pixel_index(u: f32, v: f32, width: usize) -> usize {
+    v as u32 as usize * width + u as u32 as usize
 }

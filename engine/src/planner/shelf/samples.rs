@@ -118,7 +118,14 @@ fn r4(i: u64, k: usize) -> f64 {
         0.628_707_787_880_657,
         0.538_597_650_773_492,
     ];
-    (0.5 + ALPHA[k] * i as f64).fract()
+    positive_fract(0.5 + ALPHA[k] * i as f64)
+}
+
+/// `x.fract()` for a non-negative `x` below 2^53, by an integer cast: `f64::fract` is a
+/// libm call on the baseline x86-64 target (no SSE4.1 rounding), and the draw takes four
+/// a sample. The same bits: truncating towards zero is what `fract` subtracts.
+fn positive_fract(x: f64) -> f64 {
+    x - (x as i64) as f64
 }
 
 impl TargetSamples {
@@ -204,7 +211,9 @@ impl FreeColumns {
     fn all_under_obb(&self, obb: &Obb2, mut f: impl FnMut(Point2, bool, bool) -> bool) -> bool {
         let (lo, hi) = obb.bounds();
         let cell = |v: f32, o: f32, n: usize| {
-            (((v - o) / self.res).floor().max(0.0) as usize).min(n.saturating_sub(1))
+            // Flooring first changes nothing: a negative cell clamps to 0 either way, and a
+            // cast truncates a non-negative one (`floor` is a libm call here).
+            ((((v - o) / self.res).max(0.0)) as usize).min(n.saturating_sub(1))
         };
         let (x0, x1) = (
             cell(lo.x, self.origin.x, self.nx),
@@ -408,7 +417,7 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         if footprints.len() == params.target_samples {
             break;
         }
-        let u = |k: usize| ((r4(i, k) + f64::from(shift[k % 3]) * (k as f64 + 1.0)).fract()) as f32;
+        let u = |k: usize| positive_fract(r4(i, k) + f64::from(shift[k % 3]) * (k as f64 + 1.0)) as f32;
         let cell = hidden_cells[((u(0) * hidden_cells.len() as f32) as usize).min(hidden_cells.len() - 1)];
         let footprint = Rectangle {
             center: cell + Vector2::new(u(1) - 0.5, u(2) - 0.5) * res,
@@ -574,4 +583,36 @@ pub fn hidden_by(
         None => (0..samples.len()).for_each(&mut test),
     }
     bits
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn issue_19_the_draws_fract_is_f64_fract_bit_for_bit() {
+        // What the draw takes the fraction of: R4's terms and those shifted by the seed.
+        let alphas = [
+            0.856_674_883_854_503,
+            0.733_891_856_627_126,
+            0.628_707_787_880_657,
+            0.538_597_650_773_492,
+        ];
+        let shifts = [0.0, 0.123, 0.999];
+        for i in 0..200_000u64 {
+            for (k, alpha) in alphas.iter().enumerate() {
+                let term = 0.5 + alpha * i as f64;
+                assert_eq!(positive_fract(term).to_bits(), term.fract().to_bits(), "{term}");
+                let shifted = r4(i, k) + shifts[k % 3] * (k as f64 + 1.0);
+                assert_eq!(
+                    positive_fract(shifted).to_bits(),
+                    shifted.fract().to_bits(),
+                    "{shifted}"
+                );
+            }
+        }
+        for x in [0.0, 1.0, 2.5, 0.999_999_999, 4_503_599_627_370_495.5, 1e15 + 0.25] {
+            assert_eq!(positive_fract(x).to_bits(), x.fract().to_bits(), "{x}");
+        }
+    }
 }
