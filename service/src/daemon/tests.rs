@@ -745,8 +745,10 @@ pub(crate) mod engine_panic {
     async fn issue_17_a_source_that_starts_its_sequence_over_is_not_locked_out() {
         let dir = tempfile::tempdir().unwrap();
         let store = Arc::new(SceneStore::open(dir.path()).unwrap());
+        // The gap is long beside what storing one observation and decoding the next take
+        // in a debug build on a loaded machine (a CI run took over 300 ms between them).
         let cx = SceneContext {
-            sequence_restart: Duration::from_millis(300),
+            sequence_restart: Duration::from_secs(2),
             ..context(store)
         };
         let scenes = Scenes::new(
@@ -773,7 +775,7 @@ pub(crate) mod engine_panic {
             "{e:?}"
         );
         // After a quiet gap it is the source starting over.
-        tokio::time::sleep(Duration::from_millis(400)).await;
+        tokio::time::sleep(Duration::from_millis(2_500)).await;
         observe(5).await.expect("taken as a restart");
         let world = scenes.world(&id, false).await.unwrap();
         assert_eq!(
