@@ -55,6 +55,12 @@ pub fn brick_counts(brick: &Brick) -> [u64; 3] {
     [u64::from(BRICK_VOXELS) - free - occupied, free, occupied]
 }
 
+/// The state of voxel `local` (0..8 each) of a dense brick.
+pub(super) fn local_state(brick: &Brick, local: [u32; 3]) -> VoxelState {
+    let bit = BrickGrid::bit(local);
+    VoxelState::from_code(brick[bit / 64] >> (bit % 64))
+}
+
 impl BrickGrid {
     /// `brick_dims` bricks, all unknown.
     pub fn new(brick_dims: [u32; 3]) -> Self {

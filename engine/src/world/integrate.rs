@@ -357,26 +357,18 @@ impl View<'_> {
     /// How a cube that falls at `s` stands against the depth image.
     fn classify(&self, s: &Silhouette) -> Cube {
         let (w, h) = (self.k.width as f32, self.k.height as f32);
-        let Silhouette {
-            zmin,
-            zmax,
-            umin,
-            umax,
-            vmin,
-            vmax,
-        } = *s;
-        if zmax <= NEAR {
+        if s.zmax <= NEAR {
             return Cube::Skip;
         }
-        if zmin <= NEAR {
+        if s.zmin <= NEAR {
             return Cube::Mixed; // straddles the camera plane
         }
-        if umax < -0.5 || vmax < -0.5 || umin > w - 0.5 || vmin > h - 0.5 {
+        if s.umax < -0.5 || s.vmax < -0.5 || s.umin > w - 0.5 || s.vmin > h - 0.5 {
             return Cube::Skip;
         }
         let clamp = |x: f32, n: usize| ((x + 0.5).max(0.0) as usize).min(n - 1);
-        let (u0, u1) = (clamp(umin, self.k.width), clamp(umax, self.k.width));
-        let (v0, v1) = (clamp(vmin, self.k.height), clamp(vmax, self.k.height));
+        let (u0, u1) = (clamp(s.umin, self.k.width), clamp(s.umax, self.k.width));
+        let (v0, v1) = (clamp(s.vmin, self.k.height), clamp(s.vmax, self.k.height));
         if self.only.as_ref().is_some_and(|m| !m.any_in(u0, u1, v0, v1)) {
             return Cube::Skip; // its image is where nothing changed
         }
@@ -384,15 +376,15 @@ impl View<'_> {
         if dmin.is_infinite() {
             return Cube::Skip; // every pixel there is NaN: no information
         }
-        if zmin > dmax + self.sensor.band(dmax, self.resolution) {
+        if s.zmin > dmax + self.sensor.band(dmax, self.resolution) {
             return Cube::Skip; // entirely behind the surface
         }
-        let inside = umin >= -0.5 && vmin >= -0.5 && umax <= w - 0.5 && vmax <= h - 0.5;
+        let inside = s.umin >= -0.5 && s.vmin >= -0.5 && s.umax <= w - 0.5 && s.vmax <= h - 0.5;
         let band = self
             .sensor
             .band(dmin, self.resolution)
             .max(self.sensor.band(dmax, self.resolution));
-        if inside && !holes && zmax < dmin - band {
+        if inside && !holes && s.zmax < dmin - band {
             Cube::Free
         } else {
             Cube::Mixed

@@ -2,6 +2,7 @@
 //! one scene, kept across observations and moves.
 
 mod bricks;
+mod columns;
 mod error;
 mod integrate;
 mod mapping;
@@ -16,6 +17,7 @@ mod state;
 mod visibility;
 
 pub use bricks::{BRICK, BRICK_VOXELS};
+pub use columns::ColumnStates;
 pub use error::WorldError;
 pub use integrate::{Changes, SensorModel, integrate, integrate_tiles, traverse};
 pub use mapping::{MapError, SceneFrame, frame_of, map_clouds, scene_frame};

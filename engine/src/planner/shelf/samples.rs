@@ -13,7 +13,7 @@ use super::scene::{ShelfParams, ShelfScene};
 use super::shadow::Shadow;
 use crate::math::{Point2, Point3, Vector2, Vector3};
 use crate::perception::Rectangle;
-use crate::world::{UprightBox, VisibilityMap, VoxelState, WorldModel};
+use crate::world::{ColumnStates, UprightBox, VisibilityMap, WorldModel};
 
 /// The sampled target poses and what hides each.
 #[derive(Debug, Clone, PartialEq)]
@@ -179,19 +179,7 @@ impl FreeColumns {
         let res = world.resolution();
         let z0 = (((from - o.z) / res).floor().max(0.0) as u32).min(dims[2]);
         let z1 = (((height - o.z) / res).ceil().max(0.0) as u32).min(dims[2]);
-        let mut free = vec![false; nx * ny];
-        let mut occupied = vec![false; nx * ny];
-        for y in 0..ny {
-            for x in 0..nx {
-                for z in z0..z1 {
-                    match world.state([x as u32, y as u32, z]) {
-                        VoxelState::Free => free[y * nx + x] = true,
-                        VoxelState::Occupied => occupied[y * nx + x] = true,
-                        VoxelState::Unknown => {}
-                    }
-                }
-            }
-        }
+        let ColumnStates { free, occupied } = world.column_states(z0, z1);
         Self {
             origin: o.xy(),
             res,
