@@ -126,6 +126,13 @@ async fn issue_6_bad_input_is_refused_with_typed_errors_and_the_daemon_keeps_run
     // Puts: each refusal is an error event on its scene.
     let bad = SceneId::new("bad-puts").unwrap();
     let events = raw.declare_subscriber(SceneKey::Events.of(&bad)).await.unwrap();
+    // A query the daemon answers on the same link comes after the subscriber's declaration:
+    // once it is answered, the daemon routes its events to the subscriber (without it the
+    // first refusal's event could go out before, and the wait for it time out).
+    let port = daemon.endpoint.rsplit(':').next().unwrap();
+    let status_key = daemon_status(&SceneId::new(format!("test-{port}")).unwrap());
+    let replies = raw.get(&status_key).encoding(json.clone()).await.unwrap();
+    replies.recv_async().await.unwrap().into_result().unwrap();
     let put = |bytes: Vec<u8>, enc: ZEncoding| {
         let raw = raw.clone();
         let key = SceneKey::Observation.of(&bad);
@@ -164,8 +171,6 @@ async fn issue_6_bad_input_is_refused_with_typed_errors_and_the_daemon_keeps_run
 
     // Still serving, and the good scene is untouched.
     // The status queryable answers JSON to a JSON query with no payload.
-    let port = daemon.endpoint.rsplit(':').next().unwrap();
-    let status_key = daemon_status(&SceneId::new(format!("test-{port}")).unwrap());
     let replies = raw.get(&status_key).encoding(json.clone()).await.unwrap();
     let sample = replies.recv_async().await.unwrap().into_result().unwrap();
     assert_eq!(sample.encoding().to_string(), "application/json");
