@@ -92,11 +92,6 @@ impl Silhouettes {
             None => all(),
         }
     }
-
-    /// Heap bytes held (about 230 bytes a brick: 0.75 MB for a 1.5 m shelf at 1 cm).
-    pub fn heap_bytes(&self) -> usize {
-        std::mem::size_of_val(self.bricks.as_slice()) + std::mem::size_of_val(self.octants.as_slice())
-    }
 }
 
 #[cfg(test)]
