@@ -2,8 +2,10 @@
 //! daemon): a fixed camera's next cloud of a simulated shelf, one object moved since the
 //! last one, observed and planned at H = 1 by the daemon's scene code (decode, perceive,
 //! integrate, sample, search, commit), beside the same with every cloud integrated in full
-//! and beside the belief strategy; and the perception of that cloud alone, its support
-//! and walls searched or refined from the cloud before. Prints each stage's median.
+//! and beside the belief strategy, all on one thread; the same iteration by tiles in engine
+//! thread pools of 1, 2, 4 ... threads (`RUMMAGE_BENCH_THREADS=1,8,16` picks them); and the
+//! perception of that cloud alone, its support and walls searched or refined from the
+//! cloud before. Prints each stage's median.
 #![allow(clippy::expect_used)] // fixed, valid inputs
 
 use std::time::{Duration, Instant};
@@ -85,21 +87,29 @@ impl Stages {
     }
 }
 
-fn steady(c: &mut Criterion) {
+/// The four frames the bench cycles through: two of each state, their noise drawn apart,
+/// so that the cycle A, B, A', B' moves one object between every two clouds.
+fn frames() -> (SceneSpec, Vec<ObservationPut>) {
     let (spec, camera, before, after) = scene();
-    // Two frames of each state, their noise drawn apart: the cycle A, B, A', B' moves one
-    // object between every two clouds.
-    let frames: Vec<ObservationPut> = [(&before, 1), (&after, 2), (&before, 3), (&after, 4)]
+    let frames = [(&before, 1), (&after, 2), (&before, 3), (&after, 4)]
         .into_iter()
         .map(|(shelf, seed)| observation(&camera, shelf, 0, seed).1)
         .collect();
-    let mut group = c.benchmark_group("steady_state_iteration_5_objects");
-    group.sample_size(20);
-    for (name, strategy, incremental) in [
-        ("H = 1, by tiles", PlanStrategy::Adaptive, true),
-        ("H = 1, in full", PlanStrategy::Adaptive, false),
-        ("belief, by tiles", PlanStrategy::Belief, true),
-    ] {
+    (spec, frames)
+}
+
+/// A scene fed the frames in turn, observed and planned as the daemon does.
+struct Iterations<'f> {
+    frames: &'f [ObservationPut],
+    request: PlanRequest,
+    limits: ObservationLimits,
+    scene: Scene,
+    sequence: u64,
+}
+
+impl<'f> Iterations<'f> {
+    /// The scene, framed by its first cloud (the second is the first steady one).
+    fn new(spec: &SceneSpec, frames: &'f [ObservationPut], strategy: PlanStrategy, incremental: bool) -> Self {
         let mut request = PlanRequest::for_target(spec.target_size.into());
         request.target.colour = Some(spec.target_colour);
         request.strategy = strategy;
@@ -108,28 +118,88 @@ fn steady(c: &mut Criterion) {
             incremental,
             ..ObservationLimits::default()
         };
-        let mut scene = Scene::new("steady");
-        let mut sequence = 0u64;
-        let mut stages = Stages::default();
-        let mut iterate = |stages: &mut Stages| {
-            sequence += 1;
-            let mut put = frames[(sequence % 4) as usize].clone();
-            put.sequence = sequence;
-            let started = Instant::now();
-            let observed = scene.observe(&put, &limits, Duration::MAX).expect("observes");
-            let plan = scene.plan_job(&request).expect("plans").run();
-            let total = started.elapsed();
-            scene.commit_plan(&plan, total.as_secs_f64() * 1e3, Some(&observed));
-            stages.perceive.push(observed.perceive_time);
-            stages.map.push(observed.map_time);
-            stages.sample.push(plan.sample_time);
-            stages.search.push(plan.plan_time);
-            stages.total.push(total);
+        let mut iterations = Self {
+            frames,
+            request,
+            limits,
+            scene: Scene::new("steady"),
+            sequence: 0,
         };
-        // The first cloud frames the scene; the second is the first steady one.
-        iterate(&mut Stages::default());
-        group.bench_function(name, |b| b.iter(|| iterate(&mut stages)));
+        iterations.next(&mut Stages::default());
+        iterations
+    }
+
+    /// One iteration: the next frame observed and planned, its plan committed.
+    fn next(&mut self, stages: &mut Stages) {
+        self.sequence += 1;
+        let mut put = self.frames[(self.sequence % 4) as usize].clone();
+        put.sequence = self.sequence;
+        let started = Instant::now();
+        let observed = self.scene.observe(&put, &self.limits, Duration::MAX).expect("observes");
+        let plan = self.scene.plan_job(&self.request).expect("plans").run();
+        let total = started.elapsed();
+        self.scene.commit_plan(&plan, total.as_secs_f64() * 1e3, Some(&observed));
+        stages.perceive.push(observed.perceive_time);
+        stages.map.push(observed.map_time);
+        stages.sample.push(plan.sample_time);
+        stages.search.push(plan.plan_time);
+        stages.total.push(total);
+    }
+}
+
+/// The engine's threads, as the daemon's pool has them.
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .expect("a thread pool")
+}
+
+fn steady(c: &mut Criterion) {
+    let (spec, frames) = frames();
+    // One thread: the engine's work alone (the scaling group below gives it more).
+    let pool = pool(1);
+    let mut group = c.benchmark_group("steady_state_iteration_5_objects");
+    group.sample_size(20);
+    for (name, strategy, incremental) in [
+        ("H = 1, by tiles", PlanStrategy::Adaptive, true),
+        ("H = 1, in full", PlanStrategy::Adaptive, false),
+        ("belief, by tiles", PlanStrategy::Belief, true),
+    ] {
+        let mut stages = Stages::default();
+        let mut iterations = pool.install(|| Iterations::new(&spec, &frames, strategy, incremental));
+        group.bench_function(name, |b| b.iter(|| pool.install(|| iterations.next(&mut stages))));
         stages.report(name);
+    }
+    group.finish();
+}
+
+/// The thread counts the scaling group runs: `RUMMAGE_BENCH_THREADS` (a comma-separated
+/// list, for a machine with more cores than this one), or 1 up to the machine's cores in
+/// powers of two.
+fn thread_counts() -> Vec<usize> {
+    if let Ok(list) = std::env::var("RUMMAGE_BENCH_THREADS") {
+        let counts: Vec<usize> = list.split(',').filter_map(|n| n.trim().parse().ok()).filter(|&n| n > 0).collect();
+        assert!(!counts.is_empty(), "RUMMAGE_BENCH_THREADS={list:?}: no thread count");
+        return counts;
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    std::iter::successors(Some(1usize), |&n| (n < cores).then(|| (n * 2).min(cores))).collect()
+}
+
+/// The steady iteration (H = 1, by tiles) in engine pools of 1, 2, 4 ... threads: how its
+/// parallel loops scale with the cores a fleet server gives it.
+fn threads(c: &mut Criterion) {
+    let (spec, frames) = frames();
+    let mut group = c.benchmark_group("steady_state_iteration_by_threads");
+    group.sample_size(20);
+    for n in thread_counts() {
+        let pool = pool(n);
+        let name = format!("H = 1, by tiles, {n} thread{}", if n == 1 { "" } else { "s" });
+        let mut stages = Stages::default();
+        let mut iterations = pool.install(|| Iterations::new(&spec, &frames, PlanStrategy::Adaptive, true));
+        group.bench_function(&name, |b| b.iter(|| pool.install(|| iterations.next(&mut stages))));
+        stages.report(&name);
     }
     group.finish();
 }
@@ -186,5 +256,5 @@ fn perception(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, steady, perception);
+criterion_group!(benches, steady, threads, perception);
 criterion_main!(benches);

@@ -33,6 +33,9 @@ pub enum DaemonError {
     /// The Foxglove view could not start or finish its recording.
     #[error("{0}")]
     Viz(#[from] crate::viz::VizError),
+    /// The engine's threads could not start.
+    #[error("the engine's threads could not start: {0}")]
+    Threads(#[from] rayon::ThreadPoolBuildError),
 }
 
 /// `n` MiB in bytes (saturating).
@@ -134,7 +137,7 @@ pub async fn run_with(
             incremental: true,
         },
         sequence_restart: Duration::from_millis(config.limits.sequence_restart_ms),
-        cpu: crate::daemon::Cores::new(std::thread::available_parallelism().map_or(2, |n| n.get())),
+        cpu: crate::daemon::Cores::new(std::thread::available_parallelism().map_or(2, |n| n.get()))?,
         hooks: Default::default(),
         viz,
     };

@@ -209,7 +209,7 @@ fn engine_dependency_closure() -> Vec<String> {
 }
 
 /// The engine's invariants as Cargo facts (issue 15): it depends, directly, on nothing but
-/// the maths, randomness, hashing and error crates, and reaches no transport, runtime,
+/// the maths, randomness, parallel-loop, hashing and error crates, and reaches no transport, runtime,
 /// serialisation, storage, command line or plotting crate at all.
 #[test]
 fn issue_15_the_engine_depends_on_no_io_crate() {
@@ -241,7 +241,7 @@ fn issue_15_the_engine_depends_on_no_io_crate() {
     let direct: Vec<&String> = manifest["dependencies"].as_table().unwrap().keys().collect();
     for name in direct {
         assert!(
-            ["nalgebra", "rand", "rand_chacha", "rustc-hash", "thiserror"].contains(&name.as_str()),
+            ["nalgebra", "rand", "rand_chacha", "rayon", "rustc-hash", "thiserror"].contains(&name.as_str()),
             "rummage-engine depends on {name}"
         );
     }

@@ -159,8 +159,10 @@ impl Actor {
             None
         };
         let joined = tokio::task::spawn_blocking(move || {
-            let _permit = permit;
-            let r = work(&mut scene);
+            let r = match &permit {
+                Some(permit) => permit.run(|| work(&mut scene)),
+                None => work(&mut scene),
+            };
             (scene, r)
         })
         .await;
@@ -337,10 +339,7 @@ impl Actor {
         let run = async move {
             // Waiting for a core counts against the deadline.
             let permit = cpu.acquire(heavy).await;
-            tokio::task::spawn_blocking(move || {
-                let _permit = permit;
-                job.run()
-            })
+            tokio::task::spawn_blocking(move || permit.run(|| job.run()))
             .await
         };
         let plan = match tokio::time::timeout(left, run).await {

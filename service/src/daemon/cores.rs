@@ -1,6 +1,9 @@
 //! The cores the engine runs on, shared fairly: one permit per core for all engine work,
 //! and one core fewer for heavy plans, so that however many heavy plans come, one core is
-//! always left for the observations and light plans of every other scene.
+//! always left for the observations and light plans of every other scene. Engine work runs
+//! in one thread pool of as many threads as there are permits, so the engine's parallel
+//! loops (the target samples' draw and classification) use the cores other scenes leave
+//! idle, and never more threads than cores.
 
 use std::sync::Arc;
 
@@ -29,11 +32,12 @@ pub fn is_heavy(request: &PlanRequest) -> bool {
     work > HEAVY_PLAN_WORK
 }
 
-/// The permits.
+/// The permits, and the engine's threads.
 #[derive(Debug, Clone)]
 pub struct Cores {
     all: Arc<Semaphore>,
     heavy: Arc<Semaphore>,
+    pool: Arc<rayon::ThreadPool>,
 }
 
 /// Held while engine work runs; dropping it gives the core back.
@@ -41,16 +45,32 @@ pub struct Cores {
 pub struct CorePermit {
     _core: OwnedSemaphorePermit,
     _heavy: Option<OwnedSemaphorePermit>,
+    pool: Arc<rayon::ThreadPool>,
+}
+
+impl CorePermit {
+    /// Runs `work` (engine work, on a blocking thread) in the engine's pool: the calling
+    /// thread waits, and the work's parallel loops share the pool's threads. A panic in the
+    /// work comes back to the caller.
+    pub fn run<R: Send>(&self, work: impl FnOnce() -> R + Send) -> R {
+        self.pool.install(work)
+    }
 }
 
 impl Cores {
-    /// `n` cores (at least one); heavy plans get `n - 1` of them (at least one).
-    pub fn new(n: usize) -> Self {
+    /// `n` cores (at least one); heavy plans get `n - 1` of them (at least one). Fails when
+    /// the engine's `n` threads cannot be started.
+    pub fn new(n: usize) -> Result<Self, rayon::ThreadPoolBuildError> {
         let n = n.max(1);
-        Self {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .thread_name(|i| format!("rummage-engine-{i}"))
+            .build()?;
+        Ok(Self {
             all: Arc::new(Semaphore::new(n)),
             heavy: Arc::new(Semaphore::new((n - 1).max(1))),
-        }
+            pool: Arc::new(pool),
+        })
     }
 
     /// Waits for a core, for heavy work (a heavy plan waits for its share first).
@@ -70,6 +90,7 @@ impl Cores {
         CorePermit {
             _core: core,
             _heavy: heavy,
+            pool: self.pool.clone(),
         }
     }
 }
@@ -104,12 +125,25 @@ mod tests {
 
     #[tokio::test(flavor = "current_thread")]
     async fn heavy_work_leaves_a_core_for_light_work() {
-        let cores = Cores::new(2);
+        let cores = Cores::new(2).expect("two threads");
         let _first = cores.acquire(true).await;
         // A second heavy plan waits; light work still gets the other core.
         let second = tokio::time::timeout(std::time::Duration::from_millis(50), cores.acquire(true)).await;
         assert!(second.is_err(), "a second heavy plan got a core");
         let light = tokio::time::timeout(std::time::Duration::from_millis(50), cores.acquire(false)).await;
         assert!(light.is_ok(), "light work found no core");
+    }
+
+    #[tokio::test(flavor = "current_thread")]
+    async fn issue_19_engine_work_runs_in_a_pool_of_as_many_threads_as_cores() {
+        let cores = Cores::new(3).expect("three threads");
+        let permit = cores.acquire(false).await;
+        let (threads, index) = permit.run(|| (rayon::current_num_threads(), rayon::current_thread_index()));
+        assert_eq!(threads, 3, "the engine's parallel loops get the daemon's cores");
+        assert!(index.is_some(), "the work ran on a thread of the pool");
+        // A panic in engine work comes back to the caller, and the pool keeps working.
+        let panicked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| permit.run(|| panic!("engine"))));
+        assert!(panicked.is_err());
+        assert_eq!(permit.run(rayon::current_num_threads), 3);
     }
 }

@@ -329,7 +329,7 @@ pub(crate) mod engine_panic {
                 incremental: true,
             },
             sequence_restart: Duration::from_secs(5),
-            cpu: crate::daemon::Cores::new(2),
+            cpu: crate::daemon::Cores::new(2).expect("two engine threads"),
             hooks: crate::daemon::actor::EngineHooks {
                 observe: Some(panic_on_666),
                 ..Default::default()
@@ -434,7 +434,7 @@ pub(crate) mod engine_panic {
             events,
             limits: ObservationLimits::default(),
             sequence_restart: Duration::from_secs(5),
-            cpu: crate::daemon::Cores::new(2),
+            cpu: crate::daemon::Cores::new(2).expect("two engine threads"),
             hooks: Default::default(),
             viz: None,
         }
@@ -843,7 +843,7 @@ pub(crate) mod engine_panic {
             events,
             limits: ObservationLimits::default(),
             sequence_restart: Duration::from_secs(5),
-            cpu: crate::daemon::Cores::new(2),
+            cpu: crate::daemon::Cores::new(2).expect("two engine threads"),
             hooks: Default::default(),
             viz: None,
         };

@@ -6,6 +6,8 @@
 //! bottom corners raised by one and a half voxels (so the support it stands on does not
 //! hide it), each pulled half a voxel inwards.
 
+use rayon::prelude::*;
+
 use super::geometry::{Obb2, Slab};
 use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::sample_set::SampleSet;
@@ -14,6 +16,13 @@ use super::shadow::Shadow;
 use crate::math::{Point2, Point3, Vector2, Vector3};
 use crate::perception::Rectangle;
 use crate::world::{ColumnStates, UprightBox, VisibilityMap, WorldModel};
+
+/// The fewest attempts, or samples, one parallel task takes: fewer cost more to hand out
+/// than to do (an attempt or a classification takes a few hundred nanoseconds).
+const PARALLEL_MIN_LEN: usize = 512;
+
+/// Attempts a block of the draw tries beyond what the samples still wanted need.
+const DRAW_BLOCK_MIN: u64 = 64;
 
 /// The sampled target poses and what hides each.
 #[derive(Debug, Clone, PartialEq)]
@@ -401,10 +410,8 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     } else {
         attempts
     };
-    for i in 1..=attempts {
-        if footprints.len() == params.target_samples {
-            break;
-        }
+    // Attempt `i`, kept or not: what it keeps depends on `i` alone.
+    let attempt = |i: u64| -> Option<(Rectangle, Obb2)> {
         let u = |k: usize| positive_fract(r4(i, k) + f64::from(shift[k % 3]) * (k as f64 + 1.0)) as f32;
         let cell = hidden_cells[((u(0) * hidden_cells.len() as f32) as usize).min(hidden_cells.len() - 1)];
         let footprint = Rectangle {
@@ -415,19 +422,37 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         let obb = Obb2::from(&footprint);
         let (blo, bhi) = obb.bounds();
         if blo.x < lo.x || blo.y < lo.y || bhi.x > hi.x || bhi.y > hi.y {
-            continue;
+            return None;
         }
         if object_obbs.iter().any(|o| o.overlaps(&obb, 0.0)) {
-            continue;
+            return None;
         }
         // Far from every free column: accepted at once; a free column well inside the
         // footprint: rejected at once; in between, checked column by column.
         let clearance = columns.at(&distance, &footprint.center);
         if clearance < inner || (clearance < reach && columns.any_free_under_obb(&obb)) {
-            continue;
+            return None;
         }
-        footprints.push(footprint);
-        obbs.push(obb);
+        Some((footprint, obb))
+    };
+    // The samples are the first `target_samples` attempts kept, in order. Attempts are tried
+    // a block at a time in parallel, each block about what the samples still wanted need
+    // (about two attempts in three are kept), so that however many threads run them, the
+    // samples are the same and few attempts are tried past the last one kept.
+    let mut next = 1u64;
+    while footprints.len() < params.target_samples && next <= attempts {
+        let wanted = params.target_samples - footprints.len();
+        let block = (wanted as u64 * 3 / 2 + DRAW_BLOCK_MIN).min(attempts - next + 1);
+        let drawn: Vec<Option<(Rectangle, Obb2)>> = (0..block as usize)
+            .into_par_iter()
+            .with_min_len(PARALLEL_MIN_LEN)
+            .map(|k| attempt(next + k as u64))
+            .collect();
+        for (footprint, obb) in drawn.into_iter().flatten().take(wanted) {
+            footprints.push(footprint);
+            obbs.push(obb);
+        }
+        next += block;
     }
 
     // The static occluders: occupied voxels that no object explains (walls, unseen clutter),
@@ -463,18 +488,14 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         c.z > res && !owners.iter().any(|(slab, back)| slab.hit(c, &(c - back)))
     });
     let camera_from_model = scene.model_from_camera.inverse();
-    let mut points = Vec::with_capacity(footprints.len());
-    let mut occluders = Vec::with_capacity(footprints.len());
-    let mut static_hidden = Vec::with_capacity(footprints.len());
-    let mut bounds = Vec::with_capacity(footprints.len());
-    let mut projected = Vec::with_capacity(footprints.len());
     let shadows: Vec<Shadow> = boxes
         .iter()
         .map(|b| Shadow::new(b, &scene.model_from_camera))
         .collect();
     let rotation = camera_from_model.rotation.to_rotation_matrix().into_inner();
     let translation = camera_from_model.translation.vector;
-    for f in &obbs {
+    // Each sample is classified on its own, in parallel, and the results kept in order.
+    let classify = |f: &Obb2| {
         let pts = sample_points(f, t.z, res);
         let mut b = [
             f32::INFINITY,
@@ -495,9 +516,7 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
             b[3] = b[3].max(y);
             b[4] = b[4].max(c.z);
         }
-        projected.push(image);
         let hidden_for_good = image.iter().any(|q| !view.visible_normalised(q[0], q[1], q[2]));
-        static_hidden.push(hidden_for_good);
         let mut mask = ObjectMask::EMPTY;
         // What something static hides, no object's move reveals: no mask needed.
         for (j, shadow) in shadows
@@ -509,10 +528,13 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
                 mask |= ObjectMask::of(j);
             }
         }
-        occluders.push(mask);
-        bounds.push(b);
-        points.push(pts);
-    }
+        (pts, (mask, (hidden_for_good, (b, image))))
+    };
+    #[allow(clippy::type_complexity)] // the five columns of the samples, unzipped in one pass
+    let (points, (occluders, (static_hidden, (bounds, projected)))): (
+        Vec<[Point3; 8]>,
+        (Vec<ObjectMask>, (Vec<bool>, (Vec<[f32; 5]>, Vec<[[f32; 3]; 8]>))),
+    ) = obbs.par_iter().with_min_len(PARALLEL_MIN_LEN).map(classify).unzip();
     let index = ImageIndex::new(&bounds, &static_hidden);
     let depth = footprints
         .iter()

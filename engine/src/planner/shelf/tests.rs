@@ -908,3 +908,36 @@ fn issue_16_a_box_refit_shallower_than_it_was_seen_keeps_its_back_voxels() {
     let plan = plan_of(&scene, &p);
     assert!(plan.info_gain > 0.5, "moving the box reveals {}", plan.info_gain);
 }
+
+#[test]
+fn issue_19_the_samples_are_the_same_on_any_number_of_threads() {
+    // The draw tries attempts a block at a time in parallel and classification runs sample
+    // by sample in parallel: the samples, what hides each and the plan must not depend on
+    // how many threads ran them. Three objects, some samples behind two of them, and more
+    // samples wanted than one block of the draw gives.
+    let objects = vec![
+        object(0, -0.15, 0.5, 0.1, 0.06, 0.2, true),
+        object(1, 0.1, 0.55, 0.12, 0.08, 0.15, true),
+        object(2, 0.12, 0.7, 0.06, 0.06, 0.25, false),
+    ];
+    let p = params(6000);
+    let on = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| run(objects.clone(), &p))
+    };
+    let (plan_1, model_1) = on(1);
+    assert!(model_1.samples().len() > 3000, "{} samples", model_1.samples().len());
+    assert!(
+        model_1.samples().occluders.iter().any(|m| m.len() >= 2),
+        "no sample is behind two objects"
+    );
+    for threads in [2, 3, 8] {
+        let (plan, model) = on(threads);
+        assert!(
+            model.samples() == model_1.samples(),
+            "{threads} threads drew or classified other samples"
+        );
+        assert_eq!(plan.moves, plan_1.moves, "{threads} threads");
+        assert_eq!(plan.info_gain.to_bits(), plan_1.info_gain.to_bits(), "{threads} threads");
+    }
+}
