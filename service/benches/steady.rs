@@ -109,7 +109,12 @@ struct Iterations<'f> {
 
 impl<'f> Iterations<'f> {
     /// The scene, framed by its first cloud (the second is the first steady one).
-    fn new(spec: &SceneSpec, frames: &'f [ObservationPut], strategy: PlanStrategy, incremental: bool) -> Self {
+    fn new(
+        spec: &SceneSpec,
+        frames: &'f [ObservationPut],
+        strategy: PlanStrategy,
+        incremental: bool,
+    ) -> Self {
         let mut request = PlanRequest::for_target(spec.target_size.into());
         request.target.colour = Some(spec.target_colour);
         request.strategy = strategy;
@@ -135,10 +140,14 @@ impl<'f> Iterations<'f> {
         let mut put = self.frames[(self.sequence % 4) as usize].clone();
         put.sequence = self.sequence;
         let started = Instant::now();
-        let observed = self.scene.observe(&put, &self.limits, Duration::MAX).expect("observes");
+        let observed = self
+            .scene
+            .observe(&put, &self.limits, Duration::MAX)
+            .expect("observes");
         let plan = self.scene.plan_job(&self.request).expect("plans").run();
         let total = started.elapsed();
-        self.scene.commit_plan(&plan, total.as_secs_f64() * 1e3, Some(&observed));
+        self.scene
+            .commit_plan(&plan, total.as_secs_f64() * 1e3, Some(&observed));
         stages.perceive.push(observed.perceive_time);
         stages.map.push(observed.map_time);
         stages.sample.push(plan.sample_time);
@@ -179,8 +188,15 @@ fn steady(c: &mut Criterion) {
 /// powers of two.
 fn thread_counts() -> Vec<usize> {
     if let Ok(list) = std::env::var("RUMMAGE_BENCH_THREADS") {
-        let counts: Vec<usize> = list.split(',').filter_map(|n| n.trim().parse().ok()).filter(|&n| n > 0).collect();
-        assert!(!counts.is_empty(), "RUMMAGE_BENCH_THREADS={list:?}: no thread count");
+        let counts: Vec<usize> = list
+            .split(',')
+            .filter_map(|n| n.trim().parse().ok())
+            .filter(|&n| n > 0)
+            .collect();
+        assert!(
+            !counts.is_empty(),
+            "RUMMAGE_BENCH_THREADS={list:?}: no thread count"
+        );
         return counts;
     }
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
@@ -198,7 +214,9 @@ fn threads(c: &mut Criterion) {
         let name = format!("H = 1, by tiles, {n} thread{}", if n == 1 { "" } else { "s" });
         let mut stages = Stages::default();
         let mut iterations = pool.install(|| Iterations::new(&spec, &frames, PlanStrategy::Adaptive, true));
-        group.bench_function(&name, |b| b.iter(|| pool.install(|| iterations.next(&mut stages))));
+        group.bench_function(&name, |b| {
+            b.iter(|| pool.install(|| iterations.next(&mut stages)))
+        });
         stages.report(&name);
     }
     group.finish();

@@ -241,7 +241,15 @@ fn issue_15_the_engine_depends_on_no_io_crate() {
     let direct: Vec<&String> = manifest["dependencies"].as_table().unwrap().keys().collect();
     for name in direct {
         assert!(
-            ["nalgebra", "rand", "rand_chacha", "rayon", "rustc-hash", "thiserror"].contains(&name.as_str()),
+            [
+                "nalgebra",
+                "rand",
+                "rand_chacha",
+                "rayon",
+                "rustc-hash",
+                "thiserror"
+            ]
+            .contains(&name.as_str()),
             "rummage-engine depends on {name}"
         );
     }

@@ -1,11 +1,17 @@
 //! Step 1: keep the points inside the workspace.
 
+use rayon::prelude::*;
+
 use super::cloud::CameraCloud;
 use super::config::Workspace;
 use super::error::PerceptionError;
 use crate::math::Isometry3;
 
-/// Indices of the valid points inside `workspace`.
+/// The fewest points one parallel task of a pass over the cloud takes (a point's test is a
+/// few nanoseconds; handing out a task costs about a microsecond).
+pub(super) const PER_TASK: usize = 8192;
+
+/// Indices of the valid points inside `workspace`, in order (tested in parallel).
 pub fn crop(
     cloud: &CameraCloud,
     workspace: &Workspace,
@@ -15,6 +21,8 @@ pub fn crop(
         Workspace::Auto { max_range } => {
             let r2 = max_range * max_range;
             (0..cloud.points.len() as u32)
+                .into_par_iter()
+                .with_min_len(PER_TASK)
                 .filter(|&i| {
                     let p = cloud.points[i as usize];
                     p.x.is_finite() && p.coords.norm_squared() <= r2
@@ -32,6 +40,8 @@ pub fn crop(
             // The rotation as a matrix, once: a quaternion applied per point costs more.
             let (rotation, translation) = (pose.rotation.to_rotation_matrix(), pose.translation.vector);
             (0..cloud.points.len() as u32)
+                .into_par_iter()
+                .with_min_len(PER_TASK)
                 .filter(|&i| {
                     let p = cloud.points[i as usize];
                     if !p.x.is_finite() {

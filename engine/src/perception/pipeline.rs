@@ -3,10 +3,12 @@
 
 use std::time::{Duration, Instant};
 
+use rayon::prelude::*;
+
 use super::cloud::{CameraCloud, decode};
 use super::cluster::{cluster_organized, cluster_voxels, contacts, pixel_slots};
 use super::config::PerceptionConfig;
-use super::crop::crop;
+use super::crop::{PER_TASK, crop};
 use super::error::PerceptionError;
 use super::frame::SupportFrame;
 use super::objects::{ClusterShape, ObjectBox, fit_box, relate};
@@ -114,7 +116,11 @@ pub fn perceive_tracked(
     let t1 = Instant::now();
     // The workspace points, contiguous: every later pass reads them in order. Indices
     // below are into `points` unless named pixels.
-    let points: Vec<Point3> = cropped.iter().map(|&p| cloud.points[p as usize]).collect();
+    let points: Vec<Point3> = cropped
+        .par_iter()
+        .with_min_len(PER_TASK)
+        .map(|&p| cloud.points[p as usize])
+        .collect();
     let all: Vec<u32> = (0..points.len() as u32).collect();
     let support = find_support(
         &points,

@@ -5,7 +5,9 @@ use nalgebra::SymmetricEigen;
 use rand::Rng;
 use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
+use super::crop::PER_TASK;
 use crate::math::{Point3, Vector3};
 
 /// The plane `normal · p + offset = 0`, its normal pointing to the camera's side.
@@ -179,6 +181,16 @@ fn share_on(plane: &Plane, scored: &[Point3], threshold: f32) -> f32 {
     on as f32 / scored.len().max(1) as f32
 }
 
+/// The candidates within `threshold` of `plane`, in order (tested in parallel).
+fn inliers_of(plane: &Plane, points: &[Point3], candidates: &[u32], threshold: f32) -> Vec<u32> {
+    candidates
+        .par_iter()
+        .with_min_len(PER_TASK)
+        .copied()
+        .filter(|&i| plane.distance(&points[i as usize]).abs() < threshold)
+        .collect()
+}
+
 /// Best plane by RANSAC over `candidates` (indices into `points`) whose normal passes
 /// `accept`, refined twice by least squares over all of `candidates`. With `track`, the
 /// earlier plane is checked on the sample first and, when it holds ([`TRACK_HOLDS`]),
@@ -257,11 +269,7 @@ fn general_plane(
             _ => break,
         }
     }
-    let inliers: Vec<u32> = candidates
-        .iter()
-        .copied()
-        .filter(|&i| plane.distance(&points[i as usize]).abs() < config.threshold)
-        .collect();
+    let inliers = inliers_of(&plane, points, candidates, config.threshold);
     // Then regress heights, tightening the band to the residuals each round (on the
     // sample), and once more over a strided third of all inliers: points just inside the
     // threshold but off the plane (a shelf's front edge, an object's foot) would otherwise
@@ -303,15 +311,19 @@ fn most_supported(
     config: &super::config::PlaneConfig,
     mut hypothesis: impl FnMut() -> Option<Plane>,
 ) -> Option<Plane> {
+    // The hypotheses are drawn in order (one random stream), then scored in parallel.
+    let hypotheses: Vec<Plane> = (0..config.iterations).filter_map(|_| hypothesis()).collect();
+    let counts: Vec<usize> = hypotheses
+        .par_iter()
+        .map(|plane| {
+            scored
+                .iter()
+                .filter(|p| plane.distance(p).abs() < config.threshold)
+                .count()
+        })
+        .collect();
     let mut best: Option<(Plane, usize)> = None;
-    for _ in 0..config.iterations {
-        let Some(plane) = hypothesis() else {
-            continue;
-        };
-        let count = scored
-            .iter()
-            .filter(|p| plane.distance(p).abs() < config.threshold)
-            .count();
+    for (plane, count) in hypotheses.into_iter().zip(counts) {
         if best.is_none_or(|(_, n)| count > n) {
             best = Some((plane, count));
         }
@@ -352,10 +364,6 @@ fn level_plane(
         let rms = (near.iter().map(|d| (d - mean).powi(2)).sum::<f32>() / near.len() as f32).sqrt();
         band = (2.5 * rms).clamp(0.002, config.threshold);
     }
-    let inliers = candidates
-        .iter()
-        .copied()
-        .filter(|&i| plane.distance(&points[i as usize]).abs() < config.threshold)
-        .collect();
+    let inliers = inliers_of(&plane, points, candidates, config.threshold);
     Some((plane, inliers))
 }

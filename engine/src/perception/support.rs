@@ -5,8 +5,10 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 use super::config::PerceptionConfig;
+use super::crop::PER_TASK;
 use super::error::PerceptionError;
 use super::frame::SupportFrame;
 use super::plane::{FoundPlane, PlaneTrack, ransac};
@@ -67,7 +69,8 @@ fn support_of(
         },
     );
     let above = candidates
-        .iter()
+        .par_iter()
+        .with_min_len(PER_TASK)
         .copied()
         .filter(|&i| {
             // The height first (one dot product): most points lie on the support.
@@ -171,7 +174,8 @@ pub fn find_walls(
     let (lo, hi) = support.extent;
     let band = config.wall_band;
     let near_edge: Vec<u32> = above
-        .iter()
+        .par_iter()
+        .with_min_len(PER_TASK)
         .copied()
         .filter(|&i| {
             let p = support.frame.to_support(&points[i as usize]);
@@ -189,7 +193,8 @@ pub fn find_walls(
         .into_iter()
         .map(|wall| FoundPlane {
             inliers: above
-                .iter()
+                .par_iter()
+                .with_min_len(PER_TASK)
                 .copied()
                 .filter(|&i| wall.plane.distance(&points[i as usize]).abs() < reach)
                 .collect(),

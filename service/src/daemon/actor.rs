@@ -339,8 +339,7 @@ impl Actor {
         let run = async move {
             // Waiting for a core counts against the deadline.
             let permit = cpu.acquire(heavy).await;
-            tokio::task::spawn_blocking(move || permit.run(|| job.run()))
-            .await
+            tokio::task::spawn_blocking(move || permit.run(|| job.run())).await
         };
         let plan = match tokio::time::timeout(left, run).await {
             Ok(Ok(plan)) => plan,

@@ -142,7 +142,8 @@ mod tests {
         assert_eq!(threads, 3, "the engine's parallel loops get the daemon's cores");
         assert!(index.is_some(), "the work ran on a thread of the pool");
         // A panic in engine work comes back to the caller, and the pool keeps working.
-        let panicked = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| permit.run(|| panic!("engine"))));
+        let panicked =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| permit.run(|| panic!("engine"))));
         assert!(panicked.is_err());
         assert_eq!(permit.run(rayon::current_num_threads), 3);
     }

@@ -3,6 +3,7 @@
 use crate::math::{Point3, Vector3};
 use crate::perception::{
     PerceptionConfig, PerceptionError, SupportFrame, Workspace, decode, min_area_rectangle, perceive,
+    perceive_tracked,
 };
 use crate::testing::scene::{Solid, block, board, camera, render};
 
@@ -44,11 +45,9 @@ fn support_planes_at_several_tilts_with_noise() {
     }
 }
 
-#[test]
-fn a_wall_larger_than_the_support_is_not_taken_for_it() {
-    // A shelf board 0.8 x 0.4 m with a back wall 0.8 x 0.5 m and side walls; the camera
-    // stands close and low, so the back wall fills more of the image than the board.
-    let scene = [
+/// A shelf board 0.8 x 0.4 m with a back wall 0.8 x 0.5 m and side walls, two blocks on it.
+fn shelf_with_walls() -> [Solid; 6] {
+    [
         board(0.8, 0.4),
         Solid {
             min: Point3::new(-0.4, 0.4, 0.0),
@@ -67,7 +66,14 @@ fn a_wall_larger_than_the_support_is_not_taken_for_it() {
         },
         block(-0.1, 0.15, 0.07, 0.07, 0.15, [255, 0, 0]),
         block(0.15, 0.25, 0.06, 0.06, 0.1, [0, 255, 0]),
-    ];
+    ]
+}
+
+#[test]
+fn a_wall_larger_than_the_support_is_not_taken_for_it() {
+    // The camera stands close and low, so the back wall fills more of the image than the
+    // board.
+    let scene = shelf_with_walls();
     let pose = camera(Point3::new(0.0, -0.35, 0.2), 12.0, 0.0);
     let cloud = render(&scene, &pose, 640, 480, true, 3);
     let decoded = decode(&cloud, 1_000_000).unwrap();
@@ -246,4 +252,41 @@ fn min_area_rectangle_of_a_seen_footprint() {
         .collect();
     let r = min_area_rectangle(&square).unwrap();
     assert!((r.size.x - 0.09).abs() < 1e-4 && (r.size.y - 0.09).abs() < 1e-4);
+}
+
+#[test]
+fn issue_19_perception_is_the_same_on_any_number_of_threads() {
+    // The crop, the planes' passes and RANSAC's hypothesis scores run in parallel: what
+    // perception finds must not depend on how many threads ran them. With the camera's pose
+    // (a level support) and without (a general plane), searched and then tracked.
+    let scene = shelf_with_walls();
+    let pose = camera(Point3::new(0.0, -0.35, 0.2), 12.0, 0.0);
+    let cloud = decode(&render(&scene, &pose, 640, 480, true, 3), 1_000_000).unwrap();
+    let run = |threads: usize, config: &PerceptionConfig| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let untimed = |mut p: crate::perception::Perception| {
+                p.timings = Default::default();
+                p
+            };
+            let searched = perceive_tracked(&cloud, config, None).unwrap();
+            let tracked = perceive_tracked(&cloud, config, Some(&searched.tracks)).unwrap();
+            assert!(tracked.tracked, "the same cloud again tracks its planes");
+            (untimed(searched), untimed(tracked))
+        })
+    };
+    for config in [config_with_pose(&pose), PerceptionConfig::default()] {
+        let one = run(1, &config);
+        assert!(
+            !one.0.walls.is_empty() && one.0.objects.len() == 2,
+            "{:#?}",
+            one.0
+        );
+        for threads in [2, 3, 8] {
+            assert!(run(threads, &config) == one, "{threads} threads");
+        }
+    }
 }

@@ -3,6 +3,8 @@
 //! so far. Predicting a move is a few bitset operations: a sample is revealed when nothing
 //! that never moves hides it and no object, where it now stands, does.
 
+use rayon::prelude::*;
+
 use super::geometry::{approach_corridor, footprints_overlap};
 use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::moves::{MoveKind, Placement, placements};
@@ -76,10 +78,16 @@ impl ShelfModel {
     /// Samples the target poses and the moves of `scene`, and precomputes what hides what.
     pub fn new(scene: &ShelfScene, params: &ShelfParams) -> Self {
         let columns = FreeColumns::new(scene.world, scene.world.resolution(), params.target_size.z);
-        let samples = sample_targets(scene, params, &columns);
-        let placements = (0..scene.objects.len())
-            .map(|j| placements(scene, params, &columns, j))
-            .collect();
+        // The samples and each object's destinations, in parallel: none depends on another.
+        let (samples, placements): (TargetSamples, Vec<Vec<Placement>>) = rayon::join(
+            || sample_targets(scene, params, &columns),
+            || {
+                (0..scene.objects.len())
+                    .into_par_iter()
+                    .map(|j| placements(scene, params, &columns, j))
+                    .collect()
+            },
+        );
         let mut start_hides = vec![SampleSet::empty(samples.len()); scene.objects.len()];
         let mut revealable = SampleSet::empty(samples.len());
         for s in 0..samples.len() {

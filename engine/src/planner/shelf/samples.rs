@@ -534,7 +534,11 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     let (points, (occluders, (static_hidden, (bounds, projected)))): (
         Vec<[Point3; 8]>,
         (Vec<ObjectMask>, (Vec<bool>, (Vec<[f32; 5]>, Vec<[[f32; 3]; 8]>))),
-    ) = obbs.par_iter().with_min_len(PARALLEL_MIN_LEN).map(classify).unzip();
+    ) = obbs
+        .par_iter()
+        .with_min_len(PARALLEL_MIN_LEN)
+        .map(classify)
+        .unzip();
     let index = ImageIndex::new(&bounds, &static_hidden);
     let depth = footprints
         .iter()

@@ -922,11 +922,18 @@ fn issue_19_the_samples_are_the_same_on_any_number_of_threads() {
     ];
     let p = params(6000);
     let on = |threads: usize| {
-        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
         pool.install(|| run(objects.clone(), &p))
     };
     let (plan_1, model_1) = on(1);
-    assert!(model_1.samples().len() > 3000, "{} samples", model_1.samples().len());
+    assert!(
+        model_1.samples().len() > 3000,
+        "{} samples",
+        model_1.samples().len()
+    );
     assert!(
         model_1.samples().occluders.iter().any(|m| m.len() >= 2),
         "no sample is behind two objects"
@@ -938,6 +945,10 @@ fn issue_19_the_samples_are_the_same_on_any_number_of_threads() {
             "{threads} threads drew or classified other samples"
         );
         assert_eq!(plan.moves, plan_1.moves, "{threads} threads");
-        assert_eq!(plan.info_gain.to_bits(), plan_1.info_gain.to_bits(), "{threads} threads");
+        assert_eq!(
+            plan.info_gain.to_bits(),
+            plan_1.info_gain.to_bits(),
+            "{threads} threads"
+        );
     }
 }
