@@ -1,15 +1,11 @@
 //! Step 1: keep the points inside the workspace.
 
-use rayon::prelude::*;
+use super::passes::filter_indices;
 
 use super::cloud::CameraCloud;
 use super::config::Workspace;
 use super::error::PerceptionError;
 use crate::math::Isometry3;
-
-/// The fewest points one parallel task of a pass over the cloud takes (a point's test is a
-/// few nanoseconds; handing out a task costs about a microsecond).
-pub(super) const PER_TASK: usize = 8192;
 
 /// Indices of the valid points inside `workspace`, in order (tested in parallel).
 pub fn crop(
@@ -20,14 +16,10 @@ pub fn crop(
     let kept: Vec<u32> = match *workspace {
         Workspace::Auto { max_range } => {
             let r2 = max_range * max_range;
-            (0..cloud.points.len() as u32)
-                .into_par_iter()
-                .with_min_len(PER_TASK)
-                .filter(|&i| {
-                    let p = cloud.points[i as usize];
-                    p.x.is_finite() && p.coords.norm_squared() <= r2
-                })
-                .collect()
+            filter_indices(cloud.points.len() as u32, |i| {
+                let p = cloud.points[i as usize];
+                p.x.is_finite() && p.coords.norm_squared() <= r2
+            })
         }
         Workspace::Box { min, max } => {
             if (0..3).any(|k| min[k] >= max[k]) {
@@ -39,18 +31,14 @@ pub fn crop(
             let pose = world_from_camera.copied().unwrap_or_else(Isometry3::identity);
             // The rotation as a matrix, once: a quaternion applied per point costs more.
             let (rotation, translation) = (pose.rotation.to_rotation_matrix(), pose.translation.vector);
-            (0..cloud.points.len() as u32)
-                .into_par_iter()
-                .with_min_len(PER_TASK)
-                .filter(|&i| {
-                    let p = cloud.points[i as usize];
-                    if !p.x.is_finite() {
-                        return false;
-                    }
-                    let q = rotation * p + translation;
-                    (0..3).all(|k| q[k] >= min[k] && q[k] <= max[k])
-                })
-                .collect()
+            filter_indices(cloud.points.len() as u32, |i| {
+                let p = cloud.points[i as usize];
+                if !p.x.is_finite() {
+                    return false;
+                }
+                let q = rotation * p + translation;
+                (0..3).all(|k| q[k] >= min[k] && q[k] <= max[k])
+            })
         }
     };
     if kept.is_empty() {

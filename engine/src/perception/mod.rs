@@ -11,6 +11,7 @@ mod frame;
 mod intrinsics;
 mod objects;
 mod parts;
+mod passes;
 mod pipeline;
 mod plane;
 mod raw;

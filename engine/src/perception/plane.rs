@@ -7,7 +7,7 @@ use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::crop::PER_TASK;
+use super::passes::filter_items;
 use crate::math::{Point3, Vector3};
 
 /// The plane `normal · p + offset = 0`, its normal pointing to the camera's side.
@@ -183,12 +183,9 @@ fn share_on(plane: &Plane, scored: &[Point3], threshold: f32) -> f32 {
 
 /// The candidates within `threshold` of `plane`, in order (tested in parallel).
 fn inliers_of(plane: &Plane, points: &[Point3], candidates: &[u32], threshold: f32) -> Vec<u32> {
-    candidates
-        .par_iter()
-        .with_min_len(PER_TASK)
-        .copied()
-        .filter(|&i| plane.distance(&points[i as usize]).abs() < threshold)
-        .collect()
+    filter_items(candidates, |i| {
+        plane.distance(&points[i as usize]).abs() < threshold
+    })
 }
 
 /// Best plane by RANSAC over `candidates` (indices into `points`) whose normal passes

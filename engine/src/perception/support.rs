@@ -5,12 +5,11 @@
 
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use rayon::prelude::*;
 
 use super::config::PerceptionConfig;
-use super::crop::PER_TASK;
 use super::error::PerceptionError;
 use super::frame::SupportFrame;
+use super::passes::filter_items;
 use super::plane::{FoundPlane, PlaneTrack, ransac};
 use crate::math::{Point2, Point3, Vector3};
 
@@ -68,23 +67,18 @@ fn support_of(
             )
         },
     );
-    let above = candidates
-        .par_iter()
-        .with_min_len(PER_TASK)
-        .copied()
-        .filter(|&i| {
-            // The height first (one dot product): most points lie on the support.
-            let h = found.plane.distance(&points[i as usize]);
-            if h <= config.min_object_height || h >= config.max_object_height {
-                return false;
-            }
-            let p = frame.to_support(&points[i as usize]);
-            p.z > config.min_object_height
-                && p.z < config.max_object_height
-                && (extent.0.x..=extent.1.x).contains(&p.x)
-                && (extent.0.y..=extent.1.y).contains(&p.y)
-        })
-        .collect();
+    let above = filter_items(candidates, |i| {
+        // The height first (one dot product): most points lie on the support.
+        let h = found.plane.distance(&points[i as usize]);
+        if h <= config.min_object_height || h >= config.max_object_height {
+            return false;
+        }
+        let p = frame.to_support(&points[i as usize]);
+        p.z > config.min_object_height
+            && p.z < config.max_object_height
+            && (extent.0.x..=extent.1.x).contains(&p.x)
+            && (extent.0.y..=extent.1.y).contains(&p.y)
+    });
     Support {
         found,
         frame,
@@ -173,15 +167,10 @@ pub fn find_walls(
 ) -> (Vec<FoundPlane>, bool) {
     let (lo, hi) = support.extent;
     let band = config.wall_band;
-    let near_edge: Vec<u32> = above
-        .par_iter()
-        .with_min_len(PER_TASK)
-        .copied()
-        .filter(|&i| {
-            let p = support.frame.to_support(&points[i as usize]);
-            p.x < lo.x + band || p.x > hi.x - band || p.y > hi.y - band
-        })
-        .collect();
+    let near_edge: Vec<u32> = filter_items(above, |i| {
+        let p = support.frame.to_support(&points[i as usize]);
+        p.x < lo.x + band || p.x > hi.x - band || p.y > hi.y - band
+    });
     let tracked =
         tracks.and_then(|tracks| walls_among(points, near_edge.clone(), support, config, Some(tracks)));
     let from_tracks = tracked.is_some();
@@ -192,12 +181,7 @@ pub fn find_walls(
     let walls = walls
         .into_iter()
         .map(|wall| FoundPlane {
-            inliers: above
-                .par_iter()
-                .with_min_len(PER_TASK)
-                .copied()
-                .filter(|&i| wall.plane.distance(&points[i as usize]).abs() < reach)
-                .collect(),
+            inliers: filter_items(above, |i| wall.plane.distance(&points[i as usize]).abs() < reach),
             ..wall
         })
         .collect();

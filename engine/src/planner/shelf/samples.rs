@@ -443,10 +443,16 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     while footprints.len() < params.target_samples && next <= attempts {
         let wanted = params.target_samples - footprints.len();
         let block = (wanted as u64 * 3 / 2 + DRAW_BLOCK_MIN).min(attempts - next + 1);
-        let drawn: Vec<Option<(Rectangle, Obb2)>> = (0..block as usize)
+        // Fixed runs of attempts, each tried by a plain loop, joined in order.
+        let run = PARALLEL_MIN_LEN as u64;
+        let drawn: Vec<Vec<(Rectangle, Obb2)>> = (0..block.div_ceil(run))
             .into_par_iter()
-            .with_min_len(PARALLEL_MIN_LEN)
-            .map(|k| attempt(next + k as u64))
+            .map(|r| {
+                let first = next + r * run;
+                (first..(first + run).min(next + block))
+                    .filter_map(attempt)
+                    .collect()
+            })
             .collect();
         for (footprint, obb) in drawn.into_iter().flatten().take(wanted) {
             footprints.push(footprint);

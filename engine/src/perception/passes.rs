@@ -1,0 +1,56 @@
+//! Passes over a cloud's points in parallel: fixed chunks, each filtered by a plain loop,
+//! joined in order, so the result is what one sequential filter gives on any number of
+//! threads (and a chunk's loop is as tight as the sequential one).
+
+use rayon::prelude::*;
+
+/// The points one parallel task of a pass takes (a point's test is a few nanoseconds;
+/// handing out a task costs about a microsecond).
+pub const PER_TASK: usize = 8192;
+
+/// The items of `items` that `keep` passes, in order.
+pub fn filter_items<T: Copy + Send + Sync>(items: &[T], keep: impl Fn(T) -> bool + Sync) -> Vec<T> {
+    if items.len() <= PER_TASK {
+        return items.iter().copied().filter(|&t| keep(t)).collect();
+    }
+    let parts: Vec<Vec<T>> = items
+        .par_chunks(PER_TASK)
+        .map(|chunk| chunk.iter().copied().filter(|&t| keep(t)).collect())
+        .collect();
+    parts.concat()
+}
+
+/// The indices below `n` that `keep` passes, in order.
+pub fn filter_indices(n: u32, keep: impl Fn(u32) -> bool + Sync) -> Vec<u32> {
+    let task = PER_TASK as u32;
+    if n <= task {
+        return (0..n).filter(|&i| keep(i)).collect();
+    }
+    let parts: Vec<Vec<u32>> = (0..n.div_ceil(task))
+        .into_par_iter()
+        .map(|c| {
+            (c * task..(c * task).saturating_add(task).min(n))
+                .filter(|&i| keep(i))
+                .collect()
+        })
+        .collect();
+    parts.concat()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_pass_keeps_what_a_sequential_filter_keeps_in_its_order() {
+        let n = 3 * PER_TASK as u32 + 17;
+        let keep = |i: u32| i % 7 == 3 || i.is_multiple_of(1000);
+        let want: Vec<u32> = (0..n).filter(|&i| keep(i)).collect();
+        assert_eq!(filter_indices(n, keep), want);
+        let items: Vec<u32> = (0..n).rev().collect();
+        let want: Vec<u32> = items.iter().copied().filter(|&i| keep(i)).collect();
+        assert_eq!(filter_items(&items, keep), want);
+        assert_eq!(filter_indices(5, keep), vec![0, 3]);
+        assert!(filter_items::<u32>(&[], keep).is_empty());
+    }
+}
