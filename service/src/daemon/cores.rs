@@ -1,11 +1,12 @@
 //! The cores the engine runs on, shared fairly: one permit per core for all engine work,
 //! and one core fewer for heavy plans, so that however many heavy plans come, one core is
-//! always left for the observations and light plans of every other scene. Engine work runs
-//! in one thread pool of as many threads as there are permits, so the engine's parallel
-//! loops (the target samples' draw and classification) use the cores other scenes leave
-//! idle, and never more threads than cores.
+//! always left for the observations and light plans of every other scene. Light work that
+//! finds every core idle takes them all and runs in a pool of a thread a core, so its
+//! parallel loops (perception's point passes, the target samples) use them; work that
+//! shares the cores runs in a one-thread pool of its own, so parallel loops never fight
+//! over busy cores (on a busy fleet that cost 12-25% of throughput: docs/benchmarks.md).
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use rummage_schemas::bus::PlanRequest;
 use rummage_schemas::plan::PlanStrategy;
@@ -35,41 +36,78 @@ pub fn is_heavy(request: &PlanRequest) -> bool {
 /// The permits, and the engine's threads.
 #[derive(Debug, Clone)]
 pub struct Cores {
+    n: usize,
     all: Arc<Semaphore>,
     heavy: Arc<Semaphore>,
-    pool: Arc<rayon::ThreadPool>,
+    /// A thread a core, for light work that found every core idle.
+    wide: Arc<rayon::ThreadPool>,
+    /// One-thread pools, one a core, for work that shares the cores; a permit takes one and
+    /// gives it back (there are as many as permits, so one is always free to take).
+    narrow: Arc<Mutex<Vec<Arc<rayon::ThreadPool>>>>,
 }
 
-/// Held while engine work runs; dropping it gives the core back.
+/// Held while engine work runs; dropping it gives the cores back.
 #[derive(Debug)]
 pub struct CorePermit {
     _core: OwnedSemaphorePermit,
     _heavy: Option<OwnedSemaphorePermit>,
+    /// The other cores, when the work found them idle.
+    _rest: Option<OwnedSemaphorePermit>,
     pool: Arc<rayon::ThreadPool>,
+    /// Where a one-thread pool goes back.
+    narrow: Option<Arc<Mutex<Vec<Arc<rayon::ThreadPool>>>>>,
+}
+
+impl Drop for CorePermit {
+    fn drop(&mut self) {
+        if let Some(narrow) = &self.narrow {
+            narrow
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .push(self.pool.clone());
+        }
+    }
 }
 
 impl CorePermit {
-    /// Runs `work` (engine work, on a blocking thread) in the engine's pool: the calling
+    /// Runs `work` (engine work, on a blocking thread) in the permit's pool: the calling
     /// thread waits, and the work's parallel loops share the pool's threads. A panic in the
     /// work comes back to the caller.
     pub fn run<R: Send>(&self, work: impl FnOnce() -> R + Send) -> R {
         self.pool.install(work)
     }
+
+    /// How many threads the work gets.
+    #[cfg(test)]
+    fn threads(&self) -> usize {
+        self.pool.current_num_threads()
+    }
 }
 
 impl Cores {
     /// `n` cores (at least one); heavy plans get `n - 1` of them (at least one). Fails when
-    /// the engine's `n` threads cannot be started.
+    /// the engine's threads (`2n`, at most `n` of them busy) cannot be started.
     pub fn new(n: usize) -> Result<Self, rayon::ThreadPoolBuildError> {
         let n = n.max(1);
-        let pool = rayon::ThreadPoolBuilder::new()
+        let wide = rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .thread_name(|i| format!("rummage-engine-{i}"))
             .build()?;
+        let narrow = (0..n)
+            .map(|k| {
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(1)
+                    .thread_name(move |_| format!("rummage-engine-1-{k}"))
+                    .build()
+                    .map(Arc::new)
+            })
+            .collect::<Result<Vec<_>, _>>()?;
         Ok(Self {
+            n,
             all: Arc::new(Semaphore::new(n)),
             heavy: Arc::new(Semaphore::new((n - 1).max(1))),
-            pool: Arc::new(pool),
+            wide: Arc::new(wide),
+            narrow: Arc::new(Mutex::new(narrow)),
         })
     }
 
@@ -87,10 +125,35 @@ impl Cores {
             }
             tokio::task::yield_now().await;
         };
-        CorePermit {
-            _core: core,
-            _heavy: heavy,
-            pool: self.pool.clone(),
+        // Light work takes every core when all are idle; otherwise one, in a pool of its own.
+        let rest = (heavy.is_none() && self.n > 1)
+            .then(|| self.all.clone().try_acquire_many_owned((self.n - 1) as u32).ok())
+            .flatten();
+        let narrow = match rest {
+            Some(_) => None,
+            None => self
+                .narrow
+                .lock()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .pop(),
+        };
+        match narrow {
+            Some(pool) => CorePermit {
+                _core: core,
+                _heavy: heavy,
+                _rest: None,
+                pool,
+                narrow: Some(self.narrow.clone()),
+            },
+            // Every core, or (never: there is a one-thread pool for every permit) no
+            // one-thread pool left.
+            None => CorePermit {
+                _core: core,
+                _heavy: heavy,
+                _rest: rest,
+                pool: self.wide.clone(),
+                narrow: None,
+            },
         }
     }
 }
@@ -135,16 +198,36 @@ mod tests {
     }
 
     #[tokio::test(flavor = "current_thread")]
-    async fn issue_19_engine_work_runs_in_a_pool_of_as_many_threads_as_cores() {
-        let cores = Cores::new(3).expect("three threads");
+    async fn issue_19_light_work_on_idle_cores_takes_them_all_and_shared_cores_get_one_thread_each() {
+        let cores = Cores::new(3).expect("engine threads");
         let permit = cores.acquire(false).await;
         let (threads, index) = permit.run(|| (rayon::current_num_threads(), rayon::current_thread_index()));
-        assert_eq!(threads, 3, "the engine's parallel loops get the daemon's cores");
+        assert_eq!(threads, 3, "light work on an idle daemon gets every core");
         assert!(index.is_some(), "the work ran on a thread of the pool");
         // A panic in engine work comes back to the caller, and the pool keeps working.
         let panicked =
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| permit.run(|| panic!("engine"))));
         assert!(panicked.is_err());
         assert_eq!(permit.run(rayon::current_num_threads), 3);
+        // While it holds them, other work waits for a core.
+        let waiting = tokio::time::timeout(std::time::Duration::from_millis(50), cores.acquire(false)).await;
+        assert!(
+            waiting.is_err(),
+            "work got a core that light work on idle cores held"
+        );
+        drop(permit);
+        // Heavy work, and work that shares the cores, run one thread each.
+        let heavy = cores.acquire(true).await;
+        assert_eq!(heavy.run(rayon::current_num_threads), 1);
+        let light = cores.acquire(false).await;
+        assert_eq!(light.threads(), 1, "another core is busy");
+        let third = cores.acquire(false).await;
+        assert_eq!(third.threads(), 1);
+        assert!(
+            !Arc::ptr_eq(&light.pool, &third.pool),
+            "two pieces of work share a one-thread pool"
+        );
+        drop((heavy, light, third));
+        assert_eq!(cores.acquire(false).await.threads(), 3, "all idle again");
     }
 }
