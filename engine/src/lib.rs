@@ -7,6 +7,7 @@
 //! the service converts its wire types at the boundary.
 
 pub mod math;
+mod parallel;
 pub mod perception;
 pub mod planner;
 pub mod scene;

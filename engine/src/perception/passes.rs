@@ -2,7 +2,7 @@
 //! joined in order, so the result is what one sequential filter gives on any number of
 //! threads (and a chunk's loop is as tight as the sequential one).
 
-use rayon::prelude::*;
+use crate::parallel::in_pieces;
 
 /// The points one parallel task of a pass takes (a point's test is a few nanoseconds;
 /// handing out a task costs about a microsecond).
@@ -10,31 +10,16 @@ pub const PER_TASK: usize = 8192;
 
 /// The items of `items` that `keep` passes, in order.
 pub fn filter_items<T: Copy + Send + Sync>(items: &[T], keep: impl Fn(T) -> bool + Sync) -> Vec<T> {
-    if items.len() <= PER_TASK {
-        return items.iter().copied().filter(|&t| keep(t)).collect();
-    }
-    let parts: Vec<Vec<T>> = items
-        .par_chunks(PER_TASK)
-        .map(|chunk| chunk.iter().copied().filter(|&t| keep(t)).collect())
-        .collect();
-    parts.concat()
+    in_pieces(items.len(), PER_TASK, |r| {
+        items[r].iter().copied().filter(|&t| keep(t)).collect()
+    })
 }
 
 /// The indices below `n` that `keep` passes, in order.
 pub fn filter_indices(n: u32, keep: impl Fn(u32) -> bool + Sync) -> Vec<u32> {
-    let task = PER_TASK as u32;
-    if n <= task {
-        return (0..n).filter(|&i| keep(i)).collect();
-    }
-    let parts: Vec<Vec<u32>> = (0..n.div_ceil(task))
-        .into_par_iter()
-        .map(|c| {
-            (c * task..(c * task).saturating_add(task).min(n))
-                .filter(|&i| keep(i))
-                .collect()
-        })
-        .collect();
-    parts.concat()
+    in_pieces(n as usize, PER_TASK, |r| {
+        (r.start as u32..r.end as u32).filter(|&i| keep(i)).collect()
+    })
 }
 
 #[cfg(test)]

@@ -129,6 +129,8 @@ impl Cores {
         let rest = (heavy.is_none() && self.n > 1)
             .then(|| self.all.clone().try_acquire_many_owned((self.n - 1) as u32).ok())
             .flatten();
+        // Every core; otherwise a one-thread pool (there is one for every permit; were none
+        // left, the wide pool).
         let narrow = match rest {
             Some(_) => None,
             None => self
@@ -137,23 +139,12 @@ impl Cores {
                 .unwrap_or_else(std::sync::PoisonError::into_inner)
                 .pop(),
         };
-        match narrow {
-            Some(pool) => CorePermit {
-                _core: core,
-                _heavy: heavy,
-                _rest: None,
-                pool,
-                narrow: Some(self.narrow.clone()),
-            },
-            // Every core, or (never: there is a one-thread pool for every permit) no
-            // one-thread pool left.
-            None => CorePermit {
-                _core: core,
-                _heavy: heavy,
-                _rest: rest,
-                pool: self.wide.clone(),
-                narrow: None,
-            },
+        CorePermit {
+            _core: core,
+            _heavy: heavy,
+            _rest: rest,
+            pool: narrow.clone().unwrap_or_else(|| self.wide.clone()),
+            narrow: narrow.map(|_| self.narrow.clone()),
         }
     }
 }

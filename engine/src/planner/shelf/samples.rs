@@ -14,6 +14,7 @@ use super::sample_set::SampleSet;
 use super::scene::{ShelfParams, ShelfScene};
 use super::shadow::Shadow;
 use crate::math::{Point2, Point3, Vector2, Vector3};
+use crate::parallel::in_pieces;
 use crate::perception::Rectangle;
 use crate::world::{ColumnStates, UprightBox, VisibilityMap, WorldModel};
 
@@ -443,18 +444,12 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     while footprints.len() < params.target_samples && next <= attempts {
         let wanted = params.target_samples - footprints.len();
         let block = (wanted as u64 * 3 / 2 + DRAW_BLOCK_MIN).min(attempts - next + 1);
-        // Fixed runs of attempts, each tried by a plain loop, joined in order.
-        let run = PARALLEL_MIN_LEN as u64;
-        let drawn: Vec<Vec<(Rectangle, Obb2)>> = (0..block.div_ceil(run))
-            .into_par_iter()
-            .map(|r| {
-                let first = next + r * run;
-                (first..(first + run).min(next + block))
-                    .filter_map(attempt)
-                    .collect()
-            })
-            .collect();
-        for (footprint, obb) in drawn.into_iter().flatten().take(wanted) {
+        let drawn = in_pieces(block as usize, PARALLEL_MIN_LEN, |r| {
+            (next + r.start as u64..next + r.end as u64)
+                .filter_map(attempt)
+                .collect()
+        });
+        for (footprint, obb) in drawn.into_iter().take(wanted) {
             footprints.push(footprint);
             obbs.push(obb);
         }
