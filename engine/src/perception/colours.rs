@@ -79,6 +79,23 @@ impl ColourHistogram {
     }
 }
 
+/// How far apart the hues of two colours are, whatever their brightness: the L1 distance
+/// of their chromaticities (each channel over the channels' sum), 0 to 2. A face in shade
+/// and the same face in light are 0 apart; red and green are about 1.3 apart. Black has
+/// the chromaticity of grey.
+pub fn hue_distance(a: [u8; 3], b: [u8; 3]) -> f32 {
+    let chroma = |c: [u8; 3]| {
+        let sum: f32 = c.iter().map(|&v| f32::from(v)).sum();
+        if sum <= 0.0 {
+            [1.0 / 3.0; 3]
+        } else {
+            c.map(|v| f32::from(v) / sum)
+        }
+    };
+    let (a, b) = (chroma(a), chroma(b));
+    (0..3).map(|k| (a[k] - b[k]).abs()).sum()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -95,5 +112,16 @@ mod tests {
         assert_eq!(ColourHistogram::default().total(), 0);
         let (mean, _) = ColourHistogram::with_mean([[10, 20, 30], [11, 21, 31]]);
         assert_eq!(mean, [10, 20, 30], "each channel's mean, rounded down");
+    }
+
+    #[test]
+    fn a_colour_in_shade_has_the_same_hue() {
+        assert!(hue_distance([200, 100, 50], [100, 50, 25]) < 1e-6);
+        assert!(hue_distance([0, 0, 0], [90, 90, 90]) < 1e-6);
+        let red_green = hue_distance([255, 0, 0], [0, 255, 0]);
+        assert!((red_green - 2.0).abs() < 1e-6, "{red_green}");
+        // Brown and red: both warm, yet 0.57 apart.
+        let brown_red = hue_distance([120, 80, 40], [220, 30, 30]);
+        assert!((brown_red - 0.571).abs() < 0.01, "{brown_red}");
     }
 }

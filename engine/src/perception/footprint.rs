@@ -32,6 +32,14 @@ impl Rectangle {
             self.center - hu + hv,
         ]
     }
+
+    /// How far `p` lies outside the rectangle (0 inside or on it).
+    pub fn distance_to(&self, p: &Point2) -> f32 {
+        let (u, v) = self.axes();
+        let d = p - self.center;
+        let outside = |along: f32, size: f32| (along.abs() - size / 2.0).max(0.0);
+        Vector2::new(outside(d.dot(&u), self.size.x), outside(d.dot(&v), self.size.y)).norm()
+    }
 }
 
 fn cross(o: &Point2, a: &Point2, b: &Point2) -> f32 {
@@ -147,6 +155,26 @@ pub fn min_area_rectangle(points: &[Point2]) -> Option<Rectangle> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_points_distance_to_a_rectangle_is_how_far_it_lies_outside() {
+        // 0.2 along its first axis (at 90°: support y) and 0.1 along its second (-x).
+        let r = Rectangle {
+            center: Point2::new(1.0, 2.0),
+            size: Vector2::new(0.2, 0.1),
+            yaw: std::f32::consts::FRAC_PI_2,
+        };
+        let near = |p: (f32, f32), d: f32| {
+            let got = r.distance_to(&Point2::new(p.0, p.1));
+            assert!((got - d).abs() < 1e-5, "{p:?}: {got} for {d}");
+        };
+        near((1.0, 2.0), 0.0);
+        near((1.05, 2.1), 0.0); // on the corner
+        near((1.0, 2.3), 0.2);
+        near((1.15, 2.0), 0.1);
+        near((0.85, 1.9), 0.1);
+        near((1.08, 2.14), 0.05); // past the corner (1.05, 2.1) by 0.03 and 0.04
+    }
 
     #[test]
     fn min_area_rectangle_recovers_a_rotated_rectangle() {

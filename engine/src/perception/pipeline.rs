@@ -12,7 +12,7 @@ use super::crop::crop;
 use super::error::PerceptionError;
 use super::frame::SupportFrame;
 use super::objects::{ClusterShape, ObjectBox, fit_box, relate};
-use super::parts::join_parts;
+use super::parts::{Part, join_parts};
 use super::passes::PER_TASK;
 use super::plane::{FoundPlane, Plane, PlaneTracks};
 use super::raw::RawCloud;
@@ -214,9 +214,16 @@ pub fn perceive_tracked(
     });
     let group: Vec<u32> = match &contacts {
         Some(c) => {
-            let shapes: Vec<Option<&ClusterShape>> =
-                fits.iter().map(|f| f.as_ref().map(|(s, _)| s)).collect();
-            join_parts(c, &shapes, config)
+            let parts: Vec<Option<Part>> = fits
+                .iter()
+                .map(|f| {
+                    f.as_ref().map(|(shape, object)| Part {
+                        shape,
+                        footprint: object.footprint(),
+                    })
+                })
+                .collect();
+            join_parts(c, &parts, config)
         }
         None => (0..clusters as u32).collect(),
     };

@@ -73,3 +73,60 @@ fn issue_19_a_box_seen_only_above_a_nearer_one_standing_against_it_stays_its_own
     let found = objects(&scene, true);
     assert_eq!(found.len(), 2, "{found:#?}");
 }
+
+/// The objects perception finds in `scene` seen from a camera at the height of the objects'
+/// middles (a shelf's camera), left of them, looking slightly down.
+fn objects_at_shelf_height(scene: &[Solid]) -> Vec<ObjectBox> {
+    let pose = camera(Point3::new(-0.12, -0.3, 0.12), 10.0, 0.0);
+    let cloud = render(scene, &pose, 640, 480, true, 11);
+    let config = PerceptionConfig {
+        world_from_camera: Some(pose),
+        ..PerceptionConfig::default()
+    };
+    perceive(&cloud, &config).expect("perception").objects
+}
+
+#[test]
+fn issue_19_an_l_shaped_objects_far_part_seen_across_a_depth_gap_stays_one_object() {
+    // A low front and a tall back, one object: the camera, below the front's top, sees the
+    // back above it, 10 cm further, and not the back's foot.
+    let scene = [
+        board(1.0, 0.8),
+        block(0.0, 0.31, 0.08, 0.10, 0.16, GREY_BLUE),
+        block(0.01, 0.39, 0.06, 0.06, 0.26, GREY_BLUE),
+    ];
+    let found = objects_at_shelf_height(&scene);
+    assert_eq!(found.len(), 1, "{found:#?}");
+    assert!((found[0].size.z - 0.26).abs() < 0.02, "{:?}", found[0]);
+}
+
+#[test]
+fn issue_19_a_target_seen_only_above_a_nearer_box_standing_against_it_stays_its_own() {
+    // The L of the test above, its tall back a red target standing against the box: the
+    // same geometry, another hue.
+    let scene = [
+        board(1.0, 0.8),
+        block(0.0, 0.31, 0.08, 0.10, 0.16, GREY_BLUE),
+        block(0.01, 0.39, 0.06, 0.06, 0.26, [220, 30, 30]),
+    ];
+    let found = objects_at_shelf_height(&scene);
+    assert_eq!(found.len(), 2, "{found:#?}");
+}
+
+#[test]
+fn issue_19_a_box_seen_only_above_a_nearer_one_3_5_cm_in_front_stays_its_own() {
+    // A tall box 3.5 cm behind a short one: its foot is hidden, and it is seen above the
+    // short one across a depth step, with floor between their footprints.
+    let scene = [
+        board(1.0, 0.8),
+        block(0.0, 0.33, 0.08, 0.06, 0.14, GREY_BLUE),
+        block(0.0, 0.33 + 0.03 + 0.035 + 0.03, 0.06, 0.06, 0.24, GREY_BLUE),
+    ];
+    let found = objects(&scene, true);
+    assert_eq!(found.len(), 2, "{found:#?}");
+    let back = found
+        .iter()
+        .max_by(|a, b| a.center.y.total_cmp(&b.center.y))
+        .expect("two");
+    assert!(back.extended_to_support, "its foot was hidden: {back:?}");
+}
