@@ -178,6 +178,13 @@ impl TileDepth {
         holes: false,
     };
 
+    /// A tile of holes only.
+    #[cfg(test)]
+    pub(crate) const EMPTY_WITH_HOLES: Self = Self {
+        holes: true,
+        ..Self::EMPTY
+    };
+
     /// Takes in one more pixel's depth.
     #[inline]
     pub(crate) fn push(&mut self, d: f32) {

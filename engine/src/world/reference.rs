@@ -12,6 +12,68 @@ use crate::perception::{CameraCloud, Intrinsics};
 /// Camera poses closer than this (metres, radians) are the same camera.
 const SAME_POSE: f32 = 1e-5;
 
+/// One tile's depth bounds, kept per pixel column of the tile: [`TileDepth`] in lanes
+/// side by side.
+#[derive(Debug, Clone, Copy)]
+struct TileLanes {
+    min: [f32; TILE],
+    max: [f32; TILE],
+    holes: [bool; TILE],
+}
+
+impl TileLanes {
+    const EMPTY: Self = Self {
+        min: [f32::INFINITY; TILE],
+        max: [f32::NEG_INFINITY; TILE],
+        holes: [false; TILE],
+    };
+
+    /// Takes in one row of the tile (`z`, and `was`, its depth last integrated); whether
+    /// every pixel of it is within `least_band` of `was` (the common case: noise).
+    #[inline]
+    fn push(&mut self, z: &[f32; TILE], was: &[f32; TILE], least_band: f32) -> bool {
+        let mut quiet = true;
+        for i in 0..TILE {
+            let d = z[i];
+            // As TileDepth::push: a NaN compares false and leaves the bounds as they are.
+            self.min[i] = if d < self.min[i] { d } else { self.min[i] };
+            self.max[i] = if d > self.max[i] { d } else { self.max[i] };
+            self.holes[i] |= d.is_nan();
+            quiet &= (d - was[i]).abs() <= least_band;
+        }
+        quiet
+    }
+
+    /// The tile's bounds.
+    fn fold(&self) -> TileDepth {
+        let mut tile = TileDepth::EMPTY;
+        for i in 0..TILE {
+            // A column with any valid depth has finite bounds; one of NaN only has none.
+            if self.min[i].is_finite() {
+                tile.push(self.min[i]);
+                tile.push(self.max[i]);
+            }
+            if self.holes[i] {
+                tile.push(f32::NAN);
+            }
+        }
+        tile
+    }
+}
+
+/// Whether a pixel of `now` moved past the surface band from `was`, or is seen in one of
+/// the two only (past `least_band`, each pixel is weighed at its own depth).
+fn moved(now: &[f32], was: &[f32], least_band: f32, sensor: &SensorModel, resolution: f32) -> bool {
+    now.iter().zip(was).any(|(&now, &was)| {
+        let moved = (now - was).abs();
+        if moved.is_nan() {
+            now.is_nan() != was.is_nan()
+        } else {
+            moved > least_band && moved > sensor.band(now.min(was), resolution)
+        }
+    })
+}
+
 /// One flag per 8 x 8 pixel tile: integrate it or not; and, for a mask of
 /// [`DepthReference::changed_tiles`], each tile's depth in the cloud it compared (read in the
 /// same pass, so that integrating that cloud does not read every pixel again).
@@ -200,50 +262,43 @@ impl DepthReference {
         let mut mask = TileMask::none(k.width, k.height);
         let mut depths = vec![TileDepth::EMPTY; mask.dirty.len()];
         let least_band = LEAST_BAND_VOXELS * resolution;
+        // The whole tiles of a tile row keep their bounds lane by lane (a pixel column of
+        // the tile a lane) while the row's 8 image rows go by, then fold them into one.
+        let whole = k.width / TILE;
+        let mut lanes = vec![TileLanes::EMPTY; whole];
         let rows = cloud
             .points
             .chunks_exact(k.width)
             .zip(self.depth.chunks_exact(k.width));
         for (v, (now_row, was_row)) in rows.enumerate() {
             let first = (v / TILE) * mask.cols;
-            for (tu, (now, was)) in now_row.chunks(TILE).zip(was_row.chunks(TILE)).enumerate() {
-                // One pass reads each pixel's depth into its tile's bounds and compares it.
-                let tile = &mut depths[first + tu];
-                let mut moved_here = false;
-                let mut weigh = |now: f32, was: f32| {
-                    let moved = (now - was).abs();
-                    // Within every band is the common case (noise); past the least band,
-                    // or seen in one image only, the pixel is weighed.
-                    if moved > least_band || moved.is_nan() {
-                        moved_here |= if moved.is_nan() {
-                            now.is_nan() != was.is_nan()
-                        } else {
-                            moved > sensor.band(now.min(was), resolution)
-                        };
-                    }
+            let (now_whole, now_rest) = now_row.split_at(whole * TILE);
+            let (was_whole, was_rest) = was_row.split_at(whole * TILE);
+            let tiles = now_whole.chunks_exact(TILE).zip(was_whole.chunks_exact(TILE));
+            for (tu, ((now, was), lanes)) in tiles.zip(lanes.iter_mut()).enumerate() {
+                let (Ok(now), Ok(was)) = (<&[Point3; TILE]>::try_from(now), <&[f32; TILE]>::try_from(was))
+                else {
+                    continue; // chunks_exact: every chunk is a whole tile row
                 };
-                if let (Ok(now), Ok(was)) = (<&[Point3; TILE]>::try_from(now), <&[f32; TILE]>::try_from(was))
-                {
-                    // A whole row of a tile: lanes the compiler can keep side by side.
-                    let z: [f32; TILE] = std::array::from_fn(|i| now[i].z);
-                    for &d in &z {
-                        tile.push(d);
-                    }
-                    let quiet = z.iter().zip(was).fold(true, |quiet, (&now, &was)| {
-                        quiet & ((now - was).abs() <= least_band)
-                    });
-                    if !quiet {
-                        for (&now, &was) in z.iter().zip(was) {
-                            weigh(now, was);
-                        }
-                    }
-                } else {
-                    for (p, &was) in now.iter().zip(was) {
-                        tile.push(p.z);
-                        weigh(p.z, was);
-                    }
+                let z: [f32; TILE] = std::array::from_fn(|i| now[i].z);
+                if !lanes.push(&z, was, least_band) {
+                    mask.dirty[first + tu] |= moved(&z, was, least_band, sensor, resolution);
                 }
-                mask.dirty[first + tu] |= moved_here;
+            }
+            // A tile cut by the image's right edge: pixel by pixel.
+            if !now_rest.is_empty() {
+                let tile = &mut depths[first + whole];
+                let z: Vec<f32> = now_rest.iter().map(|p| p.z).collect();
+                for &d in &z {
+                    tile.push(d);
+                }
+                mask.dirty[first + whole] |= moved(&z, was_rest, least_band, sensor, resolution);
+            }
+            if v % TILE == TILE - 1 || v + 1 == k.height {
+                for (tile, lanes) in depths[first..first + whole].iter_mut().zip(&mut lanes) {
+                    *tile = lanes.fold();
+                    *lanes = TileLanes::EMPTY;
+                }
             }
         }
         mask.depths = Some(depths);
@@ -289,6 +344,72 @@ mod tests {
             points,
             colours: None,
         }
+    }
+
+    #[test]
+    fn issue_19_the_comparison_pass_gives_each_tiles_own_bounds_and_changes() {
+        use rand::{Rng, SeedableRng};
+        // An image whose sides are not whole tiles, with holes, noise and moved pixels.
+        let k = Intrinsics {
+            width: 61,
+            height: 30,
+            fx: 50.0,
+            fy: 50.0,
+            cx: 30.0,
+            cy: 15.0,
+        };
+        let (pose, sensor) = (Isometry3::identity(), SensorModel::default());
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
+        let mut depth = |rng: &mut rand_chacha::ChaCha8Rng| match rng.random_range(0..20) {
+            0 => f32::NAN,
+            _ => rng.random_range(0.5..2.0f32),
+        };
+        let mut before = flat(1.0, &k);
+        for p in &mut before.points {
+            p.z = depth(&mut rng);
+        }
+        let mut now = before.clone();
+        for p in &mut now.points {
+            p.z = match rng.random_range(0..10) {
+                0 => depth(&mut rng),
+                1 => p.z + rng.random_range(-0.03..0.03f32),
+                _ => p.z + rng.random_range(-0.002..0.002f32),
+            };
+        }
+        // Two whole tiles of holes in both images.
+        for v in 8..16 {
+            for u in 8..24 {
+                now.points[v * k.width + u].z = f32::NAN;
+                before.points[v * k.width + u].z = f32::NAN;
+            }
+        }
+        let reference = DepthReference::new(&before, &k, &pose).unwrap();
+        let mask = reference.changed_tiles(&now, &k, &pose, &sensor, 0.01).unwrap();
+        let least_band = LEAST_BAND_VOXELS * 0.01;
+        for tv in 0..mask.rows {
+            for tu in 0..mask.cols {
+                let mut tile = TileDepth::EMPTY;
+                let mut changed = false;
+                for v in tv * TILE..((tv + 1) * TILE).min(k.height) {
+                    for u in tu * TILE..((tu + 1) * TILE).min(k.width) {
+                        let i = v * k.width + u;
+                        tile.push(now.points[i].z);
+                        changed |= moved(
+                            &[now.points[i].z],
+                            &[before.points[i].z],
+                            least_band,
+                            &sensor,
+                            0.01,
+                        );
+                    }
+                }
+                let t = tv * mask.cols + tu;
+                assert_eq!(mask.depths().unwrap()[t], tile, "tile {tu}, {tv}");
+                assert_eq!(mask.dirty[t], changed, "tile {tu}, {tv}");
+            }
+        }
+        assert!(mask.count() > 0 && mask.count() < mask.len(), "{}", mask.count());
+        assert!(mask.depths().unwrap().contains(&TileDepth::EMPTY_WITH_HOLES));
     }
 
     #[test]
