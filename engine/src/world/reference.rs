@@ -360,7 +360,7 @@ mod tests {
         };
         let (pose, sensor) = (Isometry3::identity(), SensorModel::default());
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
-        let mut depth = |rng: &mut rand_chacha::ChaCha8Rng| match rng.random_range(0..20) {
+        let depth = |rng: &mut rand_chacha::ChaCha8Rng| match rng.random_range(0..20) {
             0 => f32::NAN,
             _ => rng.random_range(0.5..2.0f32),
         };
