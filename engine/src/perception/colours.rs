@@ -81,7 +81,7 @@ impl ColourHistogram {
 
 /// How far apart the hues of two colours are, whatever their brightness: the L1 distance
 /// of their chromaticities (each channel over the channels' sum), 0 to 2. A face in shade
-/// and the same face in light are 0 apart; red and green are about 1.3 apart. Black has
+/// and the same face in light are 0 apart; pure red and pure green are 2 apart. Black has
 /// the chromaticity of grey.
 pub fn hue_distance(a: [u8; 3], b: [u8; 3]) -> f32 {
     let chroma = |c: [u8; 3]| {

@@ -42,7 +42,7 @@ pub const LIES_ON_SHARE: f32 = 0.75;
 
 /// Farthest apart the hues of a far part and its front may be ([`hue_distance`] of their
 /// mean colours): one object's colour in light and in shade. Simulated objects of distinct
-/// colours were 0.57 (brown and red) to 1.2 apart.
+/// colours were 0.57 (brown and red) to 1.33 apart (blue and red).
 pub const SAME_HUE: f32 = 0.15;
 
 /// A kept cluster as the joins weigh it: its shape and its box's footprint.
