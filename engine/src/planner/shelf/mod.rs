@@ -2,6 +2,7 @@
 //! hidden space, moves, information gain, and the one adaptive-horizon search.
 
 mod chain;
+mod free_columns;
 mod geometry;
 mod mask;
 mod model;

@@ -5,11 +5,12 @@
 
 use rayon::prelude::*;
 
+use super::free_columns::FreeColumns;
 use super::geometry::{approach_corridor, footprints_overlap};
 use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::moves::{MoveKind, Placement, placements};
 use super::sample_set::SampleSet;
-use super::samples::{FreeColumns, TargetSamples, hidden_by, sample_targets};
+use super::samples::{TargetSamples, hidden_by, sample_targets};
 use super::scene::{ShelfObject, ShelfParams, ShelfScene};
 use crate::math::Point2;
 use crate::perception::Rectangle;

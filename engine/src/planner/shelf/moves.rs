@@ -3,10 +3,10 @@
 //! away from the camera into neighbouring free space for the others), each with the arm that
 //! serves it and the samples it would hide there.
 
+use super::free_columns::FreeColumns;
 use super::geometry::{footprints_overlap, halton, inside, swept};
 use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::sample_set::SampleSet;
-use super::samples::FreeColumns;
 use super::scene::{ShelfParams, ShelfScene};
 use crate::math::{Point2, Vector2};
 use crate::perception::{Rectangle, footprint_yaw};

@@ -8,6 +8,7 @@
 
 use rayon::prelude::*;
 
+use super::free_columns::FreeColumns;
 use super::geometry::{Obb2, Slab};
 use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::sample_set::SampleSet;
@@ -16,7 +17,7 @@ use super::shadow::Shadow;
 use crate::math::{Point2, Point3, Vector2, Vector3};
 use crate::parallel::in_pieces;
 use crate::perception::Rectangle;
-use crate::world::{ColumnStates, UprightBox, VisibilityMap, WorldModel};
+use crate::world::{UprightBox, VisibilityMap};
 
 /// The fewest attempts, or samples, one parallel task takes: fewer cost more to hand out
 /// than to do (an attempt or a classification takes a few hundred nanoseconds).
@@ -169,183 +170,10 @@ fn sample_points(footprint: &Obb2, height: f32, res: f32) -> [Point3; 8] {
     ]
 }
 
-/// Per column of voxels over the support: whether any voxel between one voxel above the
-/// support and `height` is known free (a target standing there would be seen).
-pub(super) struct FreeColumns {
-    origin: Point2,
-    res: f32,
-    nx: usize,
-    ny: usize,
-    free: Vec<bool>,
-    /// Any voxel in the same band known occupied.
-    occupied: Vec<bool>,
-}
-
-impl FreeColumns {
-    pub(super) fn new(world: &WorldModel, from: f32, height: f32) -> Self {
-        let dims = world.dims();
-        let (nx, ny) = (dims[0] as usize, dims[1] as usize);
-        let o = world.origin();
-        let res = world.resolution();
-        let z0 = (((from - o.z) / res).floor().max(0.0) as u32).min(dims[2]);
-        let z1 = (((height - o.z) / res).ceil().max(0.0) as u32).min(dims[2]);
-        let ColumnStates { free, occupied } = world.column_states(z0, z1);
-        Self {
-            origin: o.xy(),
-            res,
-            nx,
-            ny,
-            free,
-            occupied,
-        }
-    }
-
-    /// Calls `f` with the free flag of every column whose centre lies under `footprint`,
-    /// stopping when it returns `false`; returns whether it never did.
-    fn all_under(&self, footprint: &Rectangle, f: impl FnMut(Point2, bool, bool) -> bool) -> bool {
-        self.all_under_obb(&Obb2::from(footprint), f)
-    }
-
-    fn all_under_obb(&self, obb: &Obb2, mut f: impl FnMut(Point2, bool, bool) -> bool) -> bool {
-        let (lo, hi) = obb.bounds();
-        let cell = |v: f32, o: f32, n: usize| {
-            // Flooring first changes nothing: a negative cell clamps to 0 either way, and a
-            // cast truncates a non-negative one (`floor` is a libm call here).
-            ((((v - o) / self.res).max(0.0)) as usize).min(n.saturating_sub(1))
-        };
-        let (x0, x1) = (
-            cell(lo.x, self.origin.x, self.nx),
-            cell(hi.x, self.origin.x, self.nx),
-        );
-        let (y0, y1) = (
-            cell(lo.y, self.origin.y, self.ny),
-            cell(hi.y, self.origin.y, self.ny),
-        );
-        for y in y0..=y1 {
-            for x in x0..=x1 {
-                let centre = Point2::new(
-                    self.origin.x + (x as f32 + 0.5) * self.res,
-                    self.origin.y + (y as f32 + 0.5) * self.res,
-                );
-                if obb.contains(&centre)
-                    && !f(centre, self.free[y * self.nx + x], self.occupied[y * self.nx + x])
-                {
-                    return false;
-                }
-            }
-        }
-        true
-    }
-
-    /// Per column, the distance (metres, chamfer 3-4 approximation from below) to the
-    /// nearest column seen free.
-    pub(super) fn free_distance(&self) -> Vec<f32> {
-        let (nx, ny) = (self.nx, self.ny);
-        let far = 1e9f32;
-        let mut d: Vec<f32> = self.free.iter().map(|&f| if f { 0.0 } else { far }).collect();
-        let (a, b) = (1.0f32, std::f32::consts::SQRT_2);
-        for y in 0..ny {
-            for x in 0..nx {
-                let mut v = d[y * nx + x];
-                if x > 0 {
-                    v = v.min(d[y * nx + x - 1] + a);
-                }
-                if y > 0 {
-                    v = v.min(d[(y - 1) * nx + x] + a);
-                    if x > 0 {
-                        v = v.min(d[(y - 1) * nx + x - 1] + b);
-                    }
-                    if x + 1 < nx {
-                        v = v.min(d[(y - 1) * nx + x + 1] + b);
-                    }
-                }
-                d[y * nx + x] = v;
-            }
-        }
-        for y in (0..ny).rev() {
-            for x in (0..nx).rev() {
-                let mut v = d[y * nx + x];
-                if x + 1 < nx {
-                    v = v.min(d[y * nx + x + 1] + a);
-                }
-                if y + 1 < ny {
-                    v = v.min(d[(y + 1) * nx + x] + a);
-                    if x + 1 < nx {
-                        v = v.min(d[(y + 1) * nx + x + 1] + b);
-                    }
-                    if x > 0 {
-                        v = v.min(d[(y + 1) * nx + x - 1] + b);
-                    }
-                }
-                d[y * nx + x] = v;
-            }
-        }
-        d.iter().map(|v| v * self.res).collect()
-    }
-
-    /// The distance map entry under `p`.
-    pub(super) fn at(&self, map: &[f32], p: &Point2) -> f32 {
-        let x = (((p.x - self.origin.x) / self.res).max(0.0) as usize).min(self.nx - 1);
-        let y = (((p.y - self.origin.y) / self.res).max(0.0) as usize).min(self.ny - 1);
-        map[y * self.nx + x]
-    }
-
-    /// Centres of the columns inside `lo..hi` never seen free.
-    pub(super) fn hidden_cells(&self, lo: &Point2, hi: &Point2) -> Vec<Point2> {
-        let mut out = Vec::new();
-        for y in 0..self.ny {
-            for x in 0..self.nx {
-                let c = Point2::new(
-                    self.origin.x + (x as f32 + 0.5) * self.res,
-                    self.origin.y + (y as f32 + 0.5) * self.res,
-                );
-                if !self.free[y * self.nx + x] && c.x >= lo.x && c.x <= hi.x && c.y >= lo.y && c.y <= hi.y {
-                    out.push(c);
-                }
-            }
-        }
-        out
-    }
-
-    /// Whether any column under `obb` has a free voxel.
-    pub(super) fn any_free_under_obb(&self, obb: &Obb2) -> bool {
-        !self.all_under_obb(obb, |_, free, _| !free)
-    }
-
-    /// Whether every column under `footprint`, except those under `except`, was seen free.
-    pub(super) fn all_free_under(&self, footprint: &Rectangle, except: Option<&Rectangle>) -> bool {
-        self.all_under(footprint, |centre, free, _| {
-            free || except.is_some_and(|e| under(e, &centre))
-        })
-    }
-
-    /// Columns under `footprint`, except those under any of `except`: how many were seen
-    /// free, and whether any holds a known occupied voxel.
-    pub(super) fn survey_except(&self, footprint: &Rectangle, except: &[Rectangle]) -> (usize, usize, bool) {
-        let (mut cells, mut free, mut occupied) = (0, 0, false);
-        self.all_under(footprint, |centre, f, o| {
-            if !except.iter().any(|e| under(e, &centre)) {
-                cells += 1;
-                free += usize::from(f);
-                occupied |= o;
-            }
-            true
-        });
-        (cells, free, occupied)
-    }
-}
-
 /// How far behind an object's box, away from the camera, occupied voxels count as its own:
 /// the back of an object seen from another side in an earlier cloud (a box refit from its
 /// front alone is shallower than what the earlier clouds marked occupied), metres.
 pub const BACK_REACH: f32 = 0.05;
-
-/// Whether `p` lies under footprint `r`.
-fn under(r: &Rectangle, p: &Point2) -> bool {
-    let (u, v) = r.axes();
-    let d = p - r.center;
-    d.dot(&u).abs() <= r.size.x / 2.0 && d.dot(&v).abs() <= r.size.y / 2.0
-}
 
 /// Draws up to `params.target_samples` target poses (Halton points over the workspace and
 /// yaw, shifted by the seed) and classifies what hides each.
