@@ -5,9 +5,8 @@
 //! of the surface: free; all behind: untouched), so the cost follows the surface, not the
 //! frustum's volume.
 
-use std::cell::Cell;
-
 use super::bricks::{BRICK, BRICK_VOXELS};
+use super::depth_tiles::DepthTiles;
 use super::model::WorldModel;
 use super::reference::{TileMask, TileSums};
 use super::silhouettes::{Silhouette, Silhouettes};
@@ -141,151 +140,7 @@ pub fn integrate_tiles(
     }
 }
 
-/// Pixels along each side of a depth tile.
-pub(crate) const TILE: usize = 8;
 const NEAR: f32 = 0.02;
-
-/// Nearest and farthest valid depth of a tile, and whether any of its pixels is NaN.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub(crate) struct TileDepth {
-    min: f32,
-    max: f32,
-    holes: bool,
-}
-
-/// Tiles along each side of a block of tiles, whose [`TileDepth`] is kept too: a cube near
-/// the camera covers hundreds of tiles, and its query reads the blocks it covers whole.
-const BLOCK: usize = 8;
-
-/// Per 8 x 8 pixel tile of the depth image, and per block of [`BLOCK`] x [`BLOCK`] tiles:
-/// its [`TileDepth`], worked out the first time a cube's image covers it (a cloud integrated
-/// by tiles looks at the few around what changed, not at the whole image).
-struct DepthTiles<'a> {
-    points: &'a [Point3],
-    width: usize,
-    height: usize,
-    cols: usize,
-    rows: usize,
-    tiles: Vec<Cell<Option<TileDepth>>>,
-    block_cols: usize,
-    blocks: Vec<Cell<Option<TileDepth>>>,
-}
-
-impl TileDepth {
-    pub(crate) const EMPTY: Self = Self {
-        min: f32::INFINITY,
-        max: f32::NEG_INFINITY,
-        holes: false,
-    };
-
-    /// A tile of holes only.
-    #[cfg(test)]
-    pub(crate) const EMPTY_WITH_HOLES: Self = Self {
-        holes: true,
-        ..Self::EMPTY
-    };
-
-    /// Takes in one more pixel's depth.
-    #[inline]
-    pub(crate) fn push(&mut self, d: f32) {
-        // Without branches: a NaN compares false, so it leaves the bounds as they are.
-        self.min = if d < self.min { d } else { self.min };
-        self.max = if d > self.max { d } else { self.max };
-        self.holes |= d.is_nan();
-    }
-
-    fn add(&mut self, other: &Self) {
-        self.min = self.min.min(other.min);
-        self.max = self.max.max(other.max);
-        self.holes |= other.holes;
-    }
-}
-
-impl<'a> DepthTiles<'a> {
-    /// The tiles of `points`, an organized `width` x `height` cloud; `known`: every tile's
-    /// depth already worked out (in row-major tile order), as [`TileMask`] keeps it.
-    fn new(points: &'a [Point3], width: usize, height: usize, known: Option<&[TileDepth]>) -> Self {
-        let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
-        let block_cols = cols.div_ceil(BLOCK);
-        let tiles = match known {
-            Some(known) if known.len() == cols * rows => known.iter().map(|&t| Cell::new(Some(t))).collect(),
-            _ => vec![Cell::new(None); cols * rows],
-        };
-        Self {
-            points,
-            width,
-            height,
-            cols,
-            rows,
-            tiles,
-            block_cols,
-            blocks: vec![Cell::new(None); block_cols * rows.div_ceil(BLOCK)],
-        }
-    }
-
-    fn tile(&self, tu: usize, tv: usize) -> TileDepth {
-        let cell = &self.tiles[tv * self.cols + tu];
-        if let Some(t) = cell.get() {
-            return t;
-        }
-        let mut t = TileDepth::EMPTY;
-        let (u0, u1) = (tu * TILE, ((tu + 1) * TILE).min(self.width));
-        for v in tv * TILE..((tv + 1) * TILE).min(self.height) {
-            for p in &self.points[v * self.width + u0..v * self.width + u1] {
-                t.push(p.z);
-            }
-        }
-        cell.set(Some(t));
-        t
-    }
-
-    fn block(&self, bu: usize, bv: usize) -> TileDepth {
-        let cell = &self.blocks[bv * self.block_cols + bu];
-        if let Some(b) = cell.get() {
-            return b;
-        }
-        let b = self.tiles_over(
-            bu * BLOCK,
-            ((bu + 1) * BLOCK).min(self.cols) - 1,
-            bv * BLOCK,
-            ((bv + 1) * BLOCK).min(self.rows) - 1,
-        );
-        cell.set(Some(b));
-        b
-    }
-
-    fn tiles_over(&self, tu0: usize, tu1: usize, tv0: usize, tv1: usize) -> TileDepth {
-        let mut all = TileDepth::EMPTY;
-        for tv in tv0..=tv1 {
-            for tu in tu0..=tu1 {
-                all.add(&self.tile(tu, tv));
-            }
-        }
-        all
-    }
-
-    /// Nearest and farthest depth and any hole over pixels `u0..=u1`, `v0..=v1`: the
-    /// blocks the tile range covers whole, and the tiles of those it covers in part.
-    fn over(&self, u0: usize, u1: usize, v0: usize, v1: usize) -> (f32, f32, bool) {
-        let (tu0, tu1) = (u0 / TILE, (u1 / TILE).min(self.cols - 1));
-        let (tv0, tv1) = (v0 / TILE, (v1 / TILE).min(self.rows - 1));
-        let mut all = TileDepth::EMPTY;
-        for bv in tv0 / BLOCK..=tv1 / BLOCK {
-            let (rv0, rv1) = (tv0.max(bv * BLOCK), tv1.min((bv + 1) * BLOCK - 1));
-            let rows_whole = rv0 == bv * BLOCK && rv1 == ((bv + 1) * BLOCK).min(self.rows) - 1;
-            for bu in tu0 / BLOCK..=tu1 / BLOCK {
-                let (ru0, ru1) = (tu0.max(bu * BLOCK), tu1.min((bu + 1) * BLOCK - 1));
-                let whole = rows_whole && ru0 == bu * BLOCK && ru1 == ((bu + 1) * BLOCK).min(self.cols) - 1;
-                all.add(&if whole {
-                    self.block(bu, bv)
-                } else {
-                    self.tiles_over(ru0, ru1, rv0, rv1)
-                });
-            }
-        }
-        (all.min, all.max, all.holes)
-    }
-}
 
 /// How a cube of voxels stands against the depth image.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -3,6 +3,7 @@
 
 mod bricks;
 mod columns;
+mod depth_tiles;
 mod error;
 mod integrate;
 mod mapping;

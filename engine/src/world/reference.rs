@@ -3,7 +3,8 @@
 //! tiles whose depth moved beyond the noise band, and those a reported move touched.
 //! Everything else in the image says again what the model already holds.
 
-use super::integrate::{LEAST_BAND_VOXELS, SensorModel, TILE, TileDepth};
+use super::depth_tiles::{TILE, TileDepth};
+use super::integrate::{LEAST_BAND_VOXELS, SensorModel};
 use super::region::UprightBox;
 use super::silhouettes::Silhouettes;
 use crate::math::{Isometry3, Point3};
