@@ -35,8 +35,10 @@ pub(super) struct DepthTiles<'a> {
     tiles: Vec<Cell<Option<TileDepth>>>,
     block_cols: usize,
     blocks: Vec<Cell<Option<TileDepth>>>,
-    /// `runs[k][tv * cols + tu]`: tiles `tu..tu + 2^k` of tile row `tv` (where they fit);
-    /// empty when the tiles are worked out as needed.
+    /// Every tile's bounds, when known before.
+    known: Option<&'a [TileDepth]>,
+    /// `runs[k - 1][tv * cols + tu]`: tiles `tu..tu + 2^k` of tile row `tv`, k from 1 (where
+    /// they fit; `known` holds k = 0).
     runs: Vec<Vec<TileDepth>>,
 }
 
@@ -63,9 +65,10 @@ impl TileDepth {
         self.holes |= d.is_nan();
     }
 
+    /// Takes in another tile's bounds (never NaN: plain comparisons).
     fn add(&mut self, other: &Self) {
-        self.min = self.min.min(other.min);
-        self.max = self.max.max(other.max);
+        self.min = if other.min < self.min { other.min } else { self.min };
+        self.max = if other.max > self.max { other.max } else { self.max };
         self.holes |= other.holes;
     }
 }
@@ -77,15 +80,13 @@ impl<'a> DepthTiles<'a> {
         points: &'a [Point3],
         width: usize,
         height: usize,
-        known: Option<&[TileDepth]>,
+        known: Option<&'a [TileDepth]>,
     ) -> Self {
         let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
         let block_cols = cols.div_ceil(BLOCK);
-        let runs = match known {
-            Some(known) if known.len() == cols * rows => row_runs(known, cols),
-            _ => Vec::new(),
-        };
-        let lazy = runs.is_empty();
+        let known = known.filter(|known| known.len() == cols * rows);
+        let runs = known.map_or_else(Vec::new, |known| row_runs(known, cols));
+        let lazy = known.is_none();
         Self {
             points,
             width,
@@ -103,6 +104,7 @@ impl<'a> DepthTiles<'a> {
             } else {
                 Vec::new()
             },
+            known,
             runs,
         }
     }
@@ -154,11 +156,12 @@ impl<'a> DepthTiles<'a> {
         let (tu0, tu1) = (u0 / TILE, (u1 / TILE).min(self.cols - 1));
         let (tv0, tv1) = (v0 / TILE, (v1 / TILE).min(self.rows - 1));
         let mut all = TileDepth::EMPTY;
-        if !self.runs.is_empty() {
+        if let Some(known) = self.known {
             // Two runs of the longest power of two within the range cover each tile row
             // (they may overlap: bounds do not mind).
             let k = (tu1 - tu0 + 1).ilog2() as usize;
-            let (runs, last) = (&self.runs[k], tu1 + 1 - (1 << k));
+            let runs = if k == 0 { known } else { &self.runs[k - 1][..] };
+            let last = tu1 + 1 - (1 << k);
             for tv in tv0..=tv1 {
                 let row = tv * self.cols;
                 all.add(&runs[row + tu0]);
@@ -183,21 +186,24 @@ impl<'a> DepthTiles<'a> {
     }
 }
 
-/// Each tile row's runs of 2^k tiles of `tiles` (`cols` a row, row-major), for every k with
-/// 2^k up to `cols`: `runs[k][tv * cols + tu]` folds tiles `tu..tu + 2^k` of row `tv`; a run
-/// that would pass the row's end is left empty.
+/// Each tile row's runs of 2^k tiles of `tiles` (`cols` a row, row-major), for every k
+/// from 1 with 2^k up to `cols`: `runs[k - 1][tv * cols + tu]` folds tiles `tu..tu + 2^k`
+/// of row `tv`; a run that would pass the row's end is left empty.
 fn row_runs(tiles: &[TileDepth], cols: usize) -> Vec<Vec<TileDepth>> {
-    let mut runs = vec![tiles.to_vec()];
+    let mut runs: Vec<Vec<TileDepth>> = Vec::new();
     let mut span = 1;
     while span * 2 <= cols {
-        let below = &runs[runs.len() - 1];
-        let mut level = vec![TileDepth::EMPTY; tiles.len()];
-        for (out, half) in level.chunks_exact_mut(cols).zip(below.chunks_exact(cols)) {
-            for tu in 0..=cols - span * 2 {
-                let mut run = half[tu];
-                run.add(&half[tu + span]);
-                out[tu] = run;
-            }
+        let below = runs.last().map_or(tiles, |level| &level[..]);
+        let mut level = Vec::with_capacity(tiles.len());
+        for half in below.chunks_exact(cols) {
+            // The runs that fit: a run of `span` and the next one; then the row's end.
+            let fit = cols + 1 - span * 2;
+            level.extend(half[..fit].iter().zip(&half[span..]).map(|(a, b)| {
+                let mut run = *a;
+                run.add(b);
+                run
+            }));
+            level.resize(level.len() + cols - fit, TileDepth::EMPTY);
         }
         runs.push(level);
         span *= 2;
@@ -237,7 +243,7 @@ mod tests {
         }
         let lazy = DepthTiles::new(&points, width, height, None);
         let steady = DepthTiles::new(&points, width, height, Some(&known));
-        assert!(lazy.runs.is_empty() && !steady.runs.is_empty());
+        assert!(lazy.known.is_none() && !steady.runs.is_empty());
         let pixels = |u0: usize, u1: usize, v0: usize, v1: usize| {
             let mut all = TileDepth::EMPTY;
             for v in (v0 / TILE * TILE)..((v1 / TILE + 1) * TILE).min(height) {
