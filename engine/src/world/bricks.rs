@@ -75,17 +75,21 @@ impl BrickGrid {
     }
 
     /// Slot index of the brick at brick coordinates `b`.
+    #[inline]
     pub fn slot_index(&self, b: [u32; 3]) -> usize {
         (b[2] as usize * self.brick_dims[1] as usize + b[1] as usize) * self.brick_dims[0] as usize
             + b[0] as usize
     }
 
     /// Bit offset of voxel `local` (0..8 each) within a brick.
+    #[inline]
     fn bit(local: [u32; 3]) -> usize {
         (((local[2] * BRICK + local[1]) * BRICK + local[0]) * 2) as usize
     }
 
     /// The state of voxel `v` (voxel coordinates, inside the grid).
+    // Inlined across codegen units: the planner's per-voxel loops call it.
+    #[inline]
     pub fn get(&self, v: [u32; 3]) -> VoxelState {
         let slot = self.slots[self.slot_index([v[0] / BRICK, v[1] / BRICK, v[2] / BRICK])];
         if slot < UNIFORM_LIMIT {

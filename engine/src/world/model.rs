@@ -135,6 +135,7 @@ impl WorldModel {
     }
 
     /// The state of voxel `v`.
+    #[inline]
     pub fn state(&self, v: VoxelKey) -> VoxelState {
         self.grid.get(v)
     }

@@ -19,6 +19,7 @@ impl VoxelState {
     }
 
     /// The state of a 2-bit code (3 reads as occupied; it is never written).
+    #[inline]
     pub fn from_code(code: u64) -> Self {
         match code & 3 {
             0 => VoxelState::Unknown,
