@@ -1,17 +1,15 @@
 //! Issue 19: a part of one object that perception saw apart, and objects that stand close
-//! and must stay apart. Rendered scenes, a camera above the board, left of the objects.
+//! and must stay apart. Rendered scenes, a camera left of the objects, above them or at a
+//! shelf's height.
 
-use crate::math::Point3;
+use crate::math::{Isometry3, Point3};
 use crate::perception::{ObjectBox, PerceptionConfig, perceive};
 use crate::testing::scene::{Solid, block, board, camera, render};
 
 const GREY_BLUE: [u8; 3] = [60, 90, 180];
 
-/// The objects perception finds in `scene`, with the colour test on or off.
-fn objects(scene: &[Solid], colour: bool) -> Vec<ObjectBox> {
-    // Left of the objects and above them: a far part's front face is seen beside the near
-    // part's, the near part's right side is not.
-    let pose = camera(Point3::new(-0.12, -0.3, 0.42), 32.0, 0.0);
+/// The objects perception finds in `scene` seen from `pose`, with the colour test on or off.
+fn objects_from(pose: Isometry3, scene: &[Solid], colour: bool) -> Vec<ObjectBox> {
     let cloud = render(scene, &pose, 640, 480, true, 11);
     let config = PerceptionConfig {
         world_from_camera: Some(pose),
@@ -23,6 +21,13 @@ fn objects(scene: &[Solid], colour: bool) -> Vec<ObjectBox> {
         ..PerceptionConfig::default()
     };
     perceive(&cloud, &config).expect("perception").objects
+}
+
+/// The objects perception finds in `scene`, with the colour test on or off.
+fn objects(scene: &[Solid], colour: bool) -> Vec<ObjectBox> {
+    // Left of the objects and above them: a far part's front face is seen beside the near
+    // part's, the near part's right side is not.
+    objects_from(camera(Point3::new(-0.12, -0.3, 0.42), 32.0, 0.0), scene, colour)
 }
 
 #[test]
@@ -77,13 +82,7 @@ fn issue_19_a_box_seen_only_above_a_nearer_one_standing_against_it_stays_its_own
 /// The objects perception finds in `scene` seen from a camera at the height of the objects'
 /// middles (a shelf's camera), left of them, looking slightly down.
 fn objects_at_shelf_height(scene: &[Solid]) -> Vec<ObjectBox> {
-    let pose = camera(Point3::new(-0.12, -0.3, 0.12), 10.0, 0.0);
-    let cloud = render(scene, &pose, 640, 480, true, 11);
-    let config = PerceptionConfig {
-        world_from_camera: Some(pose),
-        ..PerceptionConfig::default()
-    };
-    perceive(&cloud, &config).expect("perception").objects
+    objects_from(camera(Point3::new(-0.12, -0.3, 0.12), 10.0, 0.0), scene, true)
 }
 
 #[test]
