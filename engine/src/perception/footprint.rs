@@ -33,6 +33,13 @@ impl Rectangle {
         ]
     }
 
+    /// Whether `p` lies in the rectangle or on its edge.
+    pub fn contains(&self, p: &Point2) -> bool {
+        let (u, v) = self.axes();
+        let d = p - self.center;
+        d.dot(&u).abs() <= self.size.x / 2.0 && d.dot(&v).abs() <= self.size.y / 2.0
+    }
+
     /// How far `p` lies outside the rectangle (0 inside or on it).
     pub fn distance_to(&self, p: &Point2) -> f32 {
         let (u, v) = self.axes();

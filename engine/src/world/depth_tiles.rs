@@ -21,12 +21,29 @@ pub(crate) struct TileDepth {
 /// the camera covers hundreds of tiles, and its query reads the blocks it covers whole.
 const BLOCK: usize = 8;
 
+/// Where a cube's depth bounds come from: each tile row's runs of 2^k tiles when every
+/// tile's depth is known already (a steady camera's next cloud: a query reads two runs a
+/// tile row), else tiles and blocks worked out as queries need them.
+pub(super) enum DepthTiles<'a> {
+    Runs(RowRuns<'a>),
+    Lazy(LazyTiles<'a>),
+}
+
+/// Every tile's bounds, and each tile row's runs of them.
+pub(super) struct RowRuns<'a> {
+    cols: usize,
+    rows: usize,
+    /// Every tile's bounds, row-major (the runs of one tile).
+    known: &'a [TileDepth],
+    /// `runs[k - 1][tv * cols + tu]`: tiles `tu..tu + 2^k` of tile row `tv`, k from 1 (where
+    /// they fit).
+    runs: Vec<Vec<TileDepth>>,
+}
+
 /// Per 8 x 8 pixel tile of the depth image, and per block of [`BLOCK`] x [`BLOCK`] tiles:
 /// its [`TileDepth`], worked out the first time a cube's image covers it (a cloud integrated
-/// by tiles looks at the few around what changed, not at the whole image). When every
-/// tile's depth is known already (a steady camera's next cloud), each tile row's runs of
-/// 2^k tiles instead: a query then reads two runs a tile row.
-pub(super) struct DepthTiles<'a> {
+/// by tiles looks at the few around what changed, not at the whole image).
+pub(super) struct LazyTiles<'a> {
     points: &'a [Point3],
     width: usize,
     height: usize,
@@ -35,11 +52,6 @@ pub(super) struct DepthTiles<'a> {
     tiles: Vec<Cell<Option<TileDepth>>>,
     block_cols: usize,
     blocks: Vec<Cell<Option<TileDepth>>>,
-    /// Every tile's bounds, when known before.
-    known: Option<&'a [TileDepth]>,
-    /// `runs[k - 1][tv * cols + tu]`: tiles `tu..tu + 2^k` of tile row `tv`, k from 1 (where
-    /// they fit; `known` holds k = 0).
-    runs: Vec<Vec<TileDepth>>,
 }
 
 impl TileDepth {
@@ -83,32 +95,63 @@ impl<'a> DepthTiles<'a> {
         known: Option<&'a [TileDepth]>,
     ) -> Self {
         let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
-        let block_cols = cols.div_ceil(BLOCK);
-        let known = known.filter(|known| known.len() == cols * rows);
-        let runs = known.map_or_else(Vec::new, |known| row_runs(known, cols));
-        let lazy = known.is_none();
-        Self {
-            points,
-            width,
-            height,
-            cols,
-            rows,
-            tiles: if lazy {
-                vec![Cell::new(None); cols * rows]
-            } else {
-                Vec::new()
-            },
-            block_cols,
-            blocks: if lazy {
-                vec![Cell::new(None); block_cols * rows.div_ceil(BLOCK)]
-            } else {
-                Vec::new()
-            },
-            known,
-            runs,
+        match known {
+            Some(known) if known.len() == cols * rows => Self::Runs(RowRuns {
+                cols,
+                rows,
+                known,
+                runs: row_runs(known, cols),
+            }),
+            _ => {
+                let block_cols = cols.div_ceil(BLOCK);
+                Self::Lazy(LazyTiles {
+                    points,
+                    width,
+                    height,
+                    cols,
+                    rows,
+                    tiles: vec![Cell::new(None); cols * rows],
+                    block_cols,
+                    blocks: vec![Cell::new(None); block_cols * rows.div_ceil(BLOCK)],
+                })
+            }
         }
     }
 
+    /// Nearest and farthest depth and any hole over pixels `u0..=u1`, `v0..=v1`.
+    pub(super) fn over(&self, u0: usize, u1: usize, v0: usize, v1: usize) -> (f32, f32, bool) {
+        let (cols, rows) = match self {
+            Self::Runs(r) => (r.cols, r.rows),
+            Self::Lazy(l) => (l.cols, l.rows),
+        };
+        let (tu0, tu1) = (u0 / TILE, (u1 / TILE).min(cols - 1));
+        let (tv0, tv1) = (v0 / TILE, (v1 / TILE).min(rows - 1));
+        let all = match self {
+            Self::Runs(r) => r.over(tu0, tu1, tv0, tv1),
+            Self::Lazy(l) => l.over(tu0, tu1, tv0, tv1),
+        };
+        (all.min, all.max, all.holes)
+    }
+}
+
+impl RowRuns<'_> {
+    /// The bounds over tiles `tu0..=tu1`, `tv0..=tv1`: two runs of the longest power of two
+    /// within the range cover each tile row (they may overlap: bounds do not mind).
+    fn over(&self, tu0: usize, tu1: usize, tv0: usize, tv1: usize) -> TileDepth {
+        let k = (tu1 - tu0 + 1).ilog2() as usize;
+        let runs = if k == 0 { self.known } else { &self.runs[k - 1][..] };
+        let last = tu1 + 1 - (1 << k);
+        let mut all = TileDepth::EMPTY;
+        for tv in tv0..=tv1 {
+            let row = tv * self.cols;
+            all.add(&runs[row + tu0]);
+            all.add(&runs[row + last]);
+        }
+        all
+    }
+}
+
+impl LazyTiles<'_> {
     fn tile(&self, tu: usize, tv: usize) -> TileDepth {
         let cell = &self.tiles[tv * self.cols + tu];
         if let Some(t) = cell.get() {
@@ -150,25 +193,10 @@ impl<'a> DepthTiles<'a> {
         all
     }
 
-    /// Nearest and farthest depth and any hole over pixels `u0..=u1`, `v0..=v1`: the
-    /// blocks the tile range covers whole, and the tiles of those it covers in part.
-    pub(super) fn over(&self, u0: usize, u1: usize, v0: usize, v1: usize) -> (f32, f32, bool) {
-        let (tu0, tu1) = (u0 / TILE, (u1 / TILE).min(self.cols - 1));
-        let (tv0, tv1) = (v0 / TILE, (v1 / TILE).min(self.rows - 1));
+    /// The bounds over tiles `tu0..=tu1`, `tv0..=tv1`: the blocks the range covers whole,
+    /// and the tiles of those it covers in part.
+    fn over(&self, tu0: usize, tu1: usize, tv0: usize, tv1: usize) -> TileDepth {
         let mut all = TileDepth::EMPTY;
-        if let Some(known) = self.known {
-            // Two runs of the longest power of two within the range cover each tile row
-            // (they may overlap: bounds do not mind).
-            let k = (tu1 - tu0 + 1).ilog2() as usize;
-            let runs = if k == 0 { known } else { &self.runs[k - 1][..] };
-            let last = tu1 + 1 - (1 << k);
-            for tv in tv0..=tv1 {
-                let row = tv * self.cols;
-                all.add(&runs[row + tu0]);
-                all.add(&runs[row + last]);
-            }
-            return (all.min, all.max, all.holes);
-        }
         for bv in tv0 / BLOCK..=tv1 / BLOCK {
             let (rv0, rv1) = (tv0.max(bv * BLOCK), tv1.min((bv + 1) * BLOCK - 1));
             let rows_whole = rv0 == bv * BLOCK && rv1 == ((bv + 1) * BLOCK).min(self.rows) - 1;
@@ -182,7 +210,7 @@ impl<'a> DepthTiles<'a> {
                 });
             }
         }
-        (all.min, all.max, all.holes)
+        all
     }
 }
 
@@ -243,7 +271,7 @@ mod tests {
         }
         let lazy = DepthTiles::new(&points, width, height, None);
         let steady = DepthTiles::new(&points, width, height, Some(&known));
-        assert!(lazy.known.is_none() && !steady.runs.is_empty());
+        assert!(matches!(lazy, DepthTiles::Lazy(_)) && matches!(steady, DepthTiles::Runs(_)));
         let pixels = |u0: usize, u1: usize, v0: usize, v1: usize| {
             let mut all = TileDepth::EMPTY;
             for v in (v0 / TILE * TILE)..((v1 / TILE + 1) * TILE).min(height) {

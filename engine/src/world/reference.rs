@@ -62,17 +62,15 @@ impl TileLanes {
     }
 }
 
-/// Whether a pixel of `now` moved past the surface band from `was`, or is seen in one of
-/// the two only (past `least_band`, each pixel is weighed at its own depth).
-fn moved(now: &[f32], was: &[f32], least_band: f32, sensor: &SensorModel, resolution: f32) -> bool {
-    now.iter().zip(was).any(|(&now, &was)| {
-        let moved = (now - was).abs();
-        if moved.is_nan() {
-            now.is_nan() != was.is_nan()
-        } else {
-            moved > least_band && moved > sensor.band(now.min(was), resolution)
-        }
-    })
+/// Whether a pixel's depth moved from `was` to `now` past the surface band, or is seen in
+/// one of the two only (past `least_band`, it is weighed at its own depth).
+fn moved(now: f32, was: f32, least_band: f32, sensor: &SensorModel, resolution: f32) -> bool {
+    let moved = (now - was).abs();
+    if moved.is_nan() {
+        now.is_nan() != was.is_nan()
+    } else {
+        moved > least_band && moved > sensor.band(now.min(was), resolution)
+    }
 }
 
 /// One flag per 8 x 8 pixel tile: integrate it or not; and, for a mask of
@@ -283,17 +281,19 @@ impl DepthReference {
                 };
                 let z: [f32; TILE] = std::array::from_fn(|i| now[i].z);
                 if !lanes.push(&z, was, least_band) {
-                    mask.dirty[first + tu] |= moved(&z, was, least_band, sensor, resolution);
+                    mask.dirty[first + tu] |= z
+                        .iter()
+                        .zip(was)
+                        .any(|(&now, &was)| moved(now, was, least_band, sensor, resolution));
                 }
             }
             // A tile cut by the image's right edge: pixel by pixel.
             if !now_rest.is_empty() {
                 let tile = &mut depths[first + whole];
-                let z: Vec<f32> = now_rest.iter().map(|p| p.z).collect();
-                for &d in &z {
-                    tile.push(d);
+                for (p, &was) in now_rest.iter().zip(was_rest) {
+                    tile.push(p.z);
+                    mask.dirty[first + whole] |= moved(p.z, was, least_band, sensor, resolution);
                 }
-                mask.dirty[first + whole] |= moved(&z, was_rest, least_band, sensor, resolution);
             }
             if v % TILE == TILE - 1 || v + 1 == k.height {
                 for (tile, lanes) in depths[first..first + whole].iter_mut().zip(&mut lanes) {
@@ -395,13 +395,7 @@ mod tests {
                     for u in tu * TILE..((tu + 1) * TILE).min(k.width) {
                         let i = v * k.width + u;
                         tile.push(now.points[i].z);
-                        changed |= moved(
-                            &[now.points[i].z],
-                            &[before.points[i].z],
-                            least_band,
-                            &sensor,
-                            0.01,
-                        );
+                        changed |= moved(now.points[i].z, before.points[i].z, least_band, &sensor, 0.01);
                     }
                 }
                 let t = tv * mask.cols + tu;

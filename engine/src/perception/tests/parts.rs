@@ -85,16 +85,21 @@ fn objects_at_shelf_height(scene: &[Solid]) -> Vec<ObjectBox> {
     objects_from(camera(Point3::new(-0.12, -0.3, 0.12), 10.0, 0.0), scene, true)
 }
 
-#[test]
-fn issue_19_an_l_shaped_objects_far_part_seen_across_a_depth_gap_stays_one_object() {
-    // A low front and a tall back, one object: the camera, below the front's top, sees the
-    // back above it, 10 cm further, and not the back's foot.
-    let scene = [
+/// A low grey-blue front and a tall back of colour `back` standing against it: the camera at
+/// shelf height, below the front's top, sees the back above it, 10 cm further, and not the
+/// back's foot.
+fn low_front_tall_back(back: [u8; 3]) -> [Solid; 3] {
+    [
         board(1.0, 0.8),
         block(0.0, 0.31, 0.08, 0.10, 0.16, GREY_BLUE),
-        block(0.01, 0.39, 0.06, 0.06, 0.26, GREY_BLUE),
-    ];
-    let found = objects_at_shelf_height(&scene);
+        block(0.01, 0.39, 0.06, 0.06, 0.26, back),
+    ]
+}
+
+#[test]
+fn issue_19_an_l_shaped_objects_far_part_seen_across_a_depth_gap_stays_one_object() {
+    // One object, its front and back of one colour.
+    let found = objects_at_shelf_height(&low_front_tall_back(GREY_BLUE));
     assert_eq!(found.len(), 1, "{found:#?}");
     assert!((found[0].size.z - 0.26).abs() < 0.02, "{:?}", found[0]);
 }
@@ -103,12 +108,7 @@ fn issue_19_an_l_shaped_objects_far_part_seen_across_a_depth_gap_stays_one_objec
 fn issue_19_a_target_seen_only_above_a_nearer_box_standing_against_it_stays_its_own() {
     // The L of the test above, its tall back a red target standing against the box: the
     // same geometry, another hue.
-    let scene = [
-        board(1.0, 0.8),
-        block(0.0, 0.31, 0.08, 0.10, 0.16, GREY_BLUE),
-        block(0.01, 0.39, 0.06, 0.06, 0.26, [220, 30, 30]),
-    ];
-    let found = objects_at_shelf_height(&scene);
+    let found = objects_at_shelf_height(&low_front_tall_back([220, 30, 30]));
     assert_eq!(found.len(), 2, "{found:#?}");
 }
 

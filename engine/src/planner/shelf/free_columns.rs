@@ -153,7 +153,7 @@ impl FreeColumns {
     /// Whether every column under `footprint`, except those under `except`, was seen free.
     pub(super) fn all_free_under(&self, footprint: &Rectangle, except: Option<&Rectangle>) -> bool {
         self.all_under(footprint, |centre, free, _| {
-            free || except.is_some_and(|e| under(e, &centre))
+            free || except.is_some_and(|e| e.contains(&centre))
         })
     }
 
@@ -162,7 +162,7 @@ impl FreeColumns {
     pub(super) fn survey_except(&self, footprint: &Rectangle, except: &[Rectangle]) -> (usize, usize, bool) {
         let (mut cells, mut free, mut occupied) = (0, 0, false);
         self.all_under(footprint, |centre, f, o| {
-            if !except.iter().any(|e| under(e, &centre)) {
+            if !except.iter().any(|e| e.contains(&centre)) {
                 cells += 1;
                 free += usize::from(f);
                 occupied |= o;
@@ -171,11 +171,4 @@ impl FreeColumns {
         });
         (cells, free, occupied)
     }
-}
-
-/// Whether `p` lies under footprint `r`.
-fn under(r: &Rectangle, p: &Point2) -> bool {
-    let (u, v) = r.axes();
-    let d = p - r.center;
-    d.dot(&u).abs() <= r.size.x / 2.0 && d.dot(&v).abs() <= r.size.y / 2.0
 }
