@@ -27,7 +27,9 @@ pub use footprint::{Rectangle, convex_hull, footprint_yaw, min_area_rectangle};
 pub use frame::SupportFrame;
 pub use intrinsics::{Intrinsics, estimate_intrinsics};
 pub use objects::ObjectBox;
-pub use pipeline::{Perception, StageTimings, perceive, perceive_decoded, perceive_tracked};
+pub use pipeline::{
+    Perception, StageTimings, Supported, perceive, perceive_decoded, perceive_support, perceive_tracked,
+};
 pub use plane::{Plane, PlaneTrack, PlaneTracks, TRACK_HOLDS, fit_least_squares};
 pub use raw::{RawCloud, RawField, XyzRgbCloud, datatype};
 

@@ -16,7 +16,7 @@ use super::parts::{Part, join_parts};
 use super::passes::PER_TASK;
 use super::plane::{FoundPlane, Plane, PlaneTracks};
 use super::raw::RawCloud;
-use super::support::{find_support, find_walls, remove_indices};
+use super::support::{Support, find_support, find_walls, remove_indices};
 use super::voxel::voxel_grid;
 use crate::math::{Point2, Point3, Vector3};
 
@@ -110,9 +110,20 @@ pub fn perceive_tracked(
     config: &PerceptionConfig,
     last: Option<&PlaneTracks>,
 ) -> Result<Perception, PerceptionError> {
-    let t0 = Instant::now();
+    Ok(perceive_support(cloud, config, last)?.finish())
+}
+
+/// Perception up to the support, [`perceive_tracked`]'s first half: the crop and the
+/// support plane are all that can refuse a cloud, so what [`Supported::finish`] does
+/// cannot fail (and may run beside other work on the same cloud).
+pub fn perceive_support<'a>(
+    cloud: &'a CameraCloud,
+    config: &'a PerceptionConfig,
+    last: Option<&'a PlaneTracks>,
+) -> Result<Supported<'a>, PerceptionError> {
+    let started = Instant::now();
     let cropped = crop(cloud, &config.workspace, config.world_from_camera.as_ref())?;
-    let t_crop = t0.elapsed();
+    let t_crop = started.elapsed();
 
     let t1 = Instant::now();
     // The workspace points, contiguous: every later pass reads them in order. Indices
@@ -130,172 +141,230 @@ pub fn perceive_tracked(
         config,
         last.map(|l| &l.support),
     )?;
-    let (frame, extent) = (support.frame, support.extent);
-    let in_support = |i: u32| frame.to_support(&points[i as usize]);
-    let mut above = support.above.clone();
-    // Walls are tracked only on a tracked support (the frame they were found in).
-    let wall_tracks = last.filter(|_| support.found.tracked).map(|l| l.walls.as_slice());
-    let (walls, walls_tracked) = find_walls(&points, &above, &support, config, wall_tracks);
-    let tracked = support.found.tracked && walls_tracked;
-    let tracks = PlaneTracks {
-        support: support.found.track(),
-        walls: walls.iter().map(FoundPlane::track).collect(),
-    };
-    remove_indices(&mut above, walls.iter().flat_map(|w| &w.inliers), points.len());
-    let t_plane = t1.elapsed();
-
-    let t2 = Instant::now();
-    // Pixels of an organized cloud are millimetres apart, a voxel is a centimetre: every
-    // other object point fills the same voxels (clustering still sees them all).
-    let stride = if cloud.is_organized() { 2 } else { 1 };
-    let object_points: Vec<Point3> = above.iter().step_by(stride).map(|&i| in_support(i)).collect();
-    let grid = voxel_grid(&object_points, config.voxel);
-    let t_downsample = t2.elapsed();
-
-    let t3 = Instant::now();
-    let pixels: Vec<u32> = above.iter().map(|&i| cropped[i as usize]).collect();
-    let slot = if cloud.is_organized() {
-        pixel_slots(cloud.len(), &pixels)
-    } else {
-        Vec::new()
-    };
-    let (labels, clusters) = if cloud.is_organized() {
-        cluster_organized(
-            &cloud.points,
-            cloud.width,
-            &pixels,
-            &slot,
-            config.pixel_radius,
-            config.cluster_tolerance,
-            cloud.colours.as_deref().zip(config.colour_break),
-        )
-    } else {
-        // stride is 1 here: every object point has its voxel.
-        let (voxel_labels, n) = cluster_voxels(&grid, config.cluster_tolerance);
-        (
-            grid.voxel_of.iter().map(|&v| voxel_labels[v as usize]).collect(),
-            n,
-        )
-    };
-    let t_cluster = t3.elapsed();
-
-    let t4 = Instant::now();
-    let mut members: Vec<Vec<u32>> = vec![Vec::new(); clusters];
-    let mut seen = vec![false; grid.keys.len()];
-    for (k, &label) in labels.iter().enumerate() {
-        members[label as usize].push(k as u32);
-    }
-    let mut shape = |m: &[u32]| shape_of(m, &grid, stride, &above, &cropped, cloud, &mut seen);
-    let fitted = |s: ClusterShape| fit_box(&s, config).map(|o| (s, o));
-    // The clusters of an object's size that make a box, with their boxes.
-    let mut fits: Vec<Option<(ClusterShape, ObjectBox)>> = members
-        .iter()
-        .map(|m| {
-            (config.min_cluster_points..=config.max_cluster_points)
-                .contains(&m.len())
-                .then(|| shape(m))
-                .and_then(fitted)
-        })
-        .collect();
-    // Organized clouds show where clusters meet in the image: occlusion, and parts of one
-    // object seen apart.
-    let contacts = cloud.is_organized().then(|| {
-        let kept: Vec<bool> = fits.iter().map(Option::is_some).collect();
-        contacts(
-            &cloud.points,
-            cloud.width,
-            &pixels,
-            &slot,
-            &labels,
-            &kept,
-            OCCLUSION_REACH,
-            config.cluster_tolerance,
-        )
-    });
-    let group: Vec<u32> = match &contacts {
-        Some(c) => {
-            let parts: Vec<Option<Part>> = fits
-                .iter()
-                .map(|f| {
-                    f.as_ref().map(|(shape, object)| Part {
-                        shape,
-                        footprint: object.footprint(),
-                    })
-                })
-                .collect();
-            join_parts(c, &parts, config)
-        }
-        None => (0..clusters as u32).collect(),
-    };
-    // Each group's parts go to its first cluster, whose box is fitted again once.
-    let mut grown = vec![false; clusters];
-    for label in 0..clusters {
-        let into = group[label] as usize;
-        if into != label && fits[label].is_some() {
-            fits[label] = None;
-            let part = std::mem::take(&mut members[label]);
-            members[into].extend(part);
-            grown[into] = true;
-        }
-    }
-    for label in (0..clusters).filter(|&label| grown[label]) {
-        fits[label] = fitted(shape(&members[label]));
-    }
-    let mut labelled: Vec<(u32, ObjectBox)> = fits
-        .into_iter()
-        .enumerate()
-        .filter_map(|(label, f)| Some((label as u32, f?.1)))
-        .collect();
-    labelled.sort_by(|a, b| a.1.center.x.total_cmp(&b.1.center.x));
-    let mut id_of_label = vec![None; clusters];
-    for (id, (label, o)) in labelled.iter_mut().enumerate() {
-        o.id = id as u32;
-        id_of_label[*label as usize] = Some(id as u32);
-    }
-    let id_of = |label: u32| id_of_label[group[label as usize] as usize];
-    let seen_occlusion = contacts.map(|c| {
-        let mut pairs: Vec<(u32, u32)> = c
-            .steps
-            .into_iter()
-            .filter(|&(_, _, n)| n >= MIN_OCCLUSION_PIXELS)
-            .filter_map(|(front, back, _)| Some((id_of(front)?, id_of(back)?)))
-            .filter(|(front, back)| front != back)
-            .collect();
-        pairs.sort_unstable();
-        pairs.dedup();
-        pairs
-    });
-    let mut objects: Vec<ObjectBox> = labelled.into_iter().map(|(_, o)| o).collect();
-    relate(
-        &mut objects,
-        &frame,
-        extent.0.y,
+    Ok(Supported {
+        cloud,
         config,
-        seen_occlusion.as_deref(),
-    );
-    let t_boxes = t4.elapsed();
-
-    Ok(Perception {
-        total_points: cloud.len(),
-        valid_points: cloud.valid,
-        workspace_points: cropped.len(),
-        support: support.found.plane,
-        support_inliers: support.found.inliers.len(),
-        frame,
-        extent,
-        walls: walls.iter().map(|w| w.plane).collect(),
-        objects,
-        tracks,
-        tracked,
-        timings: StageTimings {
-            crop: t_crop,
-            plane: t_plane,
-            downsample: t_downsample,
-            cluster: t_cluster,
-            boxes: t_boxes,
-            total: t0.elapsed(),
-        },
+        last,
+        cropped,
+        points,
+        support,
+        started,
+        t_crop,
+        t_support: t1.elapsed(),
     })
+}
+
+/// A cloud perceived up to its support ([`perceive_support`]).
+pub struct Supported<'a> {
+    cloud: &'a CameraCloud,
+    config: &'a PerceptionConfig,
+    last: Option<&'a PlaneTracks>,
+    /// The workspace's pixels.
+    cropped: Vec<u32>,
+    /// Their points.
+    points: Vec<Point3>,
+    support: Support,
+    /// When perception started.
+    started: Instant,
+    t_crop: Duration,
+    t_support: Duration,
+}
+
+impl Supported<'_> {
+    /// The rest of perception: walls, object points, clusters, boxes and their relations.
+    /// Its time is perception's total less the wait between the two halves.
+    pub fn finish(self) -> Perception {
+        let waited = self.elapsed().saturating_sub(self.t_crop + self.t_support);
+        let mut perception = self.rest();
+        perception.timings.total = perception.timings.total.saturating_sub(waited);
+        perception
+    }
+
+    /// Time since perception started.
+    pub fn elapsed(&self) -> Duration {
+        self.started.elapsed()
+    }
+
+    fn rest(self) -> Perception {
+        let Self {
+            cloud,
+            config,
+            last,
+            cropped,
+            points,
+            support,
+            started,
+            t_crop,
+            t_support,
+        } = self;
+        let t1 = Instant::now();
+        let (frame, extent) = (support.frame, support.extent);
+        let in_support = |i: u32| frame.to_support(&points[i as usize]);
+        let mut above = support.above.clone();
+        // Walls are tracked only on a tracked support (the frame they were found in).
+        let wall_tracks = last.filter(|_| support.found.tracked).map(|l| l.walls.as_slice());
+        let (walls, walls_tracked) = find_walls(&points, &above, &support, config, wall_tracks);
+        let tracked = support.found.tracked && walls_tracked;
+        let tracks = PlaneTracks {
+            support: support.found.track(),
+            walls: walls.iter().map(FoundPlane::track).collect(),
+        };
+        remove_indices(&mut above, walls.iter().flat_map(|w| &w.inliers), points.len());
+        let t_plane = t_support + t1.elapsed();
+
+        let t2 = Instant::now();
+        // Pixels of an organized cloud are millimetres apart, a voxel is a centimetre: every
+        // other object point fills the same voxels (clustering still sees them all).
+        let stride = if cloud.is_organized() { 2 } else { 1 };
+        let object_points: Vec<Point3> = above.iter().step_by(stride).map(|&i| in_support(i)).collect();
+        let grid = voxel_grid(&object_points, config.voxel);
+        let t_downsample = t2.elapsed();
+
+        let t3 = Instant::now();
+        let pixels: Vec<u32> = above.iter().map(|&i| cropped[i as usize]).collect();
+        let slot = if cloud.is_organized() {
+            pixel_slots(cloud.len(), &pixels)
+        } else {
+            Vec::new()
+        };
+        let (labels, clusters) = if cloud.is_organized() {
+            cluster_organized(
+                &cloud.points,
+                cloud.width,
+                &pixels,
+                &slot,
+                config.pixel_radius,
+                config.cluster_tolerance,
+                cloud.colours.as_deref().zip(config.colour_break),
+            )
+        } else {
+            // stride is 1 here: every object point has its voxel.
+            let (voxel_labels, n) = cluster_voxels(&grid, config.cluster_tolerance);
+            (
+                grid.voxel_of.iter().map(|&v| voxel_labels[v as usize]).collect(),
+                n,
+            )
+        };
+        let t_cluster = t3.elapsed();
+
+        let t4 = Instant::now();
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); clusters];
+        let mut seen = vec![false; grid.keys.len()];
+        for (k, &label) in labels.iter().enumerate() {
+            members[label as usize].push(k as u32);
+        }
+        let mut shape = |m: &[u32]| shape_of(m, &grid, stride, &above, &cropped, cloud, &mut seen);
+        let fitted = |s: ClusterShape| fit_box(&s, config).map(|o| (s, o));
+        // The clusters of an object's size that make a box, with their boxes.
+        let mut fits: Vec<Option<(ClusterShape, ObjectBox)>> = members
+            .iter()
+            .map(|m| {
+                (config.min_cluster_points..=config.max_cluster_points)
+                    .contains(&m.len())
+                    .then(|| shape(m))
+                    .and_then(fitted)
+            })
+            .collect();
+        // Organized clouds show where clusters meet in the image: occlusion, and parts of one
+        // object seen apart.
+        let contacts = cloud.is_organized().then(|| {
+            let kept: Vec<bool> = fits.iter().map(Option::is_some).collect();
+            contacts(
+                &cloud.points,
+                cloud.width,
+                &pixels,
+                &slot,
+                &labels,
+                &kept,
+                OCCLUSION_REACH,
+                config.cluster_tolerance,
+            )
+        });
+        let group: Vec<u32> = match &contacts {
+            Some(c) => {
+                let parts: Vec<Option<Part>> = fits
+                    .iter()
+                    .map(|f| {
+                        f.as_ref().map(|(shape, object)| Part {
+                            shape,
+                            footprint: object.footprint(),
+                        })
+                    })
+                    .collect();
+                join_parts(c, &parts, config)
+            }
+            None => (0..clusters as u32).collect(),
+        };
+        // Each group's parts go to its first cluster, whose box is fitted again once.
+        let mut grown = vec![false; clusters];
+        for label in 0..clusters {
+            let into = group[label] as usize;
+            if into != label && fits[label].is_some() {
+                fits[label] = None;
+                let part = std::mem::take(&mut members[label]);
+                members[into].extend(part);
+                grown[into] = true;
+            }
+        }
+        for label in (0..clusters).filter(|&label| grown[label]) {
+            fits[label] = fitted(shape(&members[label]));
+        }
+        let mut labelled: Vec<(u32, ObjectBox)> = fits
+            .into_iter()
+            .enumerate()
+            .filter_map(|(label, f)| Some((label as u32, f?.1)))
+            .collect();
+        labelled.sort_by(|a, b| a.1.center.x.total_cmp(&b.1.center.x));
+        let mut id_of_label = vec![None; clusters];
+        for (id, (label, o)) in labelled.iter_mut().enumerate() {
+            o.id = id as u32;
+            id_of_label[*label as usize] = Some(id as u32);
+        }
+        let id_of = |label: u32| id_of_label[group[label as usize] as usize];
+        let seen_occlusion = contacts.map(|c| {
+            let mut pairs: Vec<(u32, u32)> = c
+                .steps
+                .into_iter()
+                .filter(|&(_, _, n)| n >= MIN_OCCLUSION_PIXELS)
+                .filter_map(|(front, back, _)| Some((id_of(front)?, id_of(back)?)))
+                .filter(|(front, back)| front != back)
+                .collect();
+            pairs.sort_unstable();
+            pairs.dedup();
+            pairs
+        });
+        let mut objects: Vec<ObjectBox> = labelled.into_iter().map(|(_, o)| o).collect();
+        relate(
+            &mut objects,
+            &frame,
+            extent.0.y,
+            config,
+            seen_occlusion.as_deref(),
+        );
+        let t_boxes = t4.elapsed();
+
+        Perception {
+            total_points: cloud.len(),
+            valid_points: cloud.valid,
+            workspace_points: cropped.len(),
+            support: support.found.plane,
+            support_inliers: support.found.inliers.len(),
+            frame,
+            extent,
+            walls: walls.iter().map(|w| w.plane).collect(),
+            objects,
+            tracks,
+            tracked,
+            timings: StageTimings {
+                crop: t_crop,
+                plane: t_plane,
+                downsample: t_downsample,
+                cluster: t_cluster,
+                boxes: t_boxes,
+                total: started.elapsed(),
+            },
+        }
+    }
 }
 
 /// The footprint samples, height range and colour of one cluster (`members` index the

@@ -10,7 +10,7 @@ use super::observe::{Integrated, Observation, ObservationLimits, SequenceRule};
 use crate::math::{Isometry3, Point2, Point3, Vector3};
 use crate::perception::{
     CameraCloud, Intrinsics, ObjectBox, PerceptionConfig, PlaneTracks, Workspace, decode,
-    estimate_intrinsics, perceive_tracked,
+    estimate_intrinsics, perceive_support,
 };
 use crate::planner::shelf::{DensityEvidence, DensityPrior, FailedMove, hidden_floor_m2};
 use crate::world::{
@@ -238,21 +238,16 @@ impl Scene {
             .as_ref()
             .filter(|p| limits.incremental && p.same_camera(obs.world_from_camera.as_ref(), &k, &cloud))
             .map(|p| &p.tracks);
-        let perception = perceive_tracked(&cloud, &config, last)?;
-        let planes_tracked = perception.tracked;
-        let perceive_time = perceive_started.elapsed();
-        let map_started = Instant::now();
-        let planes = CameraPlanes {
-            tracks: perception.tracks.clone(),
-            world_from_camera: obs.world_from_camera,
-            intrinsics: k,
-            size: (cloud.width, cloud.height),
-        };
+        // Only the crop and the support can refuse the cloud: past them, nothing fails, so a
+        // later cloud is integrated beside the rest of its perception.
+        let supported = perceive_support(&cloud, &config, last)?;
+        let decode_time = perceive_started.elapsed().saturating_sub(supported.elapsed());
         let pose = obs.world_from_camera.unwrap_or_else(Isometry3::identity);
-        let objects = perception.objects.len() as u32;
         let sensor = SensorModel::default();
-        let changed = match &mut self.mapped {
+        let (perception, changed, map_time) = match &mut self.mapped {
             None => {
+                let perception = supported.finish();
+                let map_started = Instant::now();
                 let frame = frame_of(
                     perception.clone(),
                     std::slice::from_ref(&cloud),
@@ -270,35 +265,52 @@ impl Scene {
                     model_from_camera,
                     intrinsics: k,
                     extent: perception.extent,
-                    objects: perception.objects,
+                    objects: perception.objects.clone(),
                     world: Arc::new(world),
                     failed: Vec::new(),
                 });
-                changed
+                (perception, changed, map_started.elapsed())
             }
             Some(m) => {
                 let model_from_camera = m.model_from_world * pose;
+                let world = Arc::make_mut(&mut m.world);
+                let (reference, moved) = (&mut self.reference, &mut self.moved);
+                let (perception, (changed, map_time)) = rayon::join(
+                    || supported.finish(),
+                    || {
+                        let map_started = Instant::now();
+                        let changed = integrate_again(
+                            world,
+                            &cloud,
+                            &model_from_camera,
+                            &k,
+                            &sensor,
+                            (reference, moved),
+                            limits.incremental,
+                        )
+                        .changed();
+                        (changed, map_started.elapsed())
+                    },
+                );
                 let model_from_support = model_from_camera * perception.frame.support_from_camera.inverse();
-                let mut boxes = perception.objects;
+                let mut boxes = perception.objects.clone();
                 let mut extent = perception.extent;
                 rebase(&mut boxes, &mut extent, &model_from_support);
-                let world = Arc::make_mut(&mut m.world);
-                let changed = integrate_again(
-                    world,
-                    &cloud,
-                    &model_from_camera,
-                    &k,
-                    &sensor,
-                    (&mut self.reference, &mut self.moved),
-                    limits.incremental,
-                )
-                .changed();
                 m.model_from_camera = model_from_camera;
                 m.intrinsics = k;
                 m.objects = boxes;
                 m.extent = extent;
-                changed
+                (perception, changed, map_time)
             }
+        };
+        let planes_tracked = perception.tracked;
+        let perceive_time = decode_time + perception.timings.total;
+        let objects = perception.objects.len() as u32;
+        let planes = CameraPlanes {
+            tracks: perception.tracks,
+            world_from_camera: obs.world_from_camera,
+            intrinsics: k,
+            size: (cloud.width, cloud.height),
         };
         if let Some(m) = &self.mapped
             && self.density.is_none()
@@ -314,7 +326,7 @@ impl Scene {
             objects,
             changed,
             perceive_time,
-            map_time: map_started.elapsed(),
+            map_time,
             planes_tracked,
         })
     }

@@ -165,6 +165,43 @@ fn issue_19_a_reported_move_that_did_not_happen_is_undone_by_tiles_as_in_full() 
     assert!(differing(&forgetful, &full) > 0);
 }
 
+/// A later cloud that perception refuses (here no support: the objects alone) leaves the
+/// scene as it was, though its integration runs beside its perception: the world model,
+/// the moves reported since, and what the next cloud integrates.
+#[test]
+fn issue_19_a_later_cloud_perception_refuses_changes_nothing() {
+    let (first, second) = (
+        render(&shelf(-0.15), &pose(), W, H, false, 1),
+        render(&shelf(-0.3), &pose(), W, H, false, 3),
+    );
+    let no_support = render(&shelf(-0.3)[1..], &pose(), W, H, false, 2);
+    let mut scene = Scene::default();
+    observe(&mut scene, &first, 1, true);
+    report_first_object_moved_aside(&mut scene);
+    let before = scene.clone();
+    let obs = Observation {
+        sequence: 2,
+        sequence_rule: Default::default(),
+        cloud: no_support.raw(),
+        world_from_camera: Some(pose()),
+        intrinsics: Some(pinhole()),
+        workspace: None,
+    };
+    assert!(matches!(
+        scene.observe(&obs, &ObservationLimits::default()),
+        Err(super::SceneError::Perception(_))
+    ));
+    assert_eq!(differing(&scene, &before), 0);
+    assert_eq!(scene.observations(), 1);
+    assert_eq!(scene.last_sequence(), Some(1));
+    assert_eq!(scene.moved, before.moved);
+    assert!(!scene.moved.is_empty());
+    let mut unrefused = before;
+    observe(&mut scene, &second, 3, true);
+    observe(&mut unrefused, &second, 3, true);
+    assert_eq!(differing(&scene, &unrefused), 0);
+}
+
 #[test]
 fn issue_16_the_prior_of_unseen_objects_is_learnt_from_an_object_that_came_out_of_hiding() {
     use crate::planner::shelf::{DensityPrior, ShelfParams, TargetSpec};
