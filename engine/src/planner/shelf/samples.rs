@@ -222,68 +222,73 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         &Point2::new(hi.x - edge, hi.y - edge),
     );
     hidden_cells.retain(|c| !grown.iter().any(|o| o.contains(c)) && columns.at(&distance, c) >= inner);
-    let mut footprints = Vec::with_capacity(params.target_samples);
-    let mut obbs = Vec::with_capacity(params.target_samples);
-    let attempts = if hidden_cells.is_empty() {
-        0
-    } else {
-        params.target_samples as u64 * 5
-    };
-    if let Some(truth) = params.known_target {
-        // The oracle's one sample: where the target really is.
-        footprints.push(truth);
-        obbs.push(Obb2::from(&truth));
-    }
-    let attempts = if params.known_target.is_some() {
-        0
-    } else {
-        attempts
-    };
-    // Attempt `i`, kept or not: what it keeps depends on `i` alone.
-    let attempt = |i: u64| -> Option<(Rectangle, Obb2)> {
-        let u = |k: usize| positive_fract(r4(i, k) + f64::from(shift[k % 3]) * (k as f64 + 1.0)) as f32;
-        let cell = hidden_cells[((u(0) * hidden_cells.len() as f32) as usize).min(hidden_cells.len() - 1)];
-        let footprint = Rectangle {
-            center: cell + Vector2::new(u(1) - 0.5, u(2) - 0.5) * res,
-            size: t.xy(),
-            yaw: (u(3) - 0.5) * std::f32::consts::PI,
+    // The draw, beside the static occluders' view below (neither needs the other).
+    let draw = || {
+        let mut footprints = Vec::with_capacity(params.target_samples);
+        let mut obbs = Vec::with_capacity(params.target_samples);
+        let attempts = if hidden_cells.is_empty() {
+            0
+        } else {
+            params.target_samples as u64 * 5
         };
-        let obb = Obb2::from(&footprint);
-        let (blo, bhi) = obb.bounds();
-        if blo.x < lo.x || blo.y < lo.y || bhi.x > hi.x || bhi.y > hi.y {
-            return None;
+        if let Some(truth) = params.known_target {
+            // The oracle's one sample: where the target really is.
+            footprints.push(truth);
+            obbs.push(Obb2::from(&truth));
         }
-        if object_obbs.iter().any(|o| o.overlaps(&obb, 0.0)) {
-            return None;
+        let attempts = if params.known_target.is_some() {
+            0
+        } else {
+            attempts
+        };
+        // Attempt `i`, kept or not: what it keeps depends on `i` alone.
+        let attempt = |i: u64| -> Option<(Rectangle, Obb2)> {
+            let u = |k: usize| positive_fract(r4(i, k) + f64::from(shift[k % 3]) * (k as f64 + 1.0)) as f32;
+            let cell =
+                hidden_cells[((u(0) * hidden_cells.len() as f32) as usize).min(hidden_cells.len() - 1)];
+            let footprint = Rectangle {
+                center: cell + Vector2::new(u(1) - 0.5, u(2) - 0.5) * res,
+                size: t.xy(),
+                yaw: (u(3) - 0.5) * std::f32::consts::PI,
+            };
+            let obb = Obb2::from(&footprint);
+            let (blo, bhi) = obb.bounds();
+            if blo.x < lo.x || blo.y < lo.y || bhi.x > hi.x || bhi.y > hi.y {
+                return None;
+            }
+            if object_obbs.iter().any(|o| o.overlaps(&obb, 0.0)) {
+                return None;
+            }
+            // Far from every free column: accepted at once; a free column well inside the
+            // footprint: rejected at once; in between, checked column by column.
+            let clearance = columns.at(&distance, &footprint.center);
+            if clearance < inner || (clearance < reach && columns.any_free_under_obb(&obb)) {
+                return None;
+            }
+            Some((footprint, obb))
+        };
+        // The samples are the first `target_samples` attempts kept, in order. Attempts are
+        // tried a block at a time in parallel, each block about what the samples still
+        // wanted need (about two attempts in three are kept), so that however many threads
+        // run them, the samples are the same and few attempts are tried past the last one
+        // kept.
+        let mut next = 1u64;
+        while footprints.len() < params.target_samples && next <= attempts {
+            let wanted = params.target_samples - footprints.len();
+            let block = (wanted as u64 * 3 / 2 + DRAW_BLOCK_MIN).min(attempts - next + 1);
+            let drawn = in_pieces(block as usize, PARALLEL_MIN_LEN, |r| {
+                (next + r.start as u64..next + r.end as u64)
+                    .filter_map(attempt)
+                    .collect()
+            });
+            for (footprint, obb) in drawn.into_iter().take(wanted) {
+                footprints.push(footprint);
+                obbs.push(obb);
+            }
+            next += block;
         }
-        // Far from every free column: accepted at once; a free column well inside the
-        // footprint: rejected at once; in between, checked column by column.
-        let clearance = columns.at(&distance, &footprint.center);
-        if clearance < inner || (clearance < reach && columns.any_free_under_obb(&obb)) {
-            return None;
-        }
-        Some((footprint, obb))
+        (footprints, obbs)
     };
-    // The samples are the first `target_samples` attempts kept, in order. Attempts are tried
-    // a block at a time in parallel, each block about what the samples still wanted need
-    // (about two attempts in three are kept), so that however many threads run them, the
-    // samples are the same and few attempts are tried past the last one kept.
-    let mut next = 1u64;
-    while footprints.len() < params.target_samples && next <= attempts {
-        let wanted = params.target_samples - footprints.len();
-        let block = (wanted as u64 * 3 / 2 + DRAW_BLOCK_MIN).min(attempts - next + 1);
-        let drawn = in_pieces(block as usize, PARALLEL_MIN_LEN, |r| {
-            (next + r.start as u64..next + r.end as u64)
-                .filter_map(attempt)
-                .collect()
-        });
-        for (footprint, obb) in drawn.into_iter().take(wanted) {
-            footprints.push(footprint);
-            obbs.push(obb);
-        }
-        next += block;
-    }
-
     // The static occluders: occupied voxels that no object explains (walls, unseen clutter),
     // the objects' own voxels (one voxel around their boxes) and the support layer left out.
     // A known target's own voxels (part of it may be seen, too little to recognise) are
@@ -313,8 +318,10 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
             (Slab::from(b), Vector3::new(away.x, away.y, 0.0) * BACK_REACH)
         })
         .collect();
-    let view = VisibilityMap::with_filter(world, &scene.model_from_camera, &scene.intrinsics, |c| {
-        c.z > res && !owners.iter().any(|(slab, back)| slab.hit(c, &(c - back)))
+    let ((footprints, obbs), view) = rayon::join(draw, || {
+        VisibilityMap::with_filter(world, &scene.model_from_camera, &scene.intrinsics, |c| {
+            c.z > res && !owners.iter().any(|(slab, back)| slab.hit(c, &(c - back)))
+        })
     });
     let camera_from_model = scene.model_from_camera.inverse();
     let shadows: Vec<Shadow> = boxes
