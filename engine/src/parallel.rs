@@ -24,6 +24,32 @@ pub fn in_pieces<T: Send>(
     parts.into_iter().flatten().collect()
 }
 
+/// What `piece` makes of each run of `piece_len` indices below `len`, each piece's result
+/// joined onto the ones before it, in order, by `join` ([`in_pieces`] for results other than
+/// one list: several lists, or two of different items).
+pub fn in_pieces_joined<T: Send>(
+    len: usize,
+    piece_len: usize,
+    piece: impl Fn(Range<usize>) -> T + Sync,
+    mut join: impl FnMut(&mut T, T),
+) -> T {
+    let piece_len = piece_len.max(1);
+    if len <= piece_len {
+        return piece(0..len);
+    }
+    let parts: Vec<T> = (0..len.div_ceil(piece_len))
+        .into_par_iter()
+        .map(|k| piece(k * piece_len..((k + 1) * piece_len).min(len)))
+        .collect();
+    parts
+        .into_iter()
+        .reduce(|mut joined, part| {
+            join(&mut joined, part);
+            joined
+        })
+        .unwrap_or_else(|| piece(0..0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -40,5 +66,19 @@ mod tests {
             );
         }
         assert!(in_pieces(0, 8, |r| r.collect::<Vec<_>>()).is_empty());
+    }
+
+    #[test]
+    fn pieces_joined_in_order_give_what_one_loop_gives_for_two_lists() {
+        let split = |r: Range<usize>| -> (Vec<usize>, Vec<usize>) { r.partition(|i| i % 3 == 0) };
+        let want = split(0..1000);
+        for piece_len in [1, 10, 999, 1000, 5000] {
+            let joined = in_pieces_joined(1000, piece_len, split, |a, b| {
+                a.0.extend(b.0);
+                a.1.extend(b.1);
+            });
+            assert_eq!(joined, want, "{piece_len}");
+        }
+        assert_eq!(in_pieces_joined(0, 8, split, |_, _| ()), (Vec::new(), Vec::new()));
     }
 }

@@ -2,7 +2,7 @@
 //! joined in order, so the result is what one sequential filter gives on any number of
 //! threads (and a chunk's loop is as tight as the sequential one).
 
-use crate::parallel::in_pieces;
+use crate::parallel::{in_pieces, in_pieces_joined};
 
 /// The points one parallel task of a pass takes (a point's test is a few nanoseconds;
 /// handing out a task costs about a microsecond).
@@ -13,6 +13,32 @@ pub fn filter_items<T: Copy + Send + Sync>(items: &[T], keep: impl Fn(T) -> bool
     in_pieces(items.len(), PER_TASK, |r| {
         items[r].iter().copied().filter(|&t| keep(t)).collect()
     })
+}
+
+/// The items of `items` that `keep` passes, in order, and beside them what `keep` made of
+/// each.
+pub fn filter_with<T: Copy + Send + Sync, U: Send>(
+    items: &[T],
+    keep: impl Fn(T) -> Option<U> + Sync,
+) -> (Vec<T>, Vec<U>) {
+    in_pieces_joined(
+        items.len(),
+        PER_TASK,
+        |r| {
+            let mut kept = (Vec::new(), Vec::new());
+            for &t in &items[r] {
+                if let Some(u) = keep(t) {
+                    kept.0.push(t);
+                    kept.1.push(u);
+                }
+            }
+            kept
+        },
+        |joined, (items, made)| {
+            joined.0.extend(items);
+            joined.1.extend(made);
+        },
+    )
 }
 
 /// The indices below `n` that `keep` passes, in order.
@@ -37,5 +63,8 @@ mod tests {
         assert_eq!(filter_items(&items, keep), want);
         assert_eq!(filter_indices(5, keep), vec![0, 3]);
         assert!(filter_items::<u32>(&[], keep).is_empty());
+        let (kept, made) = filter_with(&items, |i| keep(i).then_some(2 * i));
+        assert_eq!(kept, want);
+        assert_eq!(made, want.iter().map(|i| 2 * i).collect::<Vec<_>>());
     }
 }

@@ -16,7 +16,7 @@ use super::parts::{Part, join_parts};
 use super::passes::PER_TASK;
 use super::plane::{FoundPlane, Plane, PlaneTracks};
 use super::raw::RawCloud;
-use super::support::{Support, find_support, find_walls, remove_indices};
+use super::support::{Support, find_support, find_walls, remove_above};
 use super::voxel::voxel_grid;
 use crate::math::{Point2, Point3, Vector3};
 
@@ -192,31 +192,36 @@ impl Supported<'_> {
             last,
             cropped,
             points,
-            support,
+            mut support,
             started,
             t_crop,
             t_support,
         } = self;
         let t1 = Instant::now();
         let (frame, extent) = (support.frame, support.extent);
-        let in_support = |i: u32| frame.to_support(&points[i as usize]);
-        let mut above = support.above.clone();
         // Walls are tracked only on a tracked support (the frame they were found in).
         let wall_tracks = last.filter(|_| support.found.tracked).map(|l| l.walls.as_slice());
-        let (walls, walls_tracked) = find_walls(&points, &above, &support, config, wall_tracks);
+        let (walls, walls_tracked) = find_walls(&points, &support, config, wall_tracks);
         let tracked = support.found.tracked && walls_tracked;
         let tracks = PlaneTracks {
             support: support.found.track(),
             walls: walls.iter().map(FoundPlane::track).collect(),
         };
-        remove_indices(&mut above, walls.iter().flat_map(|w| &w.inliers), points.len());
+        let mut above = std::mem::take(&mut support.above);
+        let mut above_in_support = std::mem::take(&mut support.above_in_support);
+        remove_above(
+            &mut above,
+            &mut above_in_support,
+            walls.iter().flat_map(|w| &w.inliers),
+            points.len(),
+        );
         let t_plane = t_support + t1.elapsed();
 
         let t2 = Instant::now();
         // Pixels of an organized cloud are millimetres apart, a voxel is a centimetre: every
         // other object point fills the same voxels (clustering still sees them all).
         let stride = if cloud.is_organized() { 2 } else { 1 };
-        let object_points: Vec<Point3> = above.iter().step_by(stride).map(|&i| in_support(i)).collect();
+        let object_points: Vec<Point3> = above_in_support.iter().step_by(stride).copied().collect();
         let grid = voxel_grid(&object_points, config.voxel);
         let t_downsample = t2.elapsed();
 

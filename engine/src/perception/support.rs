@@ -9,9 +9,10 @@ use rand_chacha::ChaCha8Rng;
 use super::config::PerceptionConfig;
 use super::error::PerceptionError;
 use super::frame::SupportFrame;
-use super::passes::filter_items;
-use super::plane::{FoundPlane, PlaneTrack, ransac};
+use super::passes::{PER_TASK, filter_with};
+use super::plane::{FoundPlane, Plane, PlaneTrack, ransac};
 use crate::math::{Point2, Point3, Vector3};
+use crate::parallel::{in_pieces, in_pieces_joined};
 
 /// The support plane, its frame, and the points standing on it.
 #[derive(Debug, Clone, PartialEq)]
@@ -24,6 +25,8 @@ pub struct Support {
     pub extent: (Point2, Point2),
     /// Points above the support, between the object heights, over its extent.
     pub above: Vec<u32>,
+    /// Each of those in the support frame (every later step reads them there).
+    pub above_in_support: Vec<Point3>,
 }
 
 /// Planes a wall search draws at most.
@@ -43,6 +46,32 @@ pub(super) fn remove_indices<'a>(from: &mut Vec<u32>, taken: impl IntoIterator<I
         }
     }
     from.retain(|&i| !gone.get(i as usize).copied().unwrap_or(false));
+}
+
+/// [`remove_indices`] for the support's points above it: `alongside` (one item per index)
+/// loses the same entries.
+pub(super) fn remove_above<'a>(
+    from: &mut Vec<u32>,
+    alongside: &mut Vec<Point3>,
+    taken: impl IntoIterator<Item = &'a u32>,
+    len: usize,
+) {
+    let mut gone = vec![false; len];
+    for &i in taken {
+        if let Some(flag) = gone.get_mut(i as usize) {
+            *flag = true;
+        }
+    }
+    let mut kept = 0;
+    for k in 0..from.len().min(alongside.len()) {
+        if !gone.get(from[k] as usize).copied().unwrap_or(false) {
+            from[kept] = from[k];
+            alongside[kept] = alongside[k];
+            kept += 1;
+        }
+    }
+    from.truncate(kept);
+    alongside.truncate(kept);
 }
 
 /// The frame, extent and standing points of `found`.
@@ -67,23 +96,25 @@ fn support_of(
             )
         },
     );
-    let above = filter_items(candidates, |i| {
+    let (above, above_in_support) = filter_with(candidates, |i| {
         // The height first (one dot product): most points lie on the support.
         let h = found.plane.distance(&points[i as usize]);
         if h <= config.min_object_height || h >= config.max_object_height {
-            return false;
+            return None;
         }
         let p = frame.to_support(&points[i as usize]);
-        p.z > config.min_object_height
+        (p.z > config.min_object_height
             && p.z < config.max_object_height
             && (extent.0.x..=extent.1.x).contains(&p.x)
-            && (extent.0.y..=extent.1.y).contains(&p.y)
+            && (extent.0.y..=extent.1.y).contains(&p.y))
+        .then_some(p)
     });
     Support {
         found,
         frame,
         extent,
         above,
+        above_in_support,
     }
 }
 
@@ -153,23 +184,28 @@ pub fn find_support(
 /// support. Only the points over the support within `wall_band` of its left, right or back
 /// edge are searched, so objects in the middle never look like walls; a plane there is a
 /// wall when it has at least `wall_min_points` inliers and under 5% of the support lies
-/// behind it. Each wall takes every point of `above` within twice the inlier threshold.
+/// behind it. Each wall takes every point of the support's `above` within twice the inlier
+/// threshold.
 ///
 /// With `tracks` (the walls of the same camera's last cloud), those walls refined, when
 /// every one of them still holds and still passes as a wall; the search otherwise. Returns
 /// the walls and whether they are the tracked ones.
 pub fn find_walls(
     points: &[Point3],
-    above: &[u32],
     support: &Support,
     config: &PerceptionConfig,
     tracks: Option<&[PlaneTrack]>,
 ) -> (Vec<FoundPlane>, bool) {
     let (lo, hi) = support.extent;
     let band = config.wall_band;
-    let near_edge: Vec<u32> = filter_items(above, |i| {
-        let p = support.frame.to_support(&points[i as usize]);
-        p.x < lo.x + band || p.x > hi.x - band || p.y > hi.y - band
+    let (above, in_support) = (&support.above, &support.above_in_support);
+    let near_edge: Vec<u32> = in_pieces(above.len().min(in_support.len()), PER_TASK, |r| {
+        r.filter(|&k| {
+            let p = in_support[k];
+            p.x < lo.x + band || p.x > hi.x - band || p.y > hi.y - band
+        })
+        .map(|k| above[k])
+        .collect()
     });
     let tracked =
         tracks.and_then(|tracks| walls_among(points, near_edge.clone(), support, config, Some(tracks)));
@@ -177,13 +213,34 @@ pub fn find_walls(
     let walls = tracked
         .or_else(|| walls_among(points, near_edge, support, config, None))
         .unwrap_or_default();
+    // Every wall's points, in one pass over `above`.
     let reach = 2.0 * config.plane.threshold;
+    let planes: Vec<Plane> = walls.iter().map(|w| w.plane).collect();
+    let inliers = in_pieces_joined(
+        if planes.is_empty() { 0 } else { above.len() },
+        PER_TASK,
+        |r| {
+            let mut lists = vec![Vec::new(); planes.len()];
+            for &i in &above[r] {
+                let p = &points[i as usize];
+                for (list, plane) in lists.iter_mut().zip(&planes) {
+                    if plane.distance(p).abs() < reach {
+                        list.push(i);
+                    }
+                }
+            }
+            lists
+        },
+        |joined, lists| {
+            for (all, part) in joined.iter_mut().zip(lists) {
+                all.extend(part);
+            }
+        },
+    );
     let walls = walls
         .into_iter()
-        .map(|wall| FoundPlane {
-            inliers: filter_items(above, |i| wall.plane.distance(&points[i as usize]).abs() < reach),
-            ..wall
-        })
+        .zip(inliers)
+        .map(|(wall, inliers)| FoundPlane { inliers, ..wall })
         .collect();
     (walls, from_tracks)
 }
