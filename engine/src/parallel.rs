@@ -21,7 +21,12 @@ pub fn in_pieces<T: Send>(
         .into_par_iter()
         .map(|k| piece(k * piece_len..((k + 1) * piece_len).min(len)))
         .collect();
-    parts.into_iter().flatten().collect()
+    // Sized once: growing the list piece by piece copied it over and again.
+    let mut joined = Vec::with_capacity(parts.iter().map(Vec::len).sum());
+    for part in parts {
+        joined.extend(part);
+    }
+    joined
 }
 
 /// What `piece` makes of each run of `piece_len` indices below `len`, each piece's result
