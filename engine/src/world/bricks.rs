@@ -55,6 +55,17 @@ pub fn brick_counts(brick: &Brick) -> [u64; 3] {
     [u64::from(BRICK_VOXELS) - free - occupied, free, occupied]
 }
 
+/// Sets voxel `local` (0..8 each) of `brick` (words of a brick not in a grid); returns its
+/// previous state.
+#[inline]
+pub(super) fn set_in(brick: &mut Brick, local: [u32; 3], state: VoxelState) -> VoxelState {
+    let bit = BrickGrid::bit(local);
+    let word = &mut brick[bit / 64];
+    let before = VoxelState::from_code(*word >> (bit % 64));
+    *word = (*word & !(3u64 << (bit % 64))) | (state.code() << (bit % 64));
+    before
+}
+
 /// The state of voxel `local` (0..8 each) of a dense brick.
 pub(super) fn local_state(brick: &Brick, local: [u32; 3]) -> VoxelState {
     let bit = BrickGrid::bit(local);
@@ -112,11 +123,6 @@ impl BrickGrid {
         (s >= UNIFORM_LIMIT).then(|| &self.bricks[(s - UNIFORM_LIMIT) as usize])
     }
 
-    /// Makes slot `slot` dense and returns its brick index (for [`BrickGrid::set_local`]).
-    pub fn dense_index(&mut self, slot: usize) -> usize {
-        self.densify(slot)
-    }
-
     /// Sets voxel `local` (0..8 each) of dense brick `index`; returns its previous state.
     pub fn set_local(&mut self, index: usize, local: [u32; 3], state: VoxelState) -> VoxelState {
         let bit = Self::bit(local);
@@ -128,6 +134,32 @@ impl BrickGrid {
             self.counts.0[state as usize] += 1;
         }
         before
+    }
+
+    /// The voxels of brick `slot`, as words (a uniform one's filled in).
+    pub fn words(&self, slot: usize) -> Brick {
+        match self.brick(slot) {
+            Some(brick) => *brick,
+            None => [uniform_word(VoxelState::from_code(u64::from(self.slots[slot]))); WORDS],
+        }
+    }
+
+    /// Makes brick `slot` dense and sets its voxels to `brick`'s (the counts follow).
+    pub fn replace(&mut self, slot: usize, brick: &Brick) {
+        let before = match self.brick(slot) {
+            Some(dense) => brick_counts(dense),
+            None => {
+                let mut c = [0u64; 3];
+                c[self.slots[slot] as usize] = u64::from(BRICK_VOXELS);
+                c
+            }
+        };
+        let index = self.densify(slot);
+        self.bricks[index] = *brick;
+        let after = brick_counts(brick);
+        for (k, count) in self.counts.0.iter_mut().enumerate() {
+            *count = *count - before[k] + after[k];
+        }
     }
 
     /// Makes slot `slot` dense and returns its brick index.

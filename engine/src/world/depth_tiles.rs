@@ -2,9 +2,11 @@
 //! whether it has holes, and the bounds over the tiles a cube's image covers, which tell
 //! integration whether the cube is all free, all behind the surface, or mixed.
 
+use std::borrow::Cow;
 use std::cell::Cell;
 
 use crate::math::Point3;
+use crate::parallel::in_pieces;
 
 /// Pixels along each side of a depth tile.
 pub(crate) const TILE: usize = 8;
@@ -29,12 +31,13 @@ pub(super) enum DepthTiles<'a> {
     Lazy(LazyTiles<'a>),
 }
 
-/// Every tile's bounds, and each tile row's runs of them.
+/// Every tile's bounds, and each tile row's runs of them (shared by threads: nothing is
+/// worked out as queries come).
 pub(super) struct RowRuns<'a> {
     cols: usize,
     rows: usize,
     /// Every tile's bounds, row-major (the runs of one tile).
-    known: &'a [TileDepth],
+    known: Cow<'a, [TileDepth]>,
     /// `runs[k - 1][tv * cols + tu]`: tiles `tu..tu + 2^k` of tile row `tv`, k from 1 (where
     /// they fit).
     runs: Vec<Vec<TileDepth>>,
@@ -96,12 +99,9 @@ impl<'a> DepthTiles<'a> {
     ) -> Self {
         let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
         match known {
-            Some(known) if known.len() == cols * rows => Self::Runs(RowRuns {
-                cols,
-                rows,
-                known,
-                runs: row_runs(known, cols),
-            }),
+            Some(known) if known.len() == cols * rows => {
+                Self::Runs(RowRuns::new(Cow::Borrowed(known), cols, rows))
+            }
             _ => {
                 let block_cols = cols.div_ceil(BLOCK);
                 Self::Lazy(LazyTiles {
@@ -120,26 +120,91 @@ impl<'a> DepthTiles<'a> {
 
     /// Nearest and farthest depth and any hole over pixels `u0..=u1`, `v0..=v1`.
     pub(super) fn over(&self, u0: usize, u1: usize, v0: usize, v1: usize) -> (f32, f32, bool) {
-        let (cols, rows) = match self {
-            Self::Runs(r) => (r.cols, r.rows),
-            Self::Lazy(l) => (l.cols, l.rows),
-        };
-        let (tu0, tu1) = (u0 / TILE, (u1 / TILE).min(cols - 1));
-        let (tv0, tv1) = (v0 / TILE, (v1 / TILE).min(rows - 1));
-        let all = match self {
-            Self::Runs(r) => r.over(tu0, tu1, tv0, tv1),
-            Self::Lazy(l) => l.over(tu0, tu1, tv0, tv1),
-        };
-        (all.min, all.max, all.holes)
+        match self {
+            Self::Runs(r) => r.over_pixels(u0, u1, v0, v1),
+            Self::Lazy(l) => {
+                let (tu0, tu1, tv0, tv1) = tile_range(l.cols, l.rows, u0, u1, v0, v1);
+                l.over(tu0, tu1, tv0, tv1).bounds()
+            }
+        }
+    }
+}
+
+/// The tiles of a `cols` x `rows` tile image that pixels `u0..=u1`, `v0..=v1` fall in.
+fn tile_range(
+    cols: usize,
+    rows: usize,
+    u0: usize,
+    u1: usize,
+    v0: usize,
+    v1: usize,
+) -> (usize, usize, usize, usize) {
+    (
+        u0 / TILE,
+        (u1 / TILE).min(cols - 1),
+        v0 / TILE,
+        (v1 / TILE).min(rows - 1),
+    )
+}
+
+impl TileDepth {
+    fn bounds(&self) -> (f32, f32, bool) {
+        (self.min, self.max, self.holes)
     }
 }
 
 impl RowRuns<'_> {
+    fn new(known: Cow<'_, [TileDepth]>, cols: usize, rows: usize) -> RowRuns<'_> {
+        let runs = row_runs(&known, cols);
+        RowRuns {
+            cols,
+            rows,
+            known,
+            runs,
+        }
+    }
+
+    /// Every tile of `points`, an organized `width` x `height` cloud, with its rows' runs:
+    /// `known` when it holds every tile (as [`TileMask`] keeps them), else worked out at
+    /// once (in parallel, a tile row at a time).
+    pub(super) fn of_image<'k>(
+        points: &[Point3],
+        width: usize,
+        height: usize,
+        known: Option<&'k [TileDepth]>,
+    ) -> RowRuns<'k> {
+        let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
+        if let Some(known) = known.filter(|k| k.len() == cols * rows) {
+            return RowRuns::new(Cow::Borrowed(known), cols, rows);
+        }
+        let known: Vec<TileDepth> = in_pieces(rows, 1, |r| {
+            let mut tiles = vec![TileDepth::EMPTY; cols * r.len()];
+            for v in r.start * TILE..(r.end * TILE).min(height) {
+                let row = &mut tiles[(v / TILE - r.start) * cols..][..cols];
+                for (u, p) in points[v * width..(v + 1) * width].iter().enumerate() {
+                    row[u / TILE].push(p.z);
+                }
+            }
+            tiles
+        });
+        RowRuns::new(Cow::Owned(known), cols, rows)
+    }
+
+    /// Nearest and farthest depth and any hole over pixels `u0..=u1`, `v0..=v1`.
+    pub(super) fn over_pixels(&self, u0: usize, u1: usize, v0: usize, v1: usize) -> (f32, f32, bool) {
+        let (tu0, tu1, tv0, tv1) = tile_range(self.cols, self.rows, u0, u1, v0, v1);
+        self.over(tu0, tu1, tv0, tv1).bounds()
+    }
+
     /// The bounds over tiles `tu0..=tu1`, `tv0..=tv1`: two runs of the longest power of two
     /// within the range cover each tile row (they may overlap: bounds do not mind).
     fn over(&self, tu0: usize, tu1: usize, tv0: usize, tv1: usize) -> TileDepth {
         let k = (tu1 - tu0 + 1).ilog2() as usize;
-        let runs = if k == 0 { self.known } else { &self.runs[k - 1][..] };
+        let runs = if k == 0 {
+            &self.known[..]
+        } else {
+            &self.runs[k - 1][..]
+        };
         let last = tu1 + 1 - (1 << k);
         let mut all = TileDepth::EMPTY;
         for tv in tv0..=tv1 {
@@ -269,6 +334,8 @@ mod tests {
         for (i, p) in points.iter().enumerate() {
             known[(i / width / TILE) * cols + (i % width) / TILE].push(p.z);
         }
+        let whole = RowRuns::of_image(&points, width, height, None);
+        assert_eq!(&whole.known[..], &known[..], "every tile worked out at once");
         let lazy = DepthTiles::new(&points, width, height, None);
         let steady = DepthTiles::new(&points, width, height, Some(&known));
         assert!(matches!(lazy, DepthTiles::Lazy(_)) && matches!(steady, DepthTiles::Runs(_)));
@@ -302,6 +369,11 @@ mod tests {
                 steady.over(u0, u1, v0, v1),
                 want,
                 "row runs, {u0}..{u1}, {v0}..{v1}"
+            );
+            assert_eq!(
+                whole.over_pixels(u0, u1, v0, v1),
+                want,
+                "row runs of the whole image, {u0}..{u1}, {v0}..{v1}"
             );
         }
     }

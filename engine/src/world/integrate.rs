@@ -5,14 +5,15 @@
 //! of the surface: free; all behind: untouched), so the cost follows the surface, not the
 //! frustum's volume.
 
-use super::bricks::{BRICK, BRICK_VOXELS};
-use super::depth_tiles::DepthTiles;
+use super::bricks::{BRICK, BRICK_VOXELS, Brick, BrickGrid, set_in};
+use super::depth_tiles::{DepthTiles, RowRuns};
+use super::depth_view::{Cube, DepthBounds, View};
 use super::model::WorldModel;
-use super::reference::{TileMask, TileSums};
+use super::reference::TileMask;
 use super::silhouettes::{Silhouette, Silhouettes};
 use super::state::VoxelState;
-use super::visibility::pixel_index;
 use crate::math::{Isometry3, Point3, Vector3};
+use crate::parallel::in_pieces;
 use crate::perception::{CameraCloud, Intrinsics, estimate_intrinsics};
 
 /// Depth noise of the sensor and the surface band derived from it.
@@ -70,6 +71,12 @@ impl Changes {
     /// Voxels whose state changed.
     pub fn changed(&self) -> u64 {
         self.newly_free + self.newly_occupied
+    }
+
+    fn add(&mut self, other: &Self) {
+        self.newly_free += other.newly_free;
+        self.newly_occupied += other.newly_occupied;
+        self.observed += other.observed;
     }
 
     fn record(&mut self, before: VoxelState, after: VoxelState) {
@@ -140,146 +147,9 @@ pub fn integrate_tiles(
     }
 }
 
-const NEAR: f32 = 0.02;
-
-/// How a cube of voxels stands against the depth image.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Cube {
-    /// Behind the camera, outside the image, behind the surface, or only NaN: untouched.
-    Skip,
-    /// Entirely in front of valid depths, inside the image: every voxel free.
-    Free,
-    /// Near the surface, a hole or the image edge: voxel by voxel.
-    Mixed,
-}
-
-/// The camera, the depth image and its tiles, for one projective integration.
-struct View<'a> {
-    k: &'a Intrinsics,
-    camera_from_model: Isometry3,
-    /// `camera_from_model` as a matrix and a translation (a quaternion per point is slow).
-    rotation: nalgebra::Matrix3<f32>,
-    translation: Vector3,
-    /// The cloud's points, camera frame (a point's z is its pixel's depth).
-    points: &'a [Point3],
-    tiles: DepthTiles<'a>,
-    sensor: &'a SensorModel,
-    resolution: f32,
-    /// Only the voxels whose image falls in these tiles (all, when `None`).
-    only: Option<TileSums>,
-}
-
-/// The smaller of two finite values.
-fn lesser(a: f32, b: f32) -> f32 {
-    if b < a { b } else { a }
-}
-
-/// The larger of two finite values.
-fn greater(a: f32, b: f32) -> f32 {
-    if b > a { b } else { a }
-}
-
-impl View<'_> {
-    fn to_camera(&self, p: &Point3) -> Vector3 {
-        self.rotation * p.coords + self.translation
-    }
-
-    /// Where the cube with corner `corner0` (model frame) and edge `edge` metres falls.
-    fn project(&self, corner0: &Point3, edge: f32) -> Silhouette {
-        let (mut zmin, mut zmax) = (f32::INFINITY, f32::NEG_INFINITY);
-        let (mut umin, mut umax, mut vmin, mut vmax) =
-            (f32::INFINITY, f32::NEG_INFINITY, f32::INFINITY, f32::NEG_INFINITY);
-        for c in 0..8u32 {
-            let offset = Vector3::new((c & 1) as f32, ((c >> 1) & 1) as f32, ((c >> 2) & 1) as f32);
-            let p = self.to_camera(&(corner0 + offset * edge));
-            // Every value here is finite: plain comparisons (f32::min also weighs NaN).
-            zmin = lesser(zmin, p.z);
-            zmax = greater(zmax, p.z);
-            if p.z > NEAR {
-                let (u, v) = (
-                    self.k.fx * p.x / p.z + self.k.cx,
-                    self.k.fy * p.y / p.z + self.k.cy,
-                );
-                umin = lesser(umin, u);
-                umax = greater(umax, u);
-                vmin = lesser(vmin, v);
-                vmax = greater(vmax, v);
-            }
-        }
-        Silhouette {
-            zmin,
-            zmax,
-            umin,
-            umax,
-            vmin,
-            vmax,
-        }
-    }
-
-    /// How a cube that falls at `s` stands against the depth image.
-    fn classify(&self, s: &Silhouette) -> Cube {
-        let (w, h) = (self.k.width as f32, self.k.height as f32);
-        if s.zmax <= NEAR {
-            return Cube::Skip;
-        }
-        if s.zmin <= NEAR {
-            return Cube::Mixed; // straddles the camera plane
-        }
-        if s.umax < -0.5 || s.vmax < -0.5 || s.umin > w - 0.5 || s.vmin > h - 0.5 {
-            return Cube::Skip;
-        }
-        let clamp = |x: f32, n: usize| ((x + 0.5).max(0.0) as usize).min(n - 1);
-        let (u0, u1) = (clamp(s.umin, self.k.width), clamp(s.umax, self.k.width));
-        let (v0, v1) = (clamp(s.vmin, self.k.height), clamp(s.vmax, self.k.height));
-        if self.only.as_ref().is_some_and(|m| !m.any_in(u0, u1, v0, v1)) {
-            return Cube::Skip; // its image is where nothing changed
-        }
-        let (dmin, dmax, holes) = self.tiles.over(u0, u1, v0, v1);
-        if dmin.is_infinite() {
-            return Cube::Skip; // every pixel there is NaN: no information
-        }
-        if s.zmin > dmax + self.sensor.band(dmax, self.resolution) {
-            return Cube::Skip; // entirely behind the surface
-        }
-        let inside = s.umin >= -0.5 && s.vmin >= -0.5 && s.umax <= w - 0.5 && s.vmax <= h - 0.5;
-        let band = self
-            .sensor
-            .band(dmin, self.resolution)
-            .max(self.sensor.band(dmax, self.resolution));
-        if inside && !holes && s.zmax < dmin - band {
-            Cube::Free
-        } else {
-            Cube::Mixed
-        }
-    }
-
-    /// The state a voxel centred at `p` (camera frame) is observed in, if any.
-    fn observe(&self, p: &Vector3) -> Option<VoxelState> {
-        if p.z <= NEAR {
-            return None;
-        }
-        let inverse = 1.0 / p.z;
-        // Nearest pixel; the bounds test keeps the sums non-negative, so a truncating cast
-        // rounds (f32::round is a libm call here).
-        let u = self.k.fx * p.x * inverse + self.k.cx + 0.5;
-        let v = self.k.fy * p.y * inverse + self.k.cy + 0.5;
-        if !(u >= 0.0 && v >= 0.0 && u < self.k.width as f32 && v < self.k.height as f32) {
-            return None;
-        }
-        let d = self.points[pixel_index(u, v, self.k.width)].z;
-        if d.is_nan() {
-            return None;
-        }
-        let band = self.sensor.band(d, self.resolution);
-        if p.z < d - band {
-            Some(VoxelState::Free)
-        } else if p.z <= d + band {
-            Some(VoxelState::Occupied)
-        } else {
-            None
-        }
-    }
-}
+/// Bricks one parallel task of a full integration works out (a brick takes from well under
+/// a microsecond, settled whole, to tens of them voxel by voxel).
+const BRICKS_PER_TASK: usize = 64;
 
 fn integrate_projective(
     model: &mut WorldModel,
@@ -288,106 +158,224 @@ fn integrate_projective(
     k: &Intrinsics,
     sensor: &SensorModel,
     only: Option<&TileMask>,
-    mut silhouettes: Option<&mut Silhouettes>,
+    silhouettes: Option<&mut Silhouettes>,
 ) -> Changes {
     if only.is_some_and(|m| m.count() == 0) {
         return Changes::default(); // every cube's image is where nothing changed
     }
     let camera_from_model = model_from_camera.inverse();
-    let view = View {
-        k,
-        camera_from_model,
-        rotation: camera_from_model.rotation.to_rotation_matrix().into_inner(),
-        translation: camera_from_model.translation.vector,
-        tiles: DepthTiles::new(&cloud.points, k.width, k.height, only.and_then(TileMask::depths)),
-        points: &cloud.points,
-        sensor,
-        resolution: model.resolution,
-        only: only.map(TileMask::sums),
-    };
-    let rotation = view.camera_from_model.rotation.to_rotation_matrix();
-    let res = model.resolution;
-    if let Some(kept) = silhouettes.as_deref_mut() {
-        kept.prepare(model_from_camera, k, model.origin, res, model.grid.brick_dims);
-    }
-    let steps = [
-        rotation * Vector3::new(res, 0.0, 0.0),
-        rotation * Vector3::new(0.0, res, 0.0),
-        rotation * Vector3::new(0.0, 0.0, res),
-    ];
-    const HALF: u32 = BRICK / 2;
-    let brick_edge = res * BRICK as f32;
-    let dims = model.grid.brick_dims;
+    let layout = Layout::new(model, &camera_from_model);
     let mut changes = Changes::default();
-    for bz in 0..dims[2] {
-        for by in 0..dims[1] {
-            for bx in 0..dims[0] {
-                let corner0 = model.origin + Vector3::new(bx as f32, by as f32, bz as f32) * brick_edge;
-                let slot = model.grid.slot_index([bx, by, bz]);
-                let project = || view.project(&corner0, brick_edge);
-                let silhouette = match silhouettes.as_deref_mut() {
-                    Some(kept) => kept.brick(slot, project),
-                    None => project(),
+    match silhouettes {
+        // A steady camera's next cloud: where the bricks fall is kept from the cloud before,
+        // and the few bricks its changed tiles touch are worked out in turn.
+        Some(kept) => {
+            kept.prepare(
+                model_from_camera,
+                k,
+                model.origin,
+                model.resolution,
+                model.grid.brick_dims,
+            );
+            let view = View::new(
+                k,
+                &camera_from_model,
+                &cloud.points,
+                sensor,
+                model.resolution,
+                only,
+                DepthTiles::new(&cloud.points, k.width, k.height, only.and_then(TileMask::depths)),
+            );
+            for slot in 0..layout.bricks {
+                let corner0 = layout.corner(slot);
+                let silhouette = kept.brick(slot, || view.project(&corner0, layout.brick_edge));
+                let octants = || {
+                    kept.octants(slot, |o| {
+                        view.project(&layout.octant_corner(&corner0, o), layout.half_edge)
+                    })
                 };
-                match view.classify(&silhouette) {
-                    Cube::Skip => continue,
-                    Cube::Free => {
-                        let before = model.grid.fill(slot, VoxelState::Free);
-                        changes.observed += u64::from(BRICK_VOXELS);
-                        changes.newly_free += u64::from(BRICK_VOXELS) - before[VoxelState::Free as usize];
-                        continue;
-                    }
-                    Cube::Mixed => {}
+                if let Some(update) = update_of(&view, &model.grid, &layout, slot, &silhouette, octants) {
+                    apply(&mut model.grid, slot, update, &mut changes);
                 }
-                // Halves of the brick get their own test; mixed ones go voxel by voxel, with
-                // camera coordinates stepping linearly.
-                let offset = |octant: u32| {
-                    [
-                        (octant & 1) * HALF,
-                        ((octant >> 1) & 1) * HALF,
-                        ((octant >> 2) & 1) * HALF,
-                    ]
-                };
-                let sub_corner =
-                    |o: [u32; 3]| corner0 + Vector3::new(o[0] as f32, o[1] as f32, o[2] as f32) * res;
-                let project = |octant: u32| view.project(&sub_corner(offset(octant)), res * HALF as f32);
-                let octants = match silhouettes.as_deref_mut() {
-                    Some(kept) => kept.octants(slot, project),
-                    None => std::array::from_fn(|o| project(o as u32)),
-                };
-                for (octant, silhouette) in (0..8u32).zip(&octants) {
-                    let o = offset(octant);
-                    let sub0 = sub_corner(o);
-                    let class = view.classify(silhouette);
-                    if class == Cube::Skip {
-                        continue;
-                    }
-                    let first = view.to_camera(&(sub0 + Vector3::repeat(0.5 * res)));
-                    let brick = model.grid.dense_index(slot);
-                    for z in 0..HALF {
-                        for y in 0..HALF {
-                            let row = first + steps[1] * y as f32 + steps[2] * z as f32;
-                            for x in 0..HALF {
-                                let state = if class == Cube::Free {
-                                    VoxelState::Free
-                                } else {
-                                    match view.observe(&(row + steps[0] * x as f32)) {
-                                        Some(s) => s,
-                                        None => continue,
-                                    }
-                                };
-                                let local = [o[0] + x, o[1] + y, o[2] + z];
-                                let before = model.grid.set_local(brick, local, state);
-                                changes.record(before, state);
-                            }
-                        }
-                    }
-                }
-                model.grid.collapse(slot);
+            }
+        }
+        // Every brick: worked out in parallel from the model as it was (every tile's depth
+        // first), then written in brick order, as one loop writes them.
+        None => {
+            let view = View::new(
+                k,
+                &camera_from_model,
+                &cloud.points,
+                sensor,
+                model.resolution,
+                only,
+                RowRuns::of_image(&cloud.points, k.width, k.height, only.and_then(TileMask::depths)),
+            );
+            let grid = &model.grid;
+            let updates: Vec<(usize, BrickUpdate)> = in_pieces(layout.bricks, BRICKS_PER_TASK, |r| {
+                r.filter_map(|slot| {
+                    let corner0 = layout.corner(slot);
+                    let silhouette = view.project(&corner0, layout.brick_edge);
+                    let octants = || {
+                        std::array::from_fn(|o| {
+                            view.project(&layout.octant_corner(&corner0, o as u32), layout.half_edge)
+                        })
+                    };
+                    update_of(&view, grid, &layout, slot, &silhouette, octants).map(|u| (slot, u))
+                })
+                .collect()
+            });
+            for (slot, update) in updates {
+                apply(&mut model.grid, slot, update, &mut changes);
             }
         }
     }
     changes
+}
+
+/// Half a brick's voxels along each side: a brick is looked at in octants.
+const HALF: u32 = BRICK / 2;
+
+/// Where a model's bricks and their octants lie, and the camera-frame step of a voxel
+/// along each model axis.
+struct Layout {
+    origin: Point3,
+    dims: [u32; 3],
+    bricks: usize,
+    res: f32,
+    brick_edge: f32,
+    half_edge: f32,
+    steps: [Vector3; 3],
+}
+
+impl Layout {
+    fn new(model: &WorldModel, camera_from_model: &Isometry3) -> Self {
+        let rotation = camera_from_model.rotation.to_rotation_matrix();
+        let res = model.resolution;
+        let dims = model.grid.brick_dims;
+        Self {
+            origin: model.origin,
+            dims,
+            bricks: dims.iter().map(|&d| d as usize).product(),
+            res,
+            brick_edge: res * BRICK as f32,
+            half_edge: res * HALF as f32,
+            steps: [
+                rotation * Vector3::new(res, 0.0, 0.0),
+                rotation * Vector3::new(0.0, res, 0.0),
+                rotation * Vector3::new(0.0, 0.0, res),
+            ],
+        }
+    }
+
+    /// The model-frame corner of brick `slot` (slots run x fastest, then y, then z).
+    fn corner(&self, slot: usize) -> Point3 {
+        let (dx, dy) = (self.dims[0] as usize, self.dims[1] as usize);
+        let (bx, by, bz) = (slot % dx, (slot / dx) % dy, slot / (dx * dy));
+        self.origin + Vector3::new(bx as f32, by as f32, bz as f32) * self.brick_edge
+    }
+
+    /// The first voxel of an octant within its brick.
+    fn offset(octant: u32) -> [u32; 3] {
+        [
+            (octant & 1) * HALF,
+            ((octant >> 1) & 1) * HALF,
+            ((octant >> 2) & 1) * HALF,
+        ]
+    }
+
+    /// The model-frame corner of `octant` of the brick with corner `corner0`.
+    fn octant_corner(&self, corner0: &Point3, octant: u32) -> Point3 {
+        let o = Self::offset(octant);
+        corner0 + Vector3::new(o[0] as f32, o[1] as f32, o[2] as f32) * self.res
+    }
+}
+
+/// What integrating one brick does to it, worked out without writing it.
+enum BrickUpdate {
+    /// Every voxel free.
+    Free,
+    /// Voxel by voxel, an octant at a time: the brick as it becomes (`None` when every
+    /// octant was skipped), and what changed.
+    Mixed { brick: Option<Brick>, changes: Changes },
+}
+
+/// How brick `slot`, which falls at `silhouette` (its octants at `octants()`), is
+/// integrated; `None` when it is untouched.
+fn update_of<T: DepthBounds>(
+    view: &View<'_, T>,
+    grid: &BrickGrid,
+    layout: &Layout,
+    slot: usize,
+    silhouette: &Silhouette,
+    octants: impl FnOnce() -> [Silhouette; 8],
+) -> Option<BrickUpdate> {
+    match view.classify(silhouette) {
+        Cube::Skip => None,
+        Cube::Free => Some(BrickUpdate::Free),
+        Cube::Mixed => Some(mixed(view, grid, layout, slot, &octants())),
+    }
+}
+
+/// A mixed brick: halves get their own test; mixed ones go voxel by voxel, with camera
+/// coordinates stepping linearly.
+fn mixed<T: DepthBounds>(
+    view: &View<'_, T>,
+    grid: &BrickGrid,
+    layout: &Layout,
+    slot: usize,
+    octants: &[Silhouette; 8],
+) -> BrickUpdate {
+    let corner0 = layout.corner(slot);
+    let steps = &layout.steps;
+    let mut brick = None;
+    let mut changes = Changes::default();
+    for (octant, silhouette) in (0..8u32).zip(octants) {
+        let class = view.classify(silhouette);
+        if class == Cube::Skip {
+            continue;
+        }
+        let o = Layout::offset(octant);
+        let first =
+            view.to_camera(&(layout.octant_corner(&corner0, octant) + Vector3::repeat(0.5 * layout.res)));
+        let words = brick.get_or_insert_with(|| grid.words(slot));
+        for z in 0..HALF {
+            for y in 0..HALF {
+                let row = first + steps[1] * y as f32 + steps[2] * z as f32;
+                for x in 0..HALF {
+                    let state = if class == Cube::Free {
+                        VoxelState::Free
+                    } else {
+                        match view.observe(&(row + steps[0] * x as f32)) {
+                            Some(s) => s,
+                            None => continue,
+                        }
+                    };
+                    let before = set_in(words, [o[0] + x, o[1] + y, o[2] + z], state);
+                    changes.record(before, state);
+                }
+            }
+        }
+    }
+    BrickUpdate::Mixed { brick, changes }
+}
+
+/// Writes what [`update_of`] worked out for brick `slot`.
+fn apply(grid: &mut BrickGrid, slot: usize, update: BrickUpdate, changes: &mut Changes) {
+    match update {
+        BrickUpdate::Free => {
+            let before = grid.fill(slot, VoxelState::Free);
+            changes.observed += u64::from(BRICK_VOXELS);
+            changes.newly_free += u64::from(BRICK_VOXELS) - before[VoxelState::Free as usize];
+        }
+        BrickUpdate::Mixed { brick, changes: its } => {
+            if let Some(brick) = brick {
+                grid.replace(slot, &brick);
+            }
+            changes.add(&its);
+            grid.collapse(slot);
+        }
+    }
 }
 
 /// Voxels along the segment `from`..`to` (model frame), clipped to the model, in order

@@ -4,6 +4,7 @@
 mod bricks;
 mod columns;
 mod depth_tiles;
+mod depth_view;
 mod error;
 mod integrate;
 mod mapping;

@@ -96,6 +96,14 @@ impl TileMask {
         }
     }
 
+    /// Every tile of a `width` x `height` image.
+    #[cfg(test)]
+    pub(crate) fn all(width: usize, height: usize) -> Self {
+        let mut mask = Self::none(width, height);
+        mask.dirty.fill(true);
+        mask
+    }
+
     /// Each tile's depth in the cloud the mask was made from, if it was read.
     pub(crate) fn depths(&self) -> Option<&[TileDepth]> {
         self.depths.as_deref()

@@ -4,8 +4,8 @@ use crate::math::{Isometry3, Point3, Vector3};
 use crate::perception::{Intrinsics, decode, estimate_intrinsics};
 use crate::testing::scene::{Solid, block, board, camera, render};
 use crate::world::{
-    SensorModel, UprightBox, VisibilityMap, VoxelState, WorldModel, integrate, read_octomap_counts,
-    write_octomap,
+    SensorModel, Silhouettes, TileMask, UprightBox, VisibilityMap, VoxelState, WorldModel, integrate,
+    integrate_tiles, read_octomap_counts, write_octomap,
 };
 
 /// A 1 x 1 x 0.4 m model over a board, world frame = model frame (z up).
@@ -166,6 +166,51 @@ fn two_views_fuse_into_one_model() {
     let hidden = Point3::new(0.0, 0.6, 0.15);
     assert_eq!(one.state_at(&hidden), VoxelState::Unknown);
     assert_ne!(two.state_at(&hidden), VoxelState::Unknown);
+}
+
+/// A full integration works its bricks out in parallel and writes them in order: the model
+/// (its bricks' layout too) and the changes are the same on any number of threads, and the
+/// same as the one-brick-at-a-time integration of a cloud's tiles gives with every tile.
+#[test]
+fn issue_19_a_full_integration_is_the_same_on_any_number_of_threads() {
+    let scene = [board(1.2, 1.2), block(0.0, 0.5, 0.1, 0.1, 0.2, [255, 0, 0])];
+    let side = Isometry3::from_parts(
+        nalgebra::Translation3::new(0.55, 0.5, 0.3),
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::z_axis(), std::f32::consts::FRAC_PI_2),
+    ) * camera(Point3::origin(), 25.0, 0.0);
+    let clouds: Vec<_> = [eye(), side]
+        .iter()
+        .map(|pose| decode(&render(&scene, pose, 320, 240, false, 1), 1_000_000).unwrap())
+        .collect();
+    let sensor = SensorModel::default();
+    let full = |threads: usize| {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        pool.install(|| {
+            let mut m = model(0.01);
+            let changes: Vec<_> = clouds
+                .iter()
+                .zip([eye(), side])
+                .map(|(cloud, pose)| integrate(&mut m, cloud, &pose, None, &sensor))
+                .collect();
+            (m, changes)
+        })
+    };
+    let one = full(1);
+    assert!(one.1.iter().all(|c| c.changed() > 10_000), "{:?}", one.1);
+    for threads in [2, 3, 8] {
+        assert!(full(threads) == one, "{threads} threads");
+    }
+    let mut by_tiles = model(0.01);
+    let mut kept = Silhouettes::new();
+    for (cloud, pose) in clouds.iter().zip([eye(), side]) {
+        let k = estimate_intrinsics(cloud).unwrap();
+        let all = TileMask::all(k.width, k.height);
+        integrate_tiles(&mut by_tiles, cloud, &pose, &k, &sensor, &all, &mut kept);
+    }
+    assert!(by_tiles == one.0, "every tile, one brick at a time");
 }
 
 #[test]
