@@ -144,21 +144,14 @@ impl BrickGrid {
         }
     }
 
-    /// Makes brick `slot` dense and sets its voxels to `brick`'s (the counts follow).
-    pub fn replace(&mut self, slot: usize, brick: &Brick) {
-        let before = match self.brick(slot) {
-            Some(dense) => brick_counts(dense),
-            None => {
-                let mut c = [0u64; 3];
-                c[self.slots[slot] as usize] = u64::from(BRICK_VOXELS);
-                c
-            }
-        };
+    /// Makes brick `slot` dense and sets its voxels to `brick`'s, whose voxels per state
+    /// differ from the slot's by `moved` (what [`set_in`] changed, counted as
+    /// [`BrickGrid::set_local`] counts).
+    pub fn replace(&mut self, slot: usize, brick: &Brick, moved: [i64; 3]) {
         let index = self.densify(slot);
         self.bricks[index] = *brick;
-        let after = brick_counts(brick);
-        for (k, count) in self.counts.0.iter_mut().enumerate() {
-            *count = *count - before[k] + after[k];
+        for (count, d) in self.counts.0.iter_mut().zip(moved) {
+            *count = count.saturating_add_signed(d);
         }
     }
 

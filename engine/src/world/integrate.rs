@@ -297,7 +297,12 @@ enum BrickUpdate {
     Free,
     /// Voxel by voxel, an octant at a time: the brick as it becomes (`None` when every
     /// octant was skipped), and what changed.
-    Mixed { brick: Option<Brick>, changes: Changes },
+    Mixed {
+        brick: Option<Brick>,
+        changes: Changes,
+        /// Voxels gained (lost, when negative) per state.
+        moved: [i64; 3],
+    },
 }
 
 /// How brick `slot`, which falls at `silhouette` (its octants at `octants()`), is
@@ -330,6 +335,7 @@ fn mixed<T: DepthBounds>(
     let steps = &layout.steps;
     let mut brick = None;
     let mut changes = Changes::default();
+    let mut moved = [0i64; 3];
     for (octant, silhouette) in (0..8u32).zip(octants) {
         let class = view.classify(silhouette);
         if class == Cube::Skip {
@@ -352,12 +358,20 @@ fn mixed<T: DepthBounds>(
                         }
                     };
                     let before = set_in(words, [o[0] + x, o[1] + y, o[2] + z], state);
+                    if before != state {
+                        moved[before as usize] -= 1;
+                        moved[state as usize] += 1;
+                    }
                     changes.record(before, state);
                 }
             }
         }
     }
-    BrickUpdate::Mixed { brick, changes }
+    BrickUpdate::Mixed {
+        brick,
+        changes,
+        moved,
+    }
 }
 
 /// Writes what [`update_of`] worked out for brick `slot`.
@@ -368,9 +382,13 @@ fn apply(grid: &mut BrickGrid, slot: usize, update: BrickUpdate, changes: &mut C
             changes.observed += u64::from(BRICK_VOXELS);
             changes.newly_free += u64::from(BRICK_VOXELS) - before[VoxelState::Free as usize];
         }
-        BrickUpdate::Mixed { brick, changes: its } => {
+        BrickUpdate::Mixed {
+            brick,
+            changes: its,
+            moved,
+        } => {
             if let Some(brick) = brick {
-                grid.replace(slot, &brick);
+                grid.replace(slot, &brick, moved);
             }
             changes.add(&its);
             grid.collapse(slot);
