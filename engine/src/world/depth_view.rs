@@ -94,6 +94,22 @@ impl<'a, T> View<'a, T> {
     }
 }
 
+impl<'a, T> View<'a, T> {
+    /// The same view, its depth bounds read from `tiles`.
+    pub(super) fn with_tiles<U>(self, tiles: U) -> View<'a, U> {
+        View {
+            k: self.k,
+            rotation: self.rotation,
+            translation: self.translation,
+            points: self.points,
+            tiles,
+            sensor: self.sensor,
+            resolution: self.resolution,
+            only: self.only,
+        }
+    }
+}
+
 impl<T: DepthBounds> View<'_, T> {
     pub(super) fn to_camera(&self, p: &Point3) -> Vector3 {
         self.rotation * p.coords + self.translation

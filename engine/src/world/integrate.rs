@@ -165,6 +165,16 @@ fn integrate_projective(
     }
     let camera_from_model = model_from_camera.inverse();
     let layout = Layout::new(model, &camera_from_model);
+    // The depth bounds each arm reads come in below.
+    let camera = View::new(
+        k,
+        &camera_from_model,
+        &cloud.points,
+        sensor,
+        model.resolution,
+        only,
+        (),
+    );
     let mut changes = Changes::default();
     match silhouettes {
         // A steady camera's next cloud: where the bricks fall is kept from the cloud before,
@@ -177,15 +187,12 @@ fn integrate_projective(
                 model.resolution,
                 model.grid.brick_dims,
             );
-            let view = View::new(
-                k,
-                &camera_from_model,
+            let view = camera.with_tiles(DepthTiles::new(
                 &cloud.points,
-                sensor,
-                model.resolution,
-                only,
-                DepthTiles::new(&cloud.points, k.width, k.height, only.and_then(TileMask::depths)),
-            );
+                k.width,
+                k.height,
+                only.and_then(TileMask::depths),
+            ));
             for slot in 0..layout.bricks {
                 let corner0 = layout.corner(slot);
                 let silhouette = kept.brick(slot, || view.project(&corner0, layout.brick_edge));
@@ -202,15 +209,12 @@ fn integrate_projective(
         // Every brick: worked out in parallel from the model as it was (every tile's depth
         // first), then written in brick order, as one loop writes them.
         None => {
-            let view = View::new(
-                k,
-                &camera_from_model,
+            let view = camera.with_tiles(RowRuns::of_image(
                 &cloud.points,
-                sensor,
-                model.resolution,
-                only,
-                RowRuns::of_image(&cloud.points, k.width, k.height, only.and_then(TileMask::depths)),
-            );
+                k.width,
+                k.height,
+                only.and_then(TileMask::depths),
+            ));
             let grid = &model.grid;
             let updates: Vec<(usize, BrickUpdate)> = in_pieces(layout.bricks, BRICKS_PER_TASK, |r| {
                 r.filter_map(|slot| {
