@@ -39,13 +39,19 @@ const MAX_WALLS: usize = 3;
 /// keeping the order: one pass over each and a flag per point, where searching a sorted
 /// `taken` for every index cost a quarter of a sim cloud's perception.
 pub(super) fn remove_indices<'a>(from: &mut Vec<u32>, taken: impl IntoIterator<Item = &'a u32>, len: usize) {
+    let gone = flags(taken, len);
+    from.retain(|&i| !gone.get(i as usize).copied().unwrap_or(false));
+}
+
+/// A flag per index below `len`, set for those `taken` holds.
+fn flags<'a>(taken: impl IntoIterator<Item = &'a u32>, len: usize) -> Vec<bool> {
     let mut gone = vec![false; len];
     for &i in taken {
         if let Some(flag) = gone.get_mut(i as usize) {
             *flag = true;
         }
     }
-    from.retain(|&i| !gone.get(i as usize).copied().unwrap_or(false));
+    gone
 }
 
 /// [`remove_indices`] for the support's points above it: `alongside` (one item per index)
@@ -56,12 +62,7 @@ pub(super) fn remove_above<'a>(
     taken: impl IntoIterator<Item = &'a u32>,
     len: usize,
 ) {
-    let mut gone = vec![false; len];
-    for &i in taken {
-        if let Some(flag) = gone.get_mut(i as usize) {
-            *flag = true;
-        }
-    }
+    let gone = flags(taken, len);
     let mut kept = 0;
     for k in 0..from.len().min(alongside.len()) {
         if !gone.get(from[k] as usize).copied().unwrap_or(false) {
@@ -291,4 +292,22 @@ fn walls_among(
         }
     }
     Some(walls)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn removing_points_above_keeps_each_index_beside_its_point() {
+        let mut from = vec![4, 1, 7, 3, 9];
+        let mut alongside: Vec<Point3> = from.iter().map(|&i| Point3::new(i as f32, 0.0, 0.0)).collect();
+        // 42 is past the cloud's end: ignored.
+        remove_above(&mut from, &mut alongside, &[7, 4, 42], 10);
+        assert_eq!(from, vec![1, 3, 9]);
+        assert_eq!(alongside.iter().map(|p| p.x as u32).collect::<Vec<_>>(), from);
+        let mut plain = vec![4, 1, 7, 3, 9];
+        remove_indices(&mut plain, &[7, 4, 42], 10);
+        assert_eq!(plain, from);
+    }
 }
