@@ -6,6 +6,19 @@ use std::ops::Range;
 
 use rayon::prelude::*;
 
+/// What `piece` makes of each run of `piece_len` indices below `len`, in order: one call,
+/// on this thread, when there is only one piece; the pieces in parallel otherwise.
+fn pieces<T: Send>(len: usize, piece_len: usize, piece: impl Fn(Range<usize>) -> T + Sync) -> Vec<T> {
+    let piece_len = piece_len.max(1);
+    if len <= piece_len {
+        return vec![piece(0..len)];
+    }
+    (0..len.div_ceil(piece_len))
+        .into_par_iter()
+        .map(|k| piece(k * piece_len..((k + 1) * piece_len).min(len)))
+        .collect()
+}
+
 /// What `piece` makes of each run of `piece_len` indices below `len`, joined in order (one
 /// call, on this thread, when there is only one piece).
 pub fn in_pieces<T: Send>(
@@ -13,14 +26,10 @@ pub fn in_pieces<T: Send>(
     piece_len: usize,
     piece: impl Fn(Range<usize>) -> Vec<T> + Sync,
 ) -> Vec<T> {
-    let piece_len = piece_len.max(1);
-    if len <= piece_len {
-        return piece(0..len);
+    let mut parts = pieces(len, piece_len, piece);
+    if parts.len() == 1 {
+        return parts.pop().unwrap_or_default();
     }
-    let parts: Vec<Vec<T>> = (0..len.div_ceil(piece_len))
-        .into_par_iter()
-        .map(|k| piece(k * piece_len..((k + 1) * piece_len).min(len)))
-        .collect();
     // Sized once: growing the list piece by piece copied it over and again.
     let mut joined = Vec::with_capacity(parts.iter().map(Vec::len).sum());
     for part in parts {
@@ -38,21 +47,12 @@ pub fn in_pieces_joined<T: Send>(
     piece: impl Fn(Range<usize>) -> T + Sync,
     mut join: impl FnMut(&mut T, T),
 ) -> T {
-    let piece_len = piece_len.max(1);
-    if len <= piece_len {
-        return piece(0..len);
+    let mut parts = pieces(len, piece_len, &piece).into_iter();
+    let mut joined = parts.next().unwrap_or_else(|| piece(0..0));
+    for part in parts {
+        join(&mut joined, part);
     }
-    let parts: Vec<T> = (0..len.div_ceil(piece_len))
-        .into_par_iter()
-        .map(|k| piece(k * piece_len..((k + 1) * piece_len).min(len)))
-        .collect();
-    parts
-        .into_iter()
-        .reduce(|mut joined, part| {
-            join(&mut joined, part);
-            joined
-        })
-        .unwrap_or_else(|| piece(0..0))
+    joined
 }
 
 #[cfg(test)]

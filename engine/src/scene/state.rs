@@ -244,9 +244,10 @@ impl Scene {
         let decode_time = perceive_started.elapsed().saturating_sub(supported.elapsed());
         let pose = obs.world_from_camera.unwrap_or_else(Isometry3::identity);
         let sensor = SensorModel::default();
-        let (perception, changed, map_time) = match &mut self.mapped {
+        // Each arm moves the objects into the scene and says how many there are.
+        let (perception, objects, changed, map_time) = match &mut self.mapped {
             None => {
-                let perception = supported.finish();
+                let mut perception = supported.finish();
                 let map_started = Instant::now();
                 let frame = frame_of(
                     perception.clone(),
@@ -260,22 +261,24 @@ impl Scene {
                 let changed = integrate(&mut world, &cloud, &model_from_camera, Some(&k), &sensor).changed();
                 self.reference = DepthReference::new(&cloud, &k, &model_from_camera);
                 self.moved.clear();
+                let objects = std::mem::take(&mut perception.objects);
+                let count = objects.len();
                 self.mapped = Some(Mapped {
                     model_from_world: model_from_camera * pose.inverse(),
                     model_from_camera,
                     intrinsics: k,
                     extent: perception.extent,
-                    objects: perception.objects.clone(),
+                    objects,
                     world: Arc::new(world),
                     failed: Vec::new(),
                 });
-                (perception, changed, map_started.elapsed())
+                (perception, count, changed, map_started.elapsed())
             }
             Some(m) => {
                 let model_from_camera = m.model_from_world * pose;
                 let world = Arc::make_mut(&mut m.world);
                 let (reference, moved) = (&mut self.reference, &mut self.moved);
-                let (perception, (changed, map_time)) = rayon::join(
+                let (mut perception, (changed, map_time)) = rayon::join(
                     || supported.finish(),
                     || {
                         let map_started = Instant::now();
@@ -293,19 +296,19 @@ impl Scene {
                     },
                 );
                 let model_from_support = model_from_camera * perception.frame.support_from_camera.inverse();
-                let mut boxes = perception.objects.clone();
+                let mut boxes = std::mem::take(&mut perception.objects);
                 let mut extent = perception.extent;
                 rebase(&mut boxes, &mut extent, &model_from_support);
+                let count = boxes.len();
                 m.model_from_camera = model_from_camera;
                 m.intrinsics = k;
                 m.objects = boxes;
                 m.extent = extent;
-                (perception, changed, map_time)
+                (perception, count, changed, map_time)
             }
         };
         let planes_tracked = perception.tracked;
         let perceive_time = decode_time + perception.timings.total;
-        let objects = perception.objects.len() as u32;
         let planes = CameraPlanes {
             tracks: perception.tracks,
             world_from_camera: obs.world_from_camera,
@@ -323,7 +326,7 @@ impl Scene {
         self.last_sequence = Some(obs.sequence);
         Ok(Integrated {
             sequence: obs.sequence,
-            objects,
+            objects: objects as u32,
             changed,
             perceive_time,
             map_time,

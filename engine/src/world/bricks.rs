@@ -125,11 +125,8 @@ impl BrickGrid {
 
     /// Sets voxel `local` (0..8 each) of dense brick `index`; returns its previous state.
     pub fn set_local(&mut self, index: usize, local: [u32; 3], state: VoxelState) -> VoxelState {
-        let bit = Self::bit(local);
-        let word = &mut self.bricks[index][bit / 64];
-        let before = VoxelState::from_code(*word >> (bit % 64));
+        let before = set_in(&mut self.bricks[index], local, state);
         if before != state {
-            *word = (*word & !(3u64 << (bit % 64))) | (state.code() << (bit % 64));
             self.counts.0[before as usize] -= 1;
             self.counts.0[state as usize] += 1;
         }

@@ -98,11 +98,9 @@ impl<'a> DepthTiles<'a> {
         known: Option<&'a [TileDepth]>,
     ) -> Self {
         let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
-        match known {
-            Some(known) if known.len() == cols * rows => {
-                Self::Runs(RowRuns::new(Cow::Borrowed(known), cols, rows))
-            }
-            _ => {
+        match RowRuns::of_known(known, width, height) {
+            Some(runs) => Self::Runs(runs),
+            None => {
                 let block_cols = cols.div_ceil(BLOCK);
                 Self::Lazy(LazyTiles {
                     points,
@@ -164,6 +162,15 @@ impl RowRuns<'_> {
         }
     }
 
+    /// The runs of `known` when it holds every tile of a `width` x `height` image (in
+    /// row-major tile order, as [`TileMask`] keeps them).
+    fn of_known(known: Option<&[TileDepth]>, width: usize, height: usize) -> Option<RowRuns<'_>> {
+        let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
+        known
+            .filter(|k| k.len() == cols * rows)
+            .map(|k| RowRuns::new(Cow::Borrowed(k), cols, rows))
+    }
+
     /// Every tile of `points`, an organized `width` x `height` cloud, with its rows' runs:
     /// `known` when it holds every tile (as [`TileMask`] keeps them), else worked out at
     /// once (in parallel, a tile row at a time).
@@ -173,10 +180,10 @@ impl RowRuns<'_> {
         height: usize,
         known: Option<&'k [TileDepth]>,
     ) -> RowRuns<'k> {
-        let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
-        if let Some(known) = known.filter(|k| k.len() == cols * rows) {
-            return RowRuns::new(Cow::Borrowed(known), cols, rows);
+        if let Some(runs) = RowRuns::of_known(known, width, height) {
+            return runs;
         }
+        let (cols, rows) = (width.div_ceil(TILE), height.div_ceil(TILE));
         let known: Vec<TileDepth> = in_pieces(rows, 1, |r| {
             let mut tiles = vec![TileDepth::EMPTY; cols * r.len()];
             for v in r.start * TILE..(r.end * TILE).min(height) {
