@@ -51,6 +51,10 @@ pub fn deserialize<'de, D: Deserializer<'de>>(deserializer: D) -> Result<Vec<u8>
     if deserializer.is_human_readable() {
         deserializer.deserialize_str(BytesVisitor)
     } else {
-        deserializer.deserialize_byte_buf(BytesVisitor)
+        // Borrowed where the decoder can lend them (bincode from a slice, as every decode
+        // here is), then copied once into a plain allocation. Asked for a byte buffer,
+        // bincode allocates it zeroed first: jemalloc zeroes a reused block by handing its
+        // pages back to the kernel, so every page of a cloud faulted again on the copy.
+        deserializer.deserialize_bytes(BytesVisitor)
     }
 }

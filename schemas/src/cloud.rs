@@ -145,6 +145,22 @@ mod tests {
     }
 
     #[test]
+    fn cloud_bytes_decode_from_a_slice_or_a_reader_and_are_checked_against_the_input() {
+        let bytes = encode(&tiny(), Encoding::Bincode).unwrap();
+        // A reading decoder cannot lend the bytes: it reads them into a buffer of its own.
+        let read: PointCloud2 =
+            bincode::serde::decode_from_std_read(&mut &bytes[..], bincode::config::standard()).unwrap();
+        assert_eq!(read, tiny());
+        // The data's length (the byte before its four) claiming more than the input holds is
+        // an error, not a read past the end.
+        let mut long = bytes.clone();
+        assert_eq!(long[11], 4);
+        long[11] = 200;
+        assert!(decode::<PointCloud2>(&long, Encoding::Bincode).is_err());
+        assert!(decode::<PointCloud2>(&bytes[..bytes.len() - 2], Encoding::Bincode).is_err());
+    }
+
+    #[test]
     fn bad_base64_is_a_decode_error() {
         let json = r#"{"height":1,"width":1,"fields":[],"is_bigendian":false,"point_step":4,"row_step":4,"data":"!!","is_dense":true}"#;
         assert!(decode::<PointCloud2>(json.as_bytes(), Encoding::Json).is_err());
