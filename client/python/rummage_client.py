@@ -323,6 +323,16 @@ class Client:
     def plan(self, scene: str, request: dict) -> dict:
         return self._query(f"rummage/{scene}/plan", request, self.timeout + request["deadline_ms"] / 1e3)
 
+    def observe_and_plan(self, scene: str, obs: dict, request: dict) -> dict:
+        """Sends `obs` as bincode, then asks for the plan on it (`after_sequence`): the
+        quickest way from Python, since the cloud is neither base64 nor JSON text (and, on
+        the daemon's machine, goes through shared memory: docs/benchmarks.md). A refused
+        observation fails the plan with `observation_timeout` once the deadline passes;
+        `observe(..., wait=True)` tells why."""
+        self.observe(scene, obs, encoding="bincode")
+        request = dict(request, observation=None, after_sequence=obs["sequence"])
+        return self.plan(scene, request)
+
     def world(self, scene: str, snapshot: bool = False) -> dict:
         return self._query(f"rummage/{scene}/world", {"version": PROTOCOL_VERSION, "snapshot": snapshot},
                            self.timeout)

@@ -189,6 +189,10 @@ reply = client.plan("bincode", dict(rc.plan_request([0.04, 0.04, 0.1], target_sa
                                                      placement_samples=10, deadline_ms=60000),
                                     after_sequence=1))
 assert reply["observation_sequence"] == 1, reply
+again = client.observe_and_plan("bincode", rc.observation(cloud, 2),
+                                rc.plan_request([0.04, 0.04, 0.1], target_samples=2000,
+                                                placement_samples=10, deadline_ms=60000))
+assert again["observation_sequence"] == 2 and again["iteration"] == 2, again
 client.close()
 print(reply["plan"]["status"])
 "#;
