@@ -34,7 +34,8 @@ class Untrusted(Exception):
 
 
 class RummageError(Exception):
-    """The daemon refused a request: `code` is its error code (docs/protocol.md)."""
+    """The daemon refused a request: `code` is its error code (docs/protocol.md); or
+    `planned_on_another_observation`, `Client.observe_and_plan`'s own check."""
 
     def __init__(self, code: str, message: str):
         super().__init__(f"{code}: {message}")
@@ -326,12 +327,20 @@ class Client:
     def observe_and_plan(self, scene: str, obs: dict, request: dict) -> dict:
         """Sends `obs` as bincode, then asks for the plan on it (`after_sequence`): the
         quickest way from Python, since the cloud is neither base64 nor JSON text (and, on
-        the daemon's machine, goes through shared memory: docs/benchmarks.md). A refused
-        observation fails the plan with `observation_timeout` once the deadline passes;
-        `observe(..., wait=True)` tells why."""
+        the daemon's machine, goes through shared memory: docs/benchmarks.md).
+
+        A plan on any other observation raises `RummageError` with the code
+        `planned_on_another_observation`: `obs` was refused (a sequence number not after the
+        scene's latest, say, from a source that restarted within `sequence_restart_ms` of
+        its last cloud), or the plan overtook it. `observe(..., wait=True)` tells why."""
         self.observe(scene, obs, encoding="bincode")
         request = dict(request, observation=None, after_sequence=obs["sequence"])
-        return self.plan(scene, request)
+        reply = self.plan(scene, request)
+        if reply["observation_sequence"] != obs["sequence"]:
+            raise RummageError("planned_on_another_observation",
+                               f"the plan is on observation {reply['observation_sequence']}, "
+                               f"not on {obs['sequence']}")
+        return reply
 
     def world(self, scene: str, snapshot: bool = False) -> dict:
         return self._query(f"rummage/{scene}/world", {"version": PROTOCOL_VERSION, "snapshot": snapshot},

@@ -193,6 +193,14 @@ again = client.observe_and_plan("bincode", rc.observation(cloud, 2),
                                 rc.plan_request([0.04, 0.04, 0.1], target_samples=2000,
                                                 placement_samples=10, deadline_ms=60000))
 assert again["observation_sequence"] == 2 and again["iteration"] == 2, again
+try:  # an old sequence number, refused: the plan is on observation 2
+    client.observe_and_plan("bincode", rc.observation(cloud, 1),
+                            rc.plan_request([0.04, 0.04, 0.1], target_samples=2000,
+                                            placement_samples=10, deadline_ms=60000))
+except rc.RummageError as e:
+    assert e.code == "planned_on_another_observation", e
+else:
+    raise AssertionError("a plan on observation 2 was taken as one on observation 1")
 client.close()
 print(reply["plan"]["status"])
 "#;
