@@ -155,7 +155,10 @@ pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<C
     let fast = !big && !x.wide && !y.wide && !z.wide;
     let nan = Point3::new(f32::NAN, f32::NAN, f32::NAN);
     let mut points = vec![nan; total];
-    let mut colours = colour.map(|_| vec![[0u8; 3]; total]);
+    // Pushed in pixel order, every pixel's: never allocated zeroed, which jemalloc
+    // (`rummaged`'s allocator) does by handing a reused block's pages back to the kernel,
+    // so that each page faults again when written.
+    let mut colours: Option<Vec<[u8; 3]>> = colour.map(|_| Vec::with_capacity(total));
     let mut valid = 0;
     let rows = cloud.data.chunks(cloud.row_step.max(1) as usize).take(height);
     for (row, bytes) in rows.enumerate() {
@@ -181,13 +184,14 @@ pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<C
                 } else {
                     u32::from_le_bytes(b)
                 };
-                out[i] = [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8];
+                out.push([(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]);
             }
         }
     }
     if valid == 0 {
         return Err(PerceptionError::NoValidPoints { total });
     }
+    debug_assert!(colours.as_ref().is_none_or(|c| c.len() == total));
     Ok(CameraCloud {
         width,
         height,

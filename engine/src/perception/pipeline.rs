@@ -209,12 +209,8 @@ impl Supported<'_> {
         };
         let mut above = std::mem::take(&mut support.above);
         let mut above_in_support = std::mem::take(&mut support.above_in_support);
-        remove_above(
-            &mut above,
-            &mut above_in_support,
-            walls.iter().flat_map(|w| &w.inliers),
-            points.len(),
-        );
+        let wall_inliers: Vec<&[u32]> = walls.iter().map(|w| w.inliers.as_slice()).collect();
+        remove_above(&mut above, &mut above_in_support, &wall_inliers, points.len());
         let t_plane = t_support + t1.elapsed();
 
         let t2 = Instant::now();

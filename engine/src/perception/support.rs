@@ -36,11 +36,23 @@ const WALL_SEARCHES: usize = 6;
 const MAX_WALLS: usize = 3;
 
 /// Removes from `from` every index that `taken` holds (both index a cloud of `len` points),
-/// keeping the order: one pass over each and a flag per point, where searching a sorted
-/// `taken` for every index cost a quarter of a sim cloud's perception.
-pub(super) fn remove_indices<'a>(from: &mut Vec<u32>, taken: impl IntoIterator<Item = &'a u32>, len: usize) {
-    let gone = flags(taken, len);
-    from.retain(|&i| !gone.get(i as usize).copied().unwrap_or(false));
+/// keeping the order. Both are in ascending order wherever they come from here (a plane's
+/// inliers are a filter of the candidates), so one walk along the two does it without a
+/// flag per point: a large zeroed allocation, which jemalloc (`rummaged`'s allocator) makes
+/// by handing a reused block's pages back to the kernel, to fault again when written. In
+/// any other order, a flag per point (searching `taken` for every index cost a quarter of a
+/// sim cloud's perception).
+pub(super) fn remove_indices(from: &mut Vec<u32>, taken: &[u32], len: usize) {
+    if from.is_sorted() && taken.is_sorted() {
+        let mut taken = taken.iter().peekable();
+        from.retain(|&i| {
+            while taken.next_if(|&&t| t < i).is_some() {}
+            taken.peek() != Some(&&i)
+        });
+    } else {
+        let gone = flags(taken.iter(), len);
+        from.retain(|&i| !gone.get(i as usize).copied().unwrap_or(false));
+    }
 }
 
 /// A flag per index below `len`, set for those `taken` holds.
@@ -54,21 +66,33 @@ fn flags<'a>(taken: impl IntoIterator<Item = &'a u32>, len: usize) -> Vec<bool> 
     gone
 }
 
-/// [`remove_indices`] for the support's points above it: `alongside` (one item per index)
-/// loses the same entries.
-pub(super) fn remove_above<'a>(
-    from: &mut Vec<u32>,
-    alongside: &mut Vec<Point3>,
-    taken: impl IntoIterator<Item = &'a u32>,
-    len: usize,
-) {
-    let gone = flags(taken, len);
+/// [`remove_indices`] for the support's points above it, with every list of `taken` (the
+/// walls' inliers) removed: `alongside` (one item per index) loses the same entries.
+pub(super) fn remove_above(from: &mut Vec<u32>, alongside: &mut Vec<Point3>, taken: &[&[u32]], len: usize) {
+    let n = from.len().min(alongside.len());
     let mut kept = 0;
-    for k in 0..from.len().min(alongside.len()) {
-        if !gone.get(from[k] as usize).copied().unwrap_or(false) {
+    let mut keep = |k: usize, gone: bool, from: &mut Vec<u32>, alongside: &mut Vec<Point3>| {
+        if !gone {
             from[kept] = from[k];
             alongside[kept] = alongside[k];
             kept += 1;
+        }
+    };
+    if from.is_sorted() && taken.iter().all(|t| t.is_sorted()) {
+        let mut cursors: Vec<_> = taken.iter().map(|t| t.iter().peekable()).collect();
+        for k in 0..n {
+            let i = from[k];
+            let gone = cursors.iter_mut().fold(false, |gone, c| {
+                while c.next_if(|&&t| t < i).is_some() {}
+                gone | (c.peek() == Some(&&i))
+            });
+            keep(k, gone, from, alongside);
+        }
+    } else {
+        let gone = flags(taken.iter().flat_map(|t| t.iter()), len);
+        for k in 0..n {
+            let g = gone.get(from[k] as usize).copied().unwrap_or(false);
+            keep(k, g, from, alongside);
         }
     }
     from.truncate(kept);
@@ -303,11 +327,44 @@ mod tests {
         let mut from = vec![4, 1, 7, 3, 9];
         let mut alongside: Vec<Point3> = from.iter().map(|&i| Point3::new(i as f32, 0.0, 0.0)).collect();
         // 42 is past the cloud's end: ignored.
-        remove_above(&mut from, &mut alongside, &[7, 4, 42], 10);
+        remove_above(&mut from, &mut alongside, &[&[7, 42], &[4]], 10);
         assert_eq!(from, vec![1, 3, 9]);
         assert_eq!(alongside.iter().map(|p| p.x as u32).collect::<Vec<_>>(), from);
         let mut plain = vec![4, 1, 7, 3, 9];
         remove_indices(&mut plain, &[7, 4, 42], 10);
         assert_eq!(plain, from);
+    }
+
+    #[test]
+    fn removing_sorted_indices_by_walking_them_removes_what_flags_do() {
+        // Ascending lists, as perception's are: the walk; shuffled: the flags.
+        let from: Vec<u32> = (0..500).filter(|i| i % 3 != 1).collect();
+        let walls: [Vec<u32>; 3] = [
+            (0..500).filter(|i| i % 7 == 0).collect(),
+            (0..520).filter(|i| i % 11 == 5).collect(),
+            vec![2, 2, 3, 499, 600],
+        ];
+        let taken: Vec<&[u32]> = walls.iter().map(Vec::as_slice).collect();
+        let shuffled: Vec<u32> = from.iter().rev().copied().collect();
+        let len = 1000;
+        for wall in &walls {
+            let (mut walked, mut flagged) = (from.clone(), shuffled.clone());
+            remove_indices(&mut walked, wall, len);
+            remove_indices(&mut flagged, wall, len);
+            flagged.reverse();
+            assert_eq!(walked, flagged);
+            assert!(walked.iter().all(|i| !wall.contains(i)));
+            assert_eq!(walked.len(), from.iter().filter(|i| !wall.contains(i)).count());
+        }
+        let points =
+            |v: &[u32]| -> Vec<Point3> { v.iter().map(|&i| Point3::new(i as f32, 0.0, 0.0)).collect() };
+        let (mut walked, mut beside) = (from.clone(), points(&from));
+        remove_above(&mut walked, &mut beside, &taken, len);
+        let (mut flagged, mut flagged_beside) = (shuffled.clone(), points(&shuffled));
+        remove_above(&mut flagged, &mut flagged_beside, &taken, len);
+        flagged.reverse();
+        assert_eq!(walked, flagged);
+        assert_eq!(beside.iter().map(|p| p.x as u32).collect::<Vec<_>>(), walked);
+        assert!(walked.iter().all(|i| walls.iter().all(|w| !w.contains(i))));
     }
 }
