@@ -52,7 +52,7 @@ fn observation_put(c: &mut Criterion) {
             eprintln!(
                 "decoding the observation put ({:.1} MB): {} page faults a decode (over {DECODES})",
                 put.len() as f64 / 1e6,
-                (after - before) / DECODES
+                after.saturating_sub(before) / DECODES
             );
         }
     }
