@@ -326,8 +326,8 @@ class Client:
 
     def observe_and_plan(self, scene: str, obs: dict, request: dict) -> dict:
         """Sends `obs` as bincode, then asks for the plan on it (`after_sequence`): the
-        quickest way from Python, since the cloud is neither base64 nor JSON text (and, on
-        the daemon's machine, goes through shared memory: docs/benchmarks.md).
+        quickest way from Python, since the cloud is neither base64 nor JSON text
+        (docs/benchmarks.md).
 
         A plan on any other observation raises `RummageError` with the code
         `planned_on_another_observation`: `obs` was refused (a sequence number not after the
