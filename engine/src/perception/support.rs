@@ -3,6 +3,8 @@
 //! (a shelf's back and side walls), found the same way so that they are not taken for
 //! objects.
 
+use std::iter::Peekable;
+
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
@@ -35,64 +37,61 @@ const WALL_SEARCHES: usize = 6;
 /// Walls kept at most (a shelf's back and two sides).
 const MAX_WALLS: usize = 3;
 
-/// Removes from `from` every index that `taken` holds (both index a cloud of `len` points),
-/// keeping the order. Both are in ascending order wherever they come from here (a plane's
-/// inliers are a filter of the candidates), so one walk along the two does it without a
-/// flag per point: a large zeroed allocation, which jemalloc (`rummaged`'s allocator) makes
-/// by handing a reused block's pages back to the kernel, to fault again when written. In
-/// any other order, a flag per point (searching `taken` for every index cost a quarter of a
-/// sim cloud's perception).
-pub(super) fn remove_indices(from: &mut Vec<u32>, taken: &[u32], len: usize) {
-    if from.is_sorted() && taken.is_sorted() {
-        let mut taken = taken.iter().peekable();
-        from.retain(|&i| {
-            while taken.next_if(|&&t| t < i).is_some() {}
-            taken.peek() != Some(&&i)
-        });
-    } else {
-        let gone = flags(taken.iter(), len);
-        from.retain(|&i| !gone.get(i as usize).copied().unwrap_or(false));
+/// Which indices lists of taken indices hold, asked in the order of a list `from`. When
+/// `from` and every list are in ascending order (as a plane's inliers, a filter of the
+/// candidates, always are), one walk along them answers without a flag per point: a large
+/// zeroed allocation, which jemalloc (`rummaged`'s allocator) makes by handing a reused
+/// block's pages back to the kernel, to fault again when written. In any other order, a
+/// flag per point (searching the lists for every index cost a quarter of a sim cloud's
+/// perception).
+enum Taken<'a> {
+    Walk(Vec<Peekable<std::slice::Iter<'a, u32>>>),
+    Flags(Vec<bool>),
+}
+
+impl<'a> Taken<'a> {
+    fn new(from: &[u32], lists: &[&'a [u32]], len: usize) -> Self {
+        if from.is_sorted() && lists.iter().all(|t| t.is_sorted()) {
+            return Self::Walk(lists.iter().map(|t| t.iter().peekable()).collect());
+        }
+        let mut flags = vec![false; len];
+        for &i in lists.iter().flat_map(|t| t.iter()) {
+            if let Some(flag) = flags.get_mut(i as usize) {
+                *flag = true;
+            }
+        }
+        Self::Flags(flags)
+    }
+
+    /// Whether a list holds `i` (the next index of `from`).
+    fn holds(&mut self, i: u32) -> bool {
+        match self {
+            Self::Walk(cursors) => cursors.iter_mut().fold(false, |held, c| {
+                while c.next_if(|&&t| t < i).is_some() {}
+                held | (c.peek() == Some(&&i))
+            }),
+            Self::Flags(flags) => flags.get(i as usize).copied().unwrap_or(false),
+        }
     }
 }
 
-/// A flag per index below `len`, set for those `taken` holds.
-fn flags<'a>(taken: impl IntoIterator<Item = &'a u32>, len: usize) -> Vec<bool> {
-    let mut gone = vec![false; len];
-    for &i in taken {
-        if let Some(flag) = gone.get_mut(i as usize) {
-            *flag = true;
-        }
-    }
-    gone
+/// Removes from `from` every index that `taken` holds (both index a cloud of `len` points),
+/// keeping the order ([`Taken`]).
+pub(super) fn remove_indices(from: &mut Vec<u32>, taken: &[u32], len: usize) {
+    let mut taken = Taken::new(from, &[taken], len);
+    from.retain(|&i| !taken.holds(i));
 }
 
 /// [`remove_indices`] for the support's points above it, with every list of `taken` (the
 /// walls' inliers) removed: `alongside` (one item per index) loses the same entries.
 pub(super) fn remove_above(from: &mut Vec<u32>, alongside: &mut Vec<Point3>, taken: &[&[u32]], len: usize) {
-    let n = from.len().min(alongside.len());
+    let mut taken = Taken::new(from, taken, len);
     let mut kept = 0;
-    let mut keep = |k: usize, gone: bool, from: &mut Vec<u32>, alongside: &mut Vec<Point3>| {
-        if !gone {
+    for k in 0..from.len().min(alongside.len()) {
+        if !taken.holds(from[k]) {
             from[kept] = from[k];
             alongside[kept] = alongside[k];
             kept += 1;
-        }
-    };
-    if from.is_sorted() && taken.iter().all(|t| t.is_sorted()) {
-        let mut cursors: Vec<_> = taken.iter().map(|t| t.iter().peekable()).collect();
-        for k in 0..n {
-            let i = from[k];
-            let gone = cursors.iter_mut().fold(false, |gone, c| {
-                while c.next_if(|&&t| t < i).is_some() {}
-                gone | (c.peek() == Some(&&i))
-            });
-            keep(k, gone, from, alongside);
-        }
-    } else {
-        let gone = flags(taken.iter().flat_map(|t| t.iter()), len);
-        for k in 0..n {
-            let g = gone.get(from[k] as usize).copied().unwrap_or(false);
-            keep(k, g, from, alongside);
         }
     }
     from.truncate(kept);
