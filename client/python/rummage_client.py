@@ -332,7 +332,8 @@ class Client:
         A plan on any other observation raises `RummageError` with the code
         `planned_on_another_observation`: `obs` was refused (a sequence number not after the
         scene's latest, say, from a source that restarted within `sequence_restart_ms` of
-        its last cloud), or the plan overtook it. `observe(..., wait=True)` tells why."""
+        its last cloud). `observe(..., wait=True)` tells why. (The daemon plans after the
+        puts that reached it before the plan query, so the plan does not overtake `obs`.)"""
         self.observe(scene, obs, encoding="bincode")
         request = dict(request, observation=None, after_sequence=obs["sequence"])
         reply = self.plan(scene, request)

@@ -186,3 +186,42 @@ async fn issue_6_liveliness_is_seen_and_lost() {
         tokio::time::sleep(Duration::from_millis(100)).await;
     }
 }
+
+/// Issue 19: a plan naming the observation just put plans on that observation, even when
+/// the scene's last sequence is already past it (its source started over after a quiet
+/// gap). The put is decoded before it is queued to its scene, and such a plan used to pass
+/// the sequence wait at once and plan on the world before the put.
+#[tokio::test(flavor = "multi_thread", worker_threads = 2)]
+async fn issue_19_a_plan_after_a_restarted_sequence_waits_for_its_put() {
+    let dir = tempfile::tempdir().unwrap();
+    let mut c = config(free_port(), dir.path());
+    c.limits.sequence_restart_ms = 200;
+    let daemon = InProcess::start(c).await;
+    // JSON: the cloud takes long to decode, so a plan overtaking it would show.
+    let client = Client::connect(rummage_client::ClientConfig {
+        encoding: rummage_client::schemas::Encoding::Json,
+        ..client_config(&daemon.endpoint)
+    })
+    .await
+    .unwrap();
+    let scene = SceneId::new("restarted").unwrap();
+    let after = |sequence| rummage_client::schemas::bus::PlanRequest {
+        after_sequence: Some(sequence),
+        ..small_plan()
+    };
+    let (before, restarted) = (fixture_observation(1000), fixture_observation(1));
+    client.observe(&scene, &before).await.unwrap();
+    let first = client.plan(&scene, &after(1000)).await.unwrap();
+    assert_eq!(first.observation_sequence, 1000);
+    // Quiet for longer than the restart gap: sequence 1 is the source starting over.
+    tokio::time::sleep(Duration::from_millis(400)).await;
+    client.observe(&scene, &restarted).await.unwrap();
+    let reply = client.plan(&scene, &after(1)).await.unwrap();
+    assert_eq!(
+        reply.observation_sequence, 1,
+        "the plan after sequence 1 ran on the world before that put"
+    );
+    assert_eq!(reply.iteration, 2);
+    client.close().await.unwrap();
+    daemon.stop().await;
+}

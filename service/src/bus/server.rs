@@ -9,6 +9,7 @@ use rummage_schemas::keys::{self, SceneId, SceneKey};
 use tokio::sync::mpsc;
 use tokio_util::task::TaskTracker;
 use zenoh::Session;
+use zenoh::handlers::{FifoChannel, FifoChannelHandler, IntoHandler};
 use zenoh::query::Query;
 use zenoh::sample::Sample;
 
@@ -16,7 +17,7 @@ use super::events::{count_refusal, publish, publish_refusal};
 use super::payload::{decode_request_aside, encode_reply, encoding_of, error_payload, zenoh_encoding};
 use super::session::BusError;
 use crate::controller::TaskController;
-use crate::daemon::{CloudSizeError, Oversize, ParameterError, RequestError, Scenes};
+use crate::daemon::{CloudSizeError, Oversize, ParameterError, PutKind, PutsAhead, RequestError, Scenes};
 
 /// What the daemon serves besides its own protocol's defaults: the scenes it owns, the
 /// scenes fed from ROS 2 topics, and the largest CDR payload accepted.
@@ -62,6 +63,7 @@ pub async fn serve(
         let key = part.of_scenes(options.owned);
         let sub = session
             .declare_subscriber(&key)
+            .with(counted_puts(&scenes, part))
             .await
             .map_err(|e| declare_error(&key, e))?;
         subscribers.push((part, sub));
@@ -71,10 +73,12 @@ pub async fn serve(
     let queries_key = keys::scene_queries(options.owned);
     let scene_queries = session
         .declare_queryable(&queries_key)
+        .with(queries_behind_puts(&scenes))
         .await
         .map_err(|e| declare_error(&queries_key, e))?;
     let status = session
         .declare_queryable(&status_key)
+        .with(queries_behind_puts(&scenes))
         .await
         .map_err(|e| declare_error(&status_key, e))?;
     // The daemon's token, and the one naming the session its replies come from (clients
@@ -110,12 +114,12 @@ pub async fn serve(
         let (scenes, stop, queries) = (scenes.clone(), stop.clone(), tasks.clone());
         tasks.spawn(async move {
             loop {
-                let query = tokio::select! {
+                let (ahead, query) = tokio::select! {
                     q = q.recv_async() => match q { Ok(q) => q, Err(_) => break },
                     () = stop.cancelled() => break,
                 };
                 let scenes = scenes.clone();
-                queries.spawn(async move { on_query(&scenes, query, max_bytes).await });
+                queries.spawn(async move { on_query(&scenes, query, ahead, max_bytes).await });
             }
             if let Err(e) = q.undeclare().await {
                 tracing::warn!("undeclaring a queryable: {e}");
@@ -142,6 +146,56 @@ pub async fn serve(
         }
     });
     Ok(())
+}
+
+/// What a put is, by the part of the scene's keys it came on.
+fn put_kind(part: SceneKey) -> Option<PutKind> {
+    match part {
+        SceneKey::Observation => Some(PutKind::Observation),
+        SceneKey::Executed => Some(PutKind::Executed),
+        SceneKey::Plan | SceneKey::World | SceneKey::Reset | SceneKey::Events => None,
+    }
+}
+
+/// A subscriber's handler that counts each put of a scene as it comes off the bus, in
+/// Zenoh's delivery order, before queueing it for its loop (Zenoh's own FIFO channel).
+fn counted_puts(
+    scenes: &Arc<Scenes>,
+    part: SceneKey,
+) -> (
+    impl Fn(Sample) + Send + Sync + 'static,
+    FifoChannelHandler<Sample>,
+) {
+    let (forward, handler) = FifoChannel::default().into_handler();
+    let scenes = scenes.clone();
+    let count = move |sample: Sample| {
+        if let (Some((scene, _)), Some(kind)) = (keys::parse(sample.key_expr().as_str()), put_kind(part)) {
+            scenes.put_arrived(&scene, kind);
+        }
+        forward.call(sample);
+    };
+    (count, handler)
+}
+
+/// A queryable's handler that hands each plan query over with the puts of its scene that
+/// came off the bus before it (Zenoh delivers a session's puts and queries in the order
+/// they were sent), which the plan waits for.
+fn queries_behind_puts(
+    scenes: &Arc<Scenes>,
+) -> (
+    impl Fn(Query) + Send + Sync + 'static,
+    FifoChannelHandler<(PutsAhead, Query)>,
+) {
+    let (forward, handler) = FifoChannel::default().into_handler();
+    let scenes = scenes.clone();
+    let behind = move |query: Query| {
+        let ahead = match keys::parse(query.key_expr().as_str()) {
+            Some((scene, SceneKey::Plan)) => scenes.puts_ahead(&scene),
+            _ => PutsAhead::default(),
+        };
+        forward.call((ahead, query));
+    };
+    (behind, handler)
 }
 
 /// The largest executed report accepted, bytes: [`crate::daemon::MAX_REPORT_MOVES`] moves
@@ -204,6 +258,10 @@ async fn on_put(
             Err(RequestError::Key(key.clone()))
         }
     };
+    // Queued or refused: plans that came after it need not wait for it any longer.
+    if let Some(kind) = put_kind(part) {
+        scenes.put_done(&scene, kind);
+    }
     // A refused put has no reply: it becomes an error event on the scene.
     if let Err(e) = queued {
         tracing::debug!("put on {key} refused: {e}");
@@ -211,7 +269,7 @@ async fn on_put(
     }
 }
 
-async fn on_query(scenes: &Scenes, query: Query, max_bytes: usize) {
+async fn on_query(scenes: &Scenes, query: Query, ahead: PutsAhead, max_bytes: usize) {
     let key = query.key_expr().as_str().to_string();
     let encoding = match encoding_of(query.encoding()) {
         Ok(e) => e,
@@ -222,7 +280,7 @@ async fn on_query(scenes: &Scenes, query: Query, max_bytes: usize) {
         }
     };
     let payload = query.payload().cloned().unwrap_or_default();
-    let result = answer(scenes, &key, payload, encoding, max_bytes).await;
+    let result = answer(scenes, &key, payload, encoding, ahead, max_bytes).await;
     match result {
         Ok(payload) => {
             if let Err(e) = query
@@ -256,6 +314,7 @@ async fn answer(
     key: &str,
     payload: zenoh::bytes::ZBytes,
     encoding: Encoding,
+    ahead: PutsAhead,
     max_bytes: usize,
 ) -> Result<Vec<u8>, RequestError> {
     let small = |what| too_large(what, MAX_SMALL_REQUEST_BYTES);
@@ -270,7 +329,7 @@ async fn answer(
         SceneKey::Plan => {
             let limit = cloud_too_large("a plan request", max_bytes);
             let request: PlanRequest = decode_request_aside(payload, encoding, max_bytes, limit).await?;
-            encode_reply(&scenes.plan(&scene, request).await?, encoding)
+            encode_reply(&scenes.plan_behind(&scene, request, ahead).await?, encoding)
         }
         SceneKey::World => {
             let limit = small("a world request");

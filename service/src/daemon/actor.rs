@@ -558,19 +558,24 @@ impl SceneHandle {
         })
     }
 
-    /// Waits until observation `wanted` is integrated, at most `wait`.
-    pub async fn wait_for(&self, wanted: u64, wait: Duration) -> Result<(), RequestError> {
+    /// Waits until observation `wanted` is integrated, at most `wait` (a timeout tells the
+    /// time since `since`).
+    pub async fn wait_for(&self, wanted: u64, wait: Duration, since: Instant) -> Result<(), RequestError> {
         let mut rx = self.sequence.clone();
-        let started = Instant::now();
         let r = tokio::time::timeout(wait, rx.wait_for(|s| s.is_some_and(|s| s >= wanted))).await;
         match r {
             Ok(Ok(_)) => Ok(()),
             Ok(Err(_)) => Err(RequestError::ShuttingDown),
             Err(_) => Err(RequestError::ObservationTimeout {
                 wanted,
-                latest: *self.sequence.borrow(),
-                waited_ms: started.elapsed().as_millis() as u64,
+                latest: self.latest_sequence(),
+                waited_ms: since.elapsed().as_millis() as u64,
             }),
         }
+    }
+
+    /// The scene's latest integrated sequence number.
+    pub fn latest_sequence(&self) -> Option<u64> {
+        *self.sequence.borrow()
     }
 }

@@ -2,6 +2,7 @@
 
 mod actor;
 mod args;
+mod arrivals;
 mod budget;
 mod cores;
 mod error;
@@ -16,6 +17,7 @@ pub(crate) mod tests;
 pub(crate) use actor::SceneContext;
 pub(crate) use actor::now_ms;
 pub use args::{DaemonArgs, config_toml};
+pub(crate) use arrivals::{PutKind, PutsAhead};
 pub(crate) use cores::Cores;
 #[cfg(test)]
 pub(crate) use error::ExecutedError;

@@ -14,6 +14,7 @@ use tokio::sync::oneshot;
 use tokio_util::task::TaskTracker;
 
 use super::actor::{Command, SceneContext, SceneHandle};
+use super::arrivals::{Arrivals, PutKind, PutsAhead};
 use super::budget::{Budget, Charge};
 use super::error::RequestError;
 use super::scene::Scene;
@@ -34,6 +35,8 @@ pub struct Scenes {
     started: Instant,
     /// Scenes whose stored record failed its check, and why: refused until reset.
     quarantined: Mutex<BTreeMap<SceneId, String>>,
+    /// The puts off the bus not yet queued, which plans that came after them wait for.
+    arrivals: Arrivals,
 }
 
 /// How the scenes are run.
@@ -103,6 +106,7 @@ impl Scenes {
             observation_wait: config.observation_wait,
             id: config.id,
             started: Instant::now(),
+            arrivals: Arrivals::default(),
         };
         {
             let mut map = scenes.handles.lock().unwrap_or_else(|p| p.into_inner());
@@ -211,8 +215,47 @@ impl Scenes {
         receive(pending).await
     }
 
+    /// A put of scene `id` has come off the bus (call in the bus's delivery order, before
+    /// decoding it): a plan that comes after it waits until it is queued or refused
+    /// ([`Scenes::put_done`]).
+    pub fn put_arrived(&self, id: &SceneId, kind: PutKind) {
+        self.arrivals.arrived(id.as_str(), kind);
+    }
+
+    /// The oldest put of scene `id` of this kind that came off the bus is queued, or
+    /// refused.
+    pub fn put_done(&self, id: &SceneId, kind: PutKind) {
+        self.arrivals.queued(id.as_str(), kind);
+    }
+
+    /// The puts of scene `id` off the bus and not yet queued (call in the bus's delivery
+    /// order, when a plan query comes): [`Scenes::plan_behind`] waits for them.
+    pub fn puts_ahead(&self, id: &SceneId) -> PutsAhead {
+        self.arrivals.ahead(id.as_str())
+    }
+
     /// Plans, after waiting (bounded) for the observation the request names.
+    #[cfg(test)]
     pub async fn plan(&self, id: &SceneId, request: PlanRequest) -> Result<PlanReply, RequestError> {
+        self.plan_behind(id, request, PutsAhead::default()).await
+    }
+
+    /// Plans once the puts of the scene that came before the request (`ahead`) are queued
+    /// to it, and the observation the request names is integrated; both waits are bounded
+    /// together by the observation wait and the request's deadline. A put that takes longer
+    /// to be queued fails a plan that names an observation, and is not waited for by one
+    /// that does not.
+    pub async fn plan_behind(
+        &self,
+        id: &SceneId,
+        request: PlanRequest,
+        ahead: PutsAhead,
+    ) -> Result<PlanReply, RequestError> {
+        let started = Instant::now();
+        let wait = self
+            .observation_wait
+            .min(Duration::from_millis(u64::from(request.deadline_ms)));
+        let puts_queued = tokio::time::timeout(wait, ahead.queued()).await.is_ok();
         // A plan that brings or names an observation may be the scene's first request.
         let handle = if request.observation.is_some() || request.after_sequence.is_some() {
             self.get_or_start(id)?
@@ -220,10 +263,16 @@ impl Scenes {
             self.known(id)?
         };
         if let (Some(wanted), None) = (request.after_sequence, &request.observation) {
-            let wait = self
-                .observation_wait
-                .min(Duration::from_millis(u64::from(request.deadline_ms)));
-            handle.wait_for(wanted, wait).await?;
+            if !puts_queued {
+                return Err(RequestError::ObservationTimeout {
+                    wanted,
+                    latest: handle.latest_sequence(),
+                    waited_ms: started.elapsed().as_millis() as u64,
+                });
+            }
+            handle
+                .wait_for(wanted, wait.saturating_sub(started.elapsed()), started)
+                .await?;
         }
         let charge = match &request.observation {
             Some(put) => self
