@@ -2,29 +2,57 @@
 //! in image space (a few pixels around each point); unorganized ones search neighbouring
 //! voxels of the grid hash.
 
+use std::ops::Range;
+
 use rustc_hash::FxHashMap;
 
 use super::voxel::{VoxelGrid, packed};
 use crate::math::Point3;
+use crate::parallel::in_pieces_joined;
 
-/// Disjoint sets with path halving and union by size.
+/// Object pixels one parallel task of the clustering or the contacts takes (a pixel's
+/// neighbours take tens of nanoseconds; handing out a task about a microsecond).
+const PIXELS_PER_TASK: usize = 16_384;
+
+/// Disjoint sets with path halving and union by size, over the elements `offset..` (a
+/// parallel pass gives each piece the sets of its own run of elements, joined after).
 pub(super) struct DisjointSets {
+    offset: u32,
     parent: Vec<u32>,
     size: Vec<u32>,
 }
 
 impl DisjointSets {
     pub(super) fn new(n: usize) -> Self {
+        Self::covering(0..n)
+    }
+
+    /// Singletons of the elements of `range`.
+    fn covering(range: Range<usize>) -> Self {
         Self {
-            parent: (0..n as u32).collect(),
-            size: vec![1; n],
+            offset: range.start as u32,
+            parent: (range.start as u32..range.end as u32).collect(),
+            size: vec![1; range.len()],
         }
     }
 
+    /// Whether `x` is one of the elements.
+    fn covers(&self, x: u32) -> bool {
+        (x.wrapping_sub(self.offset) as usize) < self.parent.len()
+    }
+
+    /// The elements of `next` (which start where these end) joined on, their sets kept.
+    fn append(&mut self, next: Self) {
+        debug_assert_eq!(next.offset as usize, self.offset as usize + self.parent.len());
+        self.parent.extend(next.parent);
+        self.size.extend(next.size);
+    }
+
     fn find(&mut self, mut x: u32) -> u32 {
-        while self.parent[x as usize] != x {
-            let grandparent = self.parent[self.parent[x as usize] as usize];
-            self.parent[x as usize] = grandparent;
+        let o = self.offset;
+        while self.parent[(x - o) as usize] != x {
+            let grandparent = self.parent[(self.parent[(x - o) as usize] - o) as usize];
+            self.parent[(x - o) as usize] = grandparent;
             x = grandparent;
         }
         x
@@ -35,15 +63,17 @@ impl DisjointSets {
         if a == b {
             return;
         }
-        if self.size[a as usize] < self.size[b as usize] {
+        let o = self.offset;
+        if self.size[(a - o) as usize] < self.size[(b - o) as usize] {
             std::mem::swap(&mut a, &mut b);
         }
-        self.parent[b as usize] = a;
-        self.size[a as usize] += self.size[b as usize];
+        self.parent[(b - o) as usize] = a;
+        self.size[(a - o) as usize] += self.size[(b - o) as usize];
     }
 
     /// Dense labels 0..k, numbered in order of first appearance.
     pub(super) fn labels(mut self) -> (Vec<u32>, usize) {
+        debug_assert_eq!(self.offset, 0, "labels are of the whole set");
         let n = self.parent.len();
         let mut label_of_root = vec![u32::MAX; n];
         let mut labels = Vec::with_capacity(n);
@@ -98,26 +128,46 @@ pub fn cluster_organized(
     const DIRECTIONS: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
     let reach = radius.max(1) as isize;
     let t2 = tolerance * tolerance;
-    let mut sets = DisjointSets::new(pixels.len());
-    for (k, &p) in pixels.iter().enumerate() {
-        let (u, v) = ((p as usize % width) as isize, (p as usize / width) as isize);
-        let a = points[p as usize];
-        for (du, dv) in DIRECTIONS {
-            for step in 1..=reach {
-                let (nu, nv) = (u + du * step, v + dv * step);
-                if nu < 0 || nu >= width as isize || nv >= height as isize {
-                    break;
-                }
-                let q = nv as usize * width + nu as usize;
-                let other = slot[q];
-                if other != u32::MAX {
-                    if (points[q] - a).norm_squared() < t2 && alike(p as usize, q) {
-                        sets.union(k as u32, other);
+    // Each piece of the pixels joins the pairs within it; a pair reaching another piece is
+    // kept, and joined once the pieces' sets are. The sets, and so the labels, are those
+    // of one loop over every pair, on any number of threads.
+    let piece = |r: Range<usize>| {
+        let mut sets = DisjointSets::covering(r.clone());
+        let mut across: Vec<(u32, u32)> = Vec::new();
+        for (k, &p) in pixels[r.clone()].iter().enumerate() {
+            let k = (r.start + k) as u32;
+            let (u, v) = ((p as usize % width) as isize, (p as usize / width) as isize);
+            let a = points[p as usize];
+            for (du, dv) in DIRECTIONS {
+                for step in 1..=reach {
+                    let (nu, nv) = (u + du * step, v + dv * step);
+                    if nu < 0 || nu >= width as isize || nv >= height as isize {
+                        break;
                     }
-                    break;
+                    let q = nv as usize * width + nu as usize;
+                    let other = slot[q];
+                    if other != u32::MAX {
+                        if (points[q] - a).norm_squared() < t2 && alike(p as usize, q) {
+                            if sets.covers(other) {
+                                sets.union(k, other);
+                            } else {
+                                across.push((k, other));
+                            }
+                        }
+                        break;
+                    }
                 }
             }
         }
+        (sets, across)
+    };
+    let (mut sets, across) =
+        in_pieces_joined(pixels.len(), PIXELS_PER_TASK, piece, |joined, (sets, across)| {
+            joined.0.append(sets);
+            joined.1.extend(across);
+        });
+    for (a, b) in across {
+        sets.union(a, b);
     }
     sets.labels()
 }
@@ -195,27 +245,39 @@ pub fn contacts(
     // Half the 8 directions suffice: a pair met along d is met along -d from its other end,
     // so each meeting is judged here both ways.
     const DIRECTIONS: [(isize, isize); 4] = [(1, 0), (0, 1), (1, 1), (-1, 1)];
-    let mut steps: FxHashMap<(u32, u32), u32> = FxHashMap::default();
-    let mut level: FxHashMap<(u32, u32), u32> = FxHashMap::default();
-    for (&p, &mine) in pixels.iter().zip(labels) {
-        if label_at(p as usize) == TRANSPARENT {
-            continue;
-        }
-        let (u, v) = ((p as usize % width) as isize, (p as usize / width) as isize);
-        let depth = points[p as usize].z;
-        for (du, dv) in DIRECTIONS {
-            for step in 1..=reach.max(1) as isize {
-                let (nu, nv) = (u + du * step, v + dv * step);
-                if nu < 0 || nv < 0 || nu >= width as isize || nv >= height as isize {
-                    break;
-                }
-                let q = nv as usize * width + nu as usize;
-                let z = points[q].z;
-                let other = label_at(q);
-                if z.is_nan() || other == TRANSPARENT {
-                    continue; // a shadow or a dropped sliver: look past it
-                }
-                if other != u32::MAX && other != mine {
+    type Counts = FxHashMap<(u32, u32), u32>;
+    // Counted by pieces of the pixels in parallel, the pieces' counts added.
+    let piece = |r: Range<usize>| {
+        let (mut steps, mut level) = (Counts::default(), Counts::default());
+        for (&p, &mine) in pixels[r.clone()].iter().zip(&labels[r]) {
+            if label_at(p as usize) == TRANSPARENT {
+                continue;
+            }
+            let (u, v) = ((p as usize % width) as isize, (p as usize / width) as isize);
+            let depth = points[p as usize].z;
+            for (du, dv) in DIRECTIONS {
+                for step in 1..=reach.max(1) as isize {
+                    let (nu, nv) = (u + du * step, v + dv * step);
+                    if nu < 0 || nv < 0 || nu >= width as isize || nv >= height as isize {
+                        break;
+                    }
+                    let q = nv as usize * width + nu as usize;
+                    let other = label_at(q);
+                    // The same cluster: nothing meets here (an object pixel's depth is
+                    // finite, so there is no shadow to look past).
+                    if other == mine {
+                        break;
+                    }
+                    if other == TRANSPARENT {
+                        continue; // a dropped sliver: look past it
+                    }
+                    let z = points[q].z;
+                    if other == u32::MAX {
+                        if z.is_nan() {
+                            continue; // a shadow: look past it
+                        }
+                        break;
+                    }
                     let pair = if z < depth - min_gap {
                         steps.entry((other, mine))
                     } else if depth < z - min_gap {
@@ -224,12 +286,22 @@ pub fn contacts(
                         level.entry((mine.min(other), mine.max(other)))
                     };
                     *pair.or_insert(0) += 1;
+                    break;
                 }
-                break;
             }
         }
-    }
-    let sorted = |counts: FxHashMap<(u32, u32), u32>| {
+        (steps, level)
+    };
+    let add = |into: &mut Counts, counts: Counts| {
+        for (pair, n) in counts {
+            *into.entry(pair).or_insert(0) += n;
+        }
+    };
+    let (steps, level) = in_pieces_joined(pixels.len(), PIXELS_PER_TASK, piece, |joined, (steps, level)| {
+        add(&mut joined.0, steps);
+        add(&mut joined.1, level);
+    });
+    let sorted = |counts: Counts| {
         let mut pairs: Vec<(u32, u32, u32)> = counts.into_iter().map(|((a, b), n)| (a, b, n)).collect();
         pairs.sort_unstable();
         pairs
@@ -237,5 +309,102 @@ pub fn contacts(
     Contacts {
         steps: sorted(steps),
         level: sorted(level),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A 256 x 160 organized cloud of a few boxes at different depths, with rows of NaN
+    /// shadow between some, and its object pixels (every finite one).
+    fn scene() -> (Vec<Point3>, usize, Vec<u32>) {
+        let (width, height) = (256usize, 160usize);
+        let mut points = Vec::with_capacity(width * height);
+        for v in 0..height {
+            for u in 0..width {
+                let z = match (u / 64, v / 40) {
+                    _ if v % 40 == 39 && u < 128 => f32::NAN, // a shadow row, two pixels of reach bridge it
+                    (a, b) => 1.0 + 0.1 * ((a + 2 * b) % 3) as f32,
+                };
+                let (x, y) = ((u as f32 - 128.0) * z / 500.0, (v as f32 - 80.0) * z / 500.0);
+                points.push(Point3::new(x, y, z));
+            }
+        }
+        let pixels = (0..points.len() as u32)
+            .filter(|&p| points[p as usize].z.is_finite())
+            .collect();
+        (points, width, pixels)
+    }
+
+    /// One loop over every pair, with plain disjoint sets: what the clustering gave before
+    /// it ran in pieces.
+    fn one_loop(
+        points: &[Point3],
+        width: usize,
+        pixels: &[u32],
+        slot: &[u32],
+        reach: isize,
+        t2: f32,
+    ) -> Vec<u32> {
+        let height = points.len() / width;
+        let mut parent: Vec<u32> = (0..pixels.len() as u32).collect();
+        fn root(parent: &mut [u32], mut x: u32) -> u32 {
+            while parent[x as usize] != x {
+                x = parent[x as usize];
+            }
+            x
+        }
+        for (k, &p) in pixels.iter().enumerate() {
+            let (u, v) = ((p as usize % width) as isize, (p as usize / width) as isize);
+            for (du, dv) in [(1, 0), (-1, 1), (0, 1), (1, 1)] {
+                for step in 1..=reach {
+                    let (nu, nv) = (u + du * step, v + dv * step);
+                    if nu < 0 || nu >= width as isize || nv >= height as isize {
+                        break;
+                    }
+                    let q = nv as usize * width + nu as usize;
+                    if slot[q] != u32::MAX {
+                        if (points[q] - points[p as usize]).norm_squared() < t2 {
+                            let (a, b) = (root(&mut parent, k as u32), root(&mut parent, slot[q]));
+                            parent[a.max(b) as usize] = a.min(b);
+                        }
+                        break;
+                    }
+                }
+            }
+        }
+        let mut label_of_root = vec![u32::MAX; pixels.len()];
+        let mut count = 0;
+        (0..pixels.len() as u32)
+            .map(|k| {
+                let r = root(&mut parent, k) as usize;
+                if label_of_root[r] == u32::MAX {
+                    label_of_root[r] = count;
+                    count += 1;
+                }
+                label_of_root[r]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn issue_19_clustering_in_pieces_labels_what_one_loop_does() {
+        let (points, width, pixels) = scene();
+        assert!(
+            pixels.len() > 2 * PIXELS_PER_TASK,
+            "the pixels make several pieces"
+        );
+        let slot = pixel_slots(points.len(), &pixels);
+        let (labels, clusters) = cluster_organized(&points, width, &pixels, &slot, 2, 0.02, None);
+        assert_eq!(labels, one_loop(&points, width, &pixels, &slot, 2, 0.02 * 0.02));
+        // Boxes side by side at one depth join across the pieces; the depth steps part them.
+        assert!((2..12).contains(&clusters), "{clusters} clusters");
+        let spans = |label: u32| {
+            let first = labels.iter().position(|&l| l == label).unwrap_or(0);
+            let last = labels.iter().rposition(|&l| l == label).unwrap_or(0);
+            first / PIXELS_PER_TASK != last / PIXELS_PER_TASK
+        };
+        assert!((0..clusters as u32).any(spans), "some cluster spans two pieces");
     }
 }
