@@ -1,7 +1,10 @@
 //! Decoding a raw cloud (the PointCloud2 layout) into camera-frame points, checking every
 //! size and offset so that bad input is an error, never a panic.
 
+use rayon::prelude::*;
+
 use super::error::PerceptionError;
+use super::passes::PER_TASK;
 use super::raw::{RawCloud, RawField, datatype};
 use crate::math::Point3;
 
@@ -153,45 +156,72 @@ pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<C
 
     let big = cloud.is_bigendian;
     let fast = !big && !x.wide && !y.wide && !z.wide;
-    let nan = Point3::new(f32::NAN, f32::NAN, f32::NAN);
-    let mut points = vec![nan; total];
-    // Pushed in pixel order, every pixel's: never allocated zeroed, which jemalloc
-    // (`rummaged`'s allocator) does by handing a reused block's pages back to the kernel,
-    // so that each page faults again when written.
-    let mut colours: Option<Vec<[u8; 3]>> = colour.map(|_| Vec::with_capacity(total));
-    let mut valid = 0;
-    let rows = cloud.data.chunks(cloud.row_step.max(1) as usize).take(height);
-    for (row, bytes) in rows.enumerate() {
-        for (col, point) in bytes[..width * step].chunks_exact(step.max(1)).enumerate() {
-            let i = row * width + col;
-            let p = if fast {
-                let f = |o: usize| {
-                    let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
-                    f32::from_le_bytes(bytes)
-                };
-                Point3::new(f(x.offset), f(y.offset), f(z.offset))
-            } else {
-                Point3::new(x.read(point, big), y.read(point, big), z.read(point, big))
+    let row_step = cloud.row_step as usize;
+    // The points of the rows from `first` on, written into `points` (NaN left where one is
+    // not finite) and their colours into `colours`: how many are finite.
+    let decode_rows = |first: usize, points: &mut [Point3], mut colours: Option<&mut [[u8; 3]]>| {
+        let mut valid = 0;
+        for (k, out) in points.chunks_mut(width.max(1)).enumerate() {
+            let start = (first + k) * row_step;
+            let Some(bytes) = cloud.data.get(start..start + width * step) else {
+                continue; // not reached: the data's length is checked above
             };
-            if p.x.is_finite() && p.y.is_finite() && p.z.is_finite() {
-                valid += 1;
-                points[i] = p;
-            }
-            if let (Some(o), Some(out)) = (colour, colours.as_mut()) {
-                let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
-                let packed = if big {
-                    u32::from_be_bytes(b)
+            let mut row_colours = colours
+                .as_deref_mut()
+                .and_then(|c| c.get_mut(k * width..(k + 1) * width));
+            for (col, point) in bytes.chunks_exact(step.max(1)).enumerate() {
+                let p = if fast {
+                    let f = |o: usize| {
+                        let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
+                        f32::from_le_bytes(bytes)
+                    };
+                    Point3::new(f(x.offset), f(y.offset), f(z.offset))
                 } else {
-                    u32::from_le_bytes(b)
+                    Point3::new(x.read(point, big), y.read(point, big), z.read(point, big))
                 };
-                out.push([(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]);
+                if p.x.is_finite() && p.y.is_finite() && p.z.is_finite() {
+                    valid += 1;
+                    out[col] = p;
+                }
+                if let (Some(o), Some(out)) =
+                    (colour, row_colours.as_deref_mut().and_then(|c| c.get_mut(col)))
+                {
+                    let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
+                    let packed = if big {
+                        u32::from_be_bytes(b)
+                    } else {
+                        u32::from_le_bytes(b)
+                    };
+                    *out = [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8];
+                }
             }
         }
-    }
+        valid
+    };
+    // Rows a parallel task decodes.
+    let rows_per_task = (PER_TASK / width.max(1)).max(1);
+    let chunk = (rows_per_task * width).max(1);
+    let nan = Point3::new(f32::NAN, f32::NAN, f32::NAN);
+    let mut points = vec![nan; total];
+    // Filled, not zeroed: jemalloc (`rummaged`'s allocator) makes a large zeroed block by
+    // handing a reused one's pages back to the kernel, so that each page faults again.
+    let mut colours: Option<Vec<[u8; 3]>> = colour.map(|_| vec![[0xFF; 3]; total]);
+    let valid: usize = match colours.as_mut() {
+        Some(colours) => points
+            .par_chunks_mut(chunk)
+            .zip(colours.par_chunks_mut(chunk))
+            .enumerate()
+            .map(|(k, (points, colours))| decode_rows(k * rows_per_task, points, Some(colours)))
+            .sum(),
+        None => points
+            .par_chunks_mut(chunk)
+            .enumerate()
+            .map(|(k, points)| decode_rows(k * rows_per_task, points, None))
+            .sum(),
+    };
     if valid == 0 {
         return Err(PerceptionError::NoValidPoints { total });
     }
-    debug_assert!(colours.as_ref().is_none_or(|c| c.len() == total));
     Ok(CameraCloud {
         width,
         height,
