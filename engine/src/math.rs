@@ -16,3 +16,46 @@ pub type Point2 = nalgebra::Point2<f32>;
 pub type Vector2 = nalgebra::Vector2<f32>;
 /// A 3x3 matrix (covariances, rotations).
 pub type Matrix3 = nalgebra::Matrix3<f32>;
+
+/// `x.floor() as i32`, the same for every `x` (NaN and out of range included), without the
+/// libm call that `f32::floor` is on the baseline x86-64 target (no SSE4.1 rounding).
+pub fn floor_i32(x: f32) -> i32 {
+    let t = x as i32;
+    if (t as f32) > x { t.saturating_sub(1) } else { t }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn issue_19_floor_i32_is_floor_as_i32_for_every_kind_of_float() {
+        let check = |x: f32| assert_eq!(floor_i32(x), x.floor() as i32, "{x:e} ({:#x})", x.to_bits());
+        // Every 251st bit pattern: both signs, subnormals, NaNs, infinities, huge values.
+        for bits in (0..=u32::MAX).step_by(251) {
+            check(f32::from_bits(bits));
+        }
+        for x in [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            2147483520.0,
+            2147483648.0,
+            -2147483648.0,
+            -2147483904.0,
+            8388607.5,
+            -8388607.5,
+            16777217.0,
+            f32::MIN,
+            f32::MAX,
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+        ] {
+            check(x);
+        }
+    }
+}

@@ -106,19 +106,29 @@ fn support_of(
     config: &PerceptionConfig,
 ) -> Support {
     let frame = SupportFrame::new(&found.plane);
-    // Every other inlier bounds the support as well as all of them (they are dense).
-    let extent = found.inliers.iter().step_by(2).fold(
-        (
-            Point2::new(f32::INFINITY, f32::INFINITY),
-            Point2::new(f32::NEG_INFINITY, f32::NEG_INFINITY),
-        ),
-        |(lo, hi), &i| {
-            let p = frame.to_support(&points[i as usize]);
-            (
-                Point2::new(lo.x.min(p.x), lo.y.min(p.y)),
-                Point2::new(hi.x.max(p.x), hi.y.max(p.y)),
-            )
+    // Every other inlier bounds the support as well as all of them (they are dense); the
+    // bounds of pieces of them in parallel, joined (a minimum's order does not matter).
+    let nothing = (
+        Point2::new(f32::INFINITY, f32::INFINITY),
+        Point2::new(f32::NEG_INFINITY, f32::NEG_INFINITY),
+    );
+    let join = |(lo, hi): &mut (Point2, Point2), (l, h): (Point2, Point2)| {
+        *lo = lo.inf(&l);
+        *hi = hi.sup(&h);
+    };
+    let every_other = found.inliers.len().div_ceil(2);
+    let extent = in_pieces_joined(
+        every_other,
+        PER_TASK,
+        |r| {
+            let mut bounds = nothing;
+            for k in r {
+                let p = frame.to_support(&points[found.inliers[2 * k] as usize]);
+                join(&mut bounds, (p.xy(), p.xy()));
+            }
+            bounds
         },
+        join,
     );
     let (above, above_in_support) = filter_with(candidates, |i| {
         // The height first (one dot product): most points lie on the support.

@@ -3,7 +3,7 @@
 
 use rustc_hash::FxHashMap;
 
-use crate::math::Point3;
+use crate::math::{Point3, floor_i32};
 
 /// Occupied voxels of a point set.
 #[derive(Debug, Clone, PartialEq)]
@@ -27,9 +27,9 @@ pub struct VoxelGrid {
 /// The key of the voxel holding `p`.
 pub fn voxel_key(p: &Point3, edge: f32) -> [i32; 3] {
     [
-        (p.x / edge).floor() as i32,
-        (p.y / edge).floor() as i32,
-        (p.z / edge).floor() as i32,
+        floor_i32(p.x / edge),
+        floor_i32(p.y / edge),
+        floor_i32(p.z / edge),
     ]
 }
 
