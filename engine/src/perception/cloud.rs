@@ -157,42 +157,58 @@ pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<C
     let big = cloud.is_bigendian;
     let fast = !big && !x.wide && !y.wide && !z.wide;
     let row_step = cloud.row_step as usize;
+    // The point in the bytes of one pixel, NaN unless every coordinate is finite.
+    let point_of = |point: &[u8]| {
+        let p = if fast {
+            let f = |o: usize| {
+                let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
+                f32::from_le_bytes(bytes)
+            };
+            Point3::new(f(x.offset), f(y.offset), f(z.offset))
+        } else {
+            Point3::new(x.read(point, big), y.read(point, big), z.read(point, big))
+        };
+        (p.x.is_finite() && p.y.is_finite() && p.z.is_finite()).then_some(p)
+    };
+    let colour_of = |point: &[u8], o: usize| {
+        let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
+        let packed = if big {
+            u32::from_be_bytes(b)
+        } else {
+            u32::from_le_bytes(b)
+        };
+        [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]
+    };
     // The points of the rows from `first` on, written into `points` (NaN left where one is
     // not finite) and their colours into `colours`: how many are finite.
-    let decode_rows = |first: usize, points: &mut [Point3], mut colours: Option<&mut [[u8; 3]]>| {
+    let decode_rows = |first: usize, points: &mut [Point3], colours: Option<&mut [[u8; 3]]>| {
         let mut valid = 0;
-        for (k, out) in points.chunks_mut(width.max(1)).enumerate() {
+        let mut write = |out: &mut Point3, point: &[u8]| {
+            if let Some(p) = point_of(point) {
+                valid += 1;
+                *out = p;
+            }
+        };
+        let width = width.max(1);
+        let rows = points.chunks_mut(width).enumerate();
+        let mut colour_rows = colours.map(|c| c.chunks_mut(width));
+        for (k, out) in rows {
             let start = (first + k) * row_step;
-            let Some(bytes) = cloud.data.get(start..start + width * step) else {
+            let Some(bytes) = cloud.data.get(start..start + out.len() * step) else {
                 continue; // not reached: the data's length is checked above
             };
-            let mut row_colours = colours
-                .as_deref_mut()
-                .and_then(|c| c.get_mut(k * width..(k + 1) * width));
-            for (col, point) in bytes.chunks_exact(step.max(1)).enumerate() {
-                let p = if fast {
-                    let f = |o: usize| {
-                        let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
-                        f32::from_le_bytes(bytes)
-                    };
-                    Point3::new(f(x.offset), f(y.offset), f(z.offset))
-                } else {
-                    Point3::new(x.read(point, big), y.read(point, big), z.read(point, big))
-                };
-                if p.x.is_finite() && p.y.is_finite() && p.z.is_finite() {
-                    valid += 1;
-                    out[col] = p;
+            let pixels = bytes.chunks_exact(step.max(1)).zip(out.iter_mut());
+            match (colour, colour_rows.as_mut().and_then(Iterator::next)) {
+                (Some(o), Some(row_colours)) => {
+                    for ((point, out), c) in pixels.zip(row_colours.iter_mut()) {
+                        write(out, point);
+                        *c = colour_of(point, o);
+                    }
                 }
-                if let (Some(o), Some(out)) =
-                    (colour, row_colours.as_deref_mut().and_then(|c| c.get_mut(col)))
-                {
-                    let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
-                    let packed = if big {
-                        u32::from_be_bytes(b)
-                    } else {
-                        u32::from_le_bytes(b)
-                    };
-                    *out = [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8];
+                _ => {
+                    for (point, out) in pixels {
+                        write(out, point);
+                    }
                 }
             }
         }

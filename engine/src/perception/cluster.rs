@@ -10,9 +10,17 @@ use super::voxel::{VoxelGrid, packed};
 use crate::math::Point3;
 use crate::parallel::in_pieces_joined;
 
-/// Object pixels one parallel task of the clustering or the contacts takes (a pixel's
-/// neighbours take tens of nanoseconds; handing out a task about a microsecond).
+/// The fewest object pixels one parallel task of the clustering or the contacts takes (a
+/// pixel's neighbours take tens of nanoseconds; handing out a task about a microsecond).
 const PIXELS_PER_TASK: usize = 16_384;
+
+/// Pixels a piece of `len` takes: a piece a thread (joining pieces costs more than a
+/// task), none under [`PIXELS_PER_TASK`]. The clusters and the contacts are the same
+/// however the pixels are cut.
+fn piece_len(len: usize) -> usize {
+    len.div_ceil(rayon::current_num_threads().max(1))
+        .max(PIXELS_PER_TASK)
+}
 
 /// Disjoint sets with path halving and union by size, over the elements `offset..` (a
 /// parallel pass gives each piece the sets of its own run of elements, joined after).
@@ -161,11 +169,15 @@ pub fn cluster_organized(
         }
         (sets, across)
     };
-    let (mut sets, across) =
-        in_pieces_joined(pixels.len(), PIXELS_PER_TASK, piece, |joined, (sets, across)| {
+    let (mut sets, across) = in_pieces_joined(
+        pixels.len(),
+        piece_len(pixels.len()),
+        piece,
+        |joined, (sets, across)| {
             joined.0.append(sets);
             joined.1.extend(across);
-        });
+        },
+    );
     for (a, b) in across {
         sets.union(a, b);
     }
@@ -297,10 +309,15 @@ pub fn contacts(
             *into.entry(pair).or_insert(0) += n;
         }
     };
-    let (steps, level) = in_pieces_joined(pixels.len(), PIXELS_PER_TASK, piece, |joined, (steps, level)| {
-        add(&mut joined.0, steps);
-        add(&mut joined.1, level);
-    });
+    let (steps, level) = in_pieces_joined(
+        pixels.len(),
+        piece_len(pixels.len()),
+        piece,
+        |joined, (steps, level)| {
+            add(&mut joined.0, steps);
+            add(&mut joined.1, level);
+        },
+    );
     let sorted = |counts: Counts| {
         let mut pairs: Vec<(u32, u32, u32)> = counts.into_iter().map(|((a, b), n)| (a, b, n)).collect();
         pairs.sort_unstable();
@@ -391,20 +408,31 @@ mod tests {
     #[test]
     fn issue_19_clustering_in_pieces_labels_what_one_loop_does() {
         let (points, width, pixels) = scene();
-        assert!(
-            pixels.len() > 2 * PIXELS_PER_TASK,
-            "the pixels make several pieces"
-        );
         let slot = pixel_slots(points.len(), &pixels);
-        let (labels, clusters) = cluster_organized(&points, width, &pixels, &slot, 2, 0.02, None);
-        assert_eq!(labels, one_loop(&points, width, &pixels, &slot, 2, 0.02 * 0.02));
-        // Boxes side by side at one depth join across the pieces; the depth steps part them.
-        assert!((2..12).contains(&clusters), "{clusters} clusters");
-        let spans = |label: u32| {
-            let first = labels.iter().position(|&l| l == label).unwrap_or(0);
-            let last = labels.iter().rposition(|&l| l == label).unwrap_or(0);
-            first / PIXELS_PER_TASK != last / PIXELS_PER_TASK
-        };
-        assert!((0..clusters as u32).any(spans), "some cluster spans two pieces");
+        let want = one_loop(&points, width, &pixels, &slot, 2, 0.02 * 0.02);
+        // A piece a thread: one piece on one thread, three on three.
+        for threads in [1, 3] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let (labels, clusters, cut) = pool.install(|| {
+                let (labels, clusters) = cluster_organized(&points, width, &pixels, &slot, 2, 0.02, None);
+                (labels, clusters, piece_len(pixels.len()))
+            });
+            assert_eq!(labels, want, "{threads} threads");
+            // Boxes side by side at one depth join across the pieces; depth steps part them.
+            assert!((2..12).contains(&clusters), "{clusters} clusters");
+            let spans = |label: u32| {
+                let first = labels.iter().position(|&l| l == label).unwrap_or(0);
+                let last = labels.iter().rposition(|&l| l == label).unwrap_or(0);
+                first / cut != last / cut
+            };
+            assert_eq!(
+                (0..clusters as u32).any(spans),
+                threads > 1,
+                "on {threads} threads, a cluster spans pieces of {cut}"
+            );
+        }
     }
 }
