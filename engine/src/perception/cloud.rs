@@ -45,6 +45,7 @@ fn malformed(message: impl Into<String>) -> PerceptionError {
 }
 
 /// Reads one float field of every point.
+#[derive(Debug, Clone, Copy)]
 struct FloatField {
     offset: usize,
     wide: bool,
@@ -102,6 +103,79 @@ impl FloatField {
     }
 }
 
+/// Where a point's fields are in a cloud's bytes, and how its rows are laid out.
+#[derive(Debug, Clone, Copy)]
+struct Layout {
+    /// Little-endian float32 coordinates.
+    fast: bool,
+    big: bool,
+    x: FloatField,
+    y: FloatField,
+    z: FloatField,
+    /// The packed colour's offset.
+    colour: Option<usize>,
+    width: usize,
+    step: usize,
+    row_step: usize,
+}
+
+impl Layout {
+    /// The points of the rows from `first` on, written into `points` (NaN left where one
+    /// is not finite), and their colours pushed onto `colours`: how many are finite, and
+    /// the colours.
+    fn decode_rows(
+        self,
+        data: &[u8],
+        first: usize,
+        points: &mut [Point3],
+        mut colours: Option<Vec<[u8; 3]>>,
+    ) -> (usize, Option<Vec<[u8; 3]>>) {
+        let Self {
+            fast,
+            big,
+            x,
+            y,
+            z,
+            colour,
+            width,
+            step,
+            row_step,
+        } = self;
+        let mut valid = 0;
+        for (k, out) in points.chunks_mut(width.max(1)).enumerate() {
+            let start = (first + k) * row_step;
+            let Some(bytes) = data.get(start..start + out.len() * step) else {
+                continue; // not reached: the data's length is checked before
+            };
+            for (col, point) in bytes.chunks_exact(step.max(1)).enumerate() {
+                let p = if fast {
+                    let f = |o: usize| {
+                        let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
+                        f32::from_le_bytes(bytes)
+                    };
+                    Point3::new(f(x.offset), f(y.offset), f(z.offset))
+                } else {
+                    Point3::new(x.read(point, big), y.read(point, big), z.read(point, big))
+                };
+                if p.x.is_finite() && p.y.is_finite() && p.z.is_finite() {
+                    valid += 1;
+                    out[col] = p;
+                }
+                if let (Some(o), Some(colours)) = (colour, colours.as_mut()) {
+                    let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
+                    let packed = if big {
+                        u32::from_be_bytes(b)
+                    } else {
+                        u32::from_le_bytes(b)
+                    };
+                    colours.push([(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]);
+                }
+            }
+        }
+        (valid, colours)
+    }
+}
+
 fn check_fits(cloud: &RawCloud<'_>, field: &RawField<'_>, size: u32) -> Result<(), PerceptionError> {
     if u64::from(field.offset) + u64::from(size) > u64::from(cloud.point_step) {
         return Err(malformed(format!(
@@ -155,85 +229,47 @@ pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<C
         .transpose()?;
 
     let big = cloud.is_bigendian;
-    let fast = !big && !x.wide && !y.wide && !z.wide;
-    let row_step = cloud.row_step as usize;
-    // The point in the bytes of one pixel, NaN unless every coordinate is finite.
-    let point_of = |point: &[u8]| {
-        let p = if fast {
-            let f = |o: usize| {
-                let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
-                f32::from_le_bytes(bytes)
-            };
-            Point3::new(f(x.offset), f(y.offset), f(z.offset))
-        } else {
-            Point3::new(x.read(point, big), y.read(point, big), z.read(point, big))
-        };
-        (p.x.is_finite() && p.y.is_finite() && p.z.is_finite()).then_some(p)
+    let layout = Layout {
+        fast: !big && !x.wide && !y.wide && !z.wide,
+        big,
+        x,
+        y,
+        z,
+        colour,
+        width,
+        step,
+        row_step: cloud.row_step as usize,
     };
-    let colour_of = |point: &[u8], o: usize| {
-        let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
-        let packed = if big {
-            u32::from_be_bytes(b)
-        } else {
-            u32::from_le_bytes(b)
-        };
-        [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]
+    let decode_rows = |first: usize, points: &mut [Point3], colours: Option<Vec<[u8; 3]>>| {
+        layout.decode_rows(cloud.data, first, points, colours)
     };
-    // The points of the rows from `first` on, written into `points` (NaN left where one is
-    // not finite) and their colours into `colours`: how many are finite.
-    let decode_rows = |first: usize, points: &mut [Point3], colours: Option<&mut [[u8; 3]]>| {
-        let mut valid = 0;
-        let mut write = |out: &mut Point3, point: &[u8]| {
-            if let Some(p) = point_of(point) {
-                valid += 1;
-                *out = p;
-            }
-        };
-        let width = width.max(1);
-        let rows = points.chunks_mut(width).enumerate();
-        let mut colour_rows = colours.map(|c| c.chunks_mut(width));
-        for (k, out) in rows {
-            let start = (first + k) * row_step;
-            let Some(bytes) = cloud.data.get(start..start + out.len() * step) else {
-                continue; // not reached: the data's length is checked above
-            };
-            let pixels = bytes.chunks_exact(step.max(1)).zip(out.iter_mut());
-            match (colour, colour_rows.as_mut().and_then(Iterator::next)) {
-                (Some(o), Some(row_colours)) => {
-                    for ((point, out), c) in pixels.zip(row_colours.iter_mut()) {
-                        write(out, point);
-                        *c = colour_of(point, o);
-                    }
-                }
-                _ => {
-                    for (point, out) in pixels {
-                        write(out, point);
-                    }
-                }
-            }
-        }
-        valid
-    };
-    // Rows a parallel task decodes.
-    let rows_per_task = (PER_TASK / width.max(1)).max(1);
-    let chunk = (rows_per_task * width).max(1);
     let nan = Point3::new(f32::NAN, f32::NAN, f32::NAN);
     let mut points = vec![nan; total];
-    // Filled, not zeroed: jemalloc (`rummaged`'s allocator) makes a large zeroed block by
-    // handing a reused one's pages back to the kernel, so that each page faults again.
-    let mut colours: Option<Vec<[u8; 3]>> = colour.map(|_| vec![[0xFF; 3]; total]);
-    let valid: usize = match colours.as_mut() {
-        Some(colours) => points
-            .par_chunks_mut(chunk)
-            .zip(colours.par_chunks_mut(chunk))
+    // Pushed, never allocated zeroed: jemalloc (`rummaged`'s allocator) makes a large
+    // zeroed block by handing a reused one's pages back to the kernel, so that each page
+    // faults again when written.
+    let (valid, colours) = if rayon::current_num_threads() > 1 {
+        // Pieces of rows in parallel, each writing its points in place; their colours
+        // joined in order.
+        let rows_per_task = (PER_TASK / width.max(1)).max(1);
+        let pieces: Vec<(usize, Option<Vec<[u8; 3]>>)> = points
+            .par_chunks_mut((rows_per_task * width).max(1))
             .enumerate()
-            .map(|(k, (points, colours))| decode_rows(k * rows_per_task, points, Some(colours)))
-            .sum(),
-        None => points
-            .par_chunks_mut(chunk)
-            .enumerate()
-            .map(|(k, points)| decode_rows(k * rows_per_task, points, None))
-            .sum(),
+            .map(|(k, points)| {
+                let piece_colours = colour.map(|_| Vec::with_capacity(points.len()));
+                decode_rows(k * rows_per_task, points, piece_colours)
+            })
+            .collect();
+        let (mut valid, mut colours) = (0, colour.map(|_| Vec::with_capacity(total)));
+        for (n, piece_colours) in pieces {
+            valid += n;
+            if let (Some(all), Some(piece)) = (colours.as_mut(), piece_colours) {
+                all.extend(piece);
+            }
+        }
+        (valid, colours)
+    } else {
+        decode_rows(0, &mut points, colour.map(|_| Vec::with_capacity(total)))
     };
     if valid == 0 {
         return Err(PerceptionError::NoValidPoints { total });

@@ -22,45 +22,32 @@ fn piece_len(len: usize) -> usize {
         .max(PIXELS_PER_TASK)
 }
 
-/// Disjoint sets with path halving and union by size, over the elements `offset..` (a
-/// parallel pass gives each piece the sets of its own run of elements, joined after).
+/// Disjoint sets with path halving and union by size.
 pub(super) struct DisjointSets {
-    offset: u32,
     parent: Vec<u32>,
     size: Vec<u32>,
 }
 
 impl DisjointSets {
     pub(super) fn new(n: usize) -> Self {
-        Self::covering(0..n)
-    }
-
-    /// Singletons of the elements of `range`.
-    fn covering(range: Range<usize>) -> Self {
         Self {
-            offset: range.start as u32,
-            parent: (range.start as u32..range.end as u32).collect(),
-            size: vec![1; range.len()],
+            parent: (0..n as u32).collect(),
+            size: vec![1; n],
         }
     }
 
-    /// Whether `x` is one of the elements.
-    fn covers(&self, x: u32) -> bool {
-        (x.wrapping_sub(self.offset) as usize) < self.parent.len()
-    }
-
-    /// The elements of `next` (which start where these end) joined on, their sets kept.
+    /// The elements of `next` joined on after these, as the elements `self.len()..`, their
+    /// sets kept (a parallel pass gives each piece sets of its own elements).
     fn append(&mut self, next: Self) {
-        debug_assert_eq!(next.offset as usize, self.offset as usize + self.parent.len());
-        self.parent.extend(next.parent);
+        let offset = self.parent.len() as u32;
+        self.parent.extend(next.parent.iter().map(|p| p + offset));
         self.size.extend(next.size);
     }
 
     fn find(&mut self, mut x: u32) -> u32 {
-        let o = self.offset;
-        while self.parent[(x - o) as usize] != x {
-            let grandparent = self.parent[(self.parent[(x - o) as usize] - o) as usize];
-            self.parent[(x - o) as usize] = grandparent;
+        while self.parent[x as usize] != x {
+            let grandparent = self.parent[self.parent[x as usize] as usize];
+            self.parent[x as usize] = grandparent;
             x = grandparent;
         }
         x
@@ -71,17 +58,15 @@ impl DisjointSets {
         if a == b {
             return;
         }
-        let o = self.offset;
-        if self.size[(a - o) as usize] < self.size[(b - o) as usize] {
+        if self.size[a as usize] < self.size[b as usize] {
             std::mem::swap(&mut a, &mut b);
         }
-        self.parent[(b - o) as usize] = a;
-        self.size[(a - o) as usize] += self.size[(b - o) as usize];
+        self.parent[b as usize] = a;
+        self.size[a as usize] += self.size[b as usize];
     }
 
     /// Dense labels 0..k, numbered in order of first appearance.
     pub(super) fn labels(mut self) -> (Vec<u32>, usize) {
-        debug_assert_eq!(self.offset, 0, "labels are of the whole set");
         let n = self.parent.len();
         let mut label_of_root = vec![u32::MAX; n];
         let mut labels = Vec::with_capacity(n);
@@ -140,10 +125,12 @@ pub fn cluster_organized(
     // kept, and joined once the pieces' sets are. The sets, and so the labels, are those
     // of one loop over every pair, on any number of threads.
     let piece = |r: Range<usize>| {
-        let mut sets = DisjointSets::covering(r.clone());
+        // The piece's own sets number its pixels from 0.
+        let mut sets = DisjointSets::new(r.len());
+        let (start, end) = (r.start as u32, r.end as u32);
         let mut across: Vec<(u32, u32)> = Vec::new();
-        for (k, &p) in pixels[r.clone()].iter().enumerate() {
-            let k = (r.start + k) as u32;
+        for (k, &p) in pixels[r].iter().enumerate() {
+            let k = k as u32;
             let (u, v) = ((p as usize % width) as isize, (p as usize / width) as isize);
             let a = points[p as usize];
             for (du, dv) in DIRECTIONS {
@@ -156,10 +143,10 @@ pub fn cluster_organized(
                     let other = slot[q];
                     if other != u32::MAX {
                         if (points[q] - a).norm_squared() < t2 && alike(p as usize, q) {
-                            if sets.covers(other) {
-                                sets.union(k, other);
+                            if (start..end).contains(&other) {
+                                sets.union(k, other - start);
                             } else {
-                                across.push((k, other));
+                                across.push((start + k, other));
                             }
                         }
                         break;
