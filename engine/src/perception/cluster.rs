@@ -107,25 +107,73 @@ pub fn cluster_organized(
     tolerance: f32,
     colours: Option<(&[[u8; 3]], u16)>,
 ) -> (Vec<u32>, usize) {
-    let height = points.len() / width.max(1);
-    // Two pixels of very different colour are not joined (the sum of their channels'
-    // differences above the limit): a target touching what stands behind it in the image.
-    let alike = |i: usize, j: usize| {
-        colours.is_none_or(|(c, limit)| {
-            let (a, b) = (c[i], c[j]);
-            let d: u16 = (0..3).map(|k| u16::from(a[k].abs_diff(b[k]))).sum();
-            d <= limit
-        })
+    let image = Neighbours {
+        points,
+        width,
+        height: points.len() / width.max(1),
+        slot,
+        reach: radius.max(1) as isize,
+        t2: tolerance * tolerance,
+        colours,
     };
-    // The forward half of the 8-neighbourhood: each pair is tested once.
-    const DIRECTIONS: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
-    let reach = radius.max(1) as isize;
-    let t2 = tolerance * tolerance;
     // Each piece of the pixels joins the pairs within it; a pair reaching another piece is
     // kept, and joined once the pieces' sets are. The sets, and so the labels, are those
     // of one loop over every pair, on any number of threads.
-    let piece = |r: Range<usize>| {
-        // The piece's own sets number its pixels from 0.
+    let (mut sets, across) = in_pieces_joined(
+        pixels.len(),
+        piece_len(pixels.len()),
+        |r| image.join(pixels, r),
+        |joined, (sets, across)| {
+            joined.0.append(sets);
+            joined.1.extend(across);
+        },
+    );
+    for (a, b) in across {
+        sets.union(a, b);
+    }
+    sets.labels()
+}
+
+/// What clustering an organized cloud's object pixels compares (passed by value to each
+/// piece, so that its loop keeps them in registers).
+#[derive(Clone, Copy)]
+struct Neighbours<'a> {
+    points: &'a [Point3],
+    width: usize,
+    height: usize,
+    slot: &'a [u32],
+    reach: isize,
+    /// The squared distance below which two pixels' points join.
+    t2: f32,
+    /// The colours, and the largest sum of channel differences that joins.
+    colours: Option<(&'a [[u8; 3]], u16)>,
+}
+
+impl Neighbours<'_> {
+    /// The sets of the pixels `pixels[r]` (numbered from 0) with the pairs among them
+    /// joined, and the pairs reaching outside them (numbered in `pixels`).
+    fn join(self, pixels: &[u32], r: Range<usize>) -> (DisjointSets, Vec<(u32, u32)>) {
+        let Self {
+            points,
+            width,
+            height,
+            slot,
+            reach,
+            t2,
+            colours,
+        } = self;
+        // Two pixels of very different colour are not joined (the sum of their channels'
+        // differences above the limit): a target touching what stands behind it in the
+        // image.
+        let alike = |i: usize, j: usize| {
+            colours.is_none_or(|(c, limit)| {
+                let (a, b) = (c[i], c[j]);
+                let d: u16 = (0..3).map(|k| u16::from(a[k].abs_diff(b[k]))).sum();
+                d <= limit
+            })
+        };
+        // The forward half of the 8-neighbourhood: each pair is tested once.
+        const DIRECTIONS: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
         let mut sets = DisjointSets::new(r.len());
         let (start, end) = (r.start as u32, r.end as u32);
         let mut across: Vec<(u32, u32)> = Vec::new();
@@ -155,20 +203,7 @@ pub fn cluster_organized(
             }
         }
         (sets, across)
-    };
-    let (mut sets, across) = in_pieces_joined(
-        pixels.len(),
-        piece_len(pixels.len()),
-        piece,
-        |joined, (sets, across)| {
-            joined.0.append(sets);
-            joined.1.extend(across);
-        },
-    );
-    for (a, b) in across {
-        sets.union(a, b);
     }
-    sets.labels()
 }
 
 /// Clusters the voxels of `grid`: voxels within `tolerance` (in whole voxels, at least one)
