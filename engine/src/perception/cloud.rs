@@ -147,7 +147,7 @@ impl Layout {
             let Some(bytes) = data.get(start..start + out.len() * step) else {
                 continue; // not reached: the data's length is checked before
             };
-            for (col, point) in bytes.chunks_exact(step.max(1)).enumerate() {
+            for (point, out) in bytes.chunks_exact(step.max(1)).zip(out.iter_mut()) {
                 let p = if fast {
                     let f = |o: usize| {
                         let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
@@ -159,7 +159,7 @@ impl Layout {
                 };
                 if p.x.is_finite() && p.y.is_finite() && p.z.is_finite() {
                     valid += 1;
-                    out[col] = p;
+                    *out = p;
                 }
                 if let (Some(o), Some(colours)) = (colour, colours.as_mut()) {
                     let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
