@@ -242,9 +242,9 @@ impl Scenes {
 
     /// Plans once the puts of the scene that came before the request (`ahead`) are queued
     /// to it, and the observation the request names is integrated; both waits are bounded
-    /// together by the observation wait and the request's deadline. A put that takes longer
-    /// to be queued fails a plan that names an observation, and is not waited for by one
-    /// that does not.
+    /// together by the observation wait and the request's deadline. When a put takes longer
+    /// to be queued, a plan that names an observation fails (`observation_timeout`), and one
+    /// that names none plans on the scene as it is.
     pub async fn plan_behind(
         &self,
         id: &SceneId,
