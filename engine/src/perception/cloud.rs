@@ -240,9 +240,6 @@ pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<C
         step,
         row_step: cloud.row_step as usize,
     };
-    let decode_rows = |first: usize, points: &mut [Point3], colours: Option<Vec<[u8; 3]>>| {
-        layout.decode_rows(cloud.data, first, points, colours)
-    };
     let nan = Point3::new(f32::NAN, f32::NAN, f32::NAN);
     let mut points = vec![nan; total];
     // Pushed, never allocated zeroed: jemalloc (`rummaged`'s allocator) makes a large
@@ -257,7 +254,7 @@ pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<C
             .enumerate()
             .map(|(k, points)| {
                 let piece_colours = colour.map(|_| Vec::with_capacity(points.len()));
-                decode_rows(k * rows_per_task, points, piece_colours)
+                layout.decode_rows(cloud.data, k * rows_per_task, points, piece_colours)
             })
             .collect();
         let (mut valid, mut colours) = (0, colour.map(|_| Vec::with_capacity(total)));
@@ -269,7 +266,12 @@ pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<C
         }
         (valid, colours)
     } else {
-        decode_rows(0, &mut points, colour.map(|_| Vec::with_capacity(total)))
+        layout.decode_rows(
+            cloud.data,
+            0,
+            &mut points,
+            colour.map(|_| Vec::with_capacity(total)),
+        )
     };
     if valid == 0 {
         return Err(PerceptionError::NoValidPoints { total });

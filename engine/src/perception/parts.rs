@@ -31,7 +31,7 @@ use super::colours::hue_distance;
 use super::config::PerceptionConfig;
 use super::footprint::Rectangle;
 use super::objects::ClusterShape;
-use crate::math::Point2;
+use crate::math::{Point2, floor_i32};
 
 /// Boundary pixels two clusters must meet along before they are weighed as one object.
 pub const MIN_JOIN_PIXELS: u32 = 10;
@@ -120,7 +120,7 @@ fn share_within(part: &[Point2], other: &[Point2], gap: f32) -> f32 {
     if gap <= 0.0 || part.is_empty() {
         return 0.0;
     }
-    let cell = |p: &Point2| ((p.x / gap).floor() as i32, (p.y / gap).floor() as i32);
+    let cell = |p: &Point2| (floor_i32(p.x / gap), floor_i32(p.y / gap));
     let mut cells: FxHashMap<(i32, i32), Vec<Point2>> = FxHashMap::default();
     for p in other {
         cells.entry(cell(p)).or_default().push(*p);
