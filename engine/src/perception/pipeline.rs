@@ -16,7 +16,7 @@ use super::parts::{Part, join_parts};
 use super::passes::PER_TASK;
 use super::plane::{FoundPlane, Plane, PlaneTracks};
 use super::raw::RawCloud;
-use super::support::{Support, find_support, find_walls, remove_above};
+use super::support::{Support, find_support, find_walls};
 use super::voxel::voxel_grid;
 use crate::math::{Point2, Point3, Vector3};
 
@@ -201,16 +201,15 @@ impl Supported<'_> {
         let (frame, extent) = (support.frame, support.extent);
         // Walls are tracked only on a tracked support (the frame they were found in).
         let wall_tracks = last.filter(|_| support.found.tracked).map(|l| l.walls.as_slice());
-        let (walls, walls_tracked) = find_walls(&points, &support, config, wall_tracks);
+        // The walls' points leave the support's points above it.
+        let (walls, walls_tracked) = find_walls(&points, &mut support, config, wall_tracks);
         let tracked = support.found.tracked && walls_tracked;
         let tracks = PlaneTracks {
             support: support.found.track(),
             walls: walls.iter().map(FoundPlane::track).collect(),
         };
-        let mut above = std::mem::take(&mut support.above);
-        let mut above_in_support = std::mem::take(&mut support.above_in_support);
-        let wall_inliers: Vec<&[u32]> = walls.iter().map(|w| w.inliers.as_slice()).collect();
-        remove_above(&mut above, &mut above_in_support, &wall_inliers, points.len());
+        let above = std::mem::take(&mut support.above);
+        let above_in_support = std::mem::take(&mut support.above_in_support);
         let t_plane = t_support + t1.elapsed();
 
         let t2 = Instant::now();

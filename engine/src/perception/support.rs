@@ -37,25 +37,25 @@ const WALL_SEARCHES: usize = 6;
 /// Walls kept at most (a shelf's back and two sides).
 const MAX_WALLS: usize = 3;
 
-/// Which indices lists of taken indices hold, asked in the order of a list `from`. When
-/// `from` and every list are in ascending order (as a plane's inliers, a filter of the
-/// candidates, always are), one walk along them answers without a flag per point: a large
+/// Which indices a list of taken indices holds, asked in the order of a list `from`. When
+/// `from` and the list are in ascending order (as a plane's inliers, a filter of the
+/// candidates, always are), one walk along both answers without a flag per point: a large
 /// zeroed allocation, which jemalloc (`rummaged`'s allocator) makes by handing a reused
 /// block's pages back to the kernel, to fault again when written. In any other order, a
-/// flag per point (searching the lists for every index cost a quarter of a sim cloud's
+/// flag per point (searching the list for every index cost a quarter of a sim cloud's
 /// perception).
 enum Taken<'a> {
-    Walk(Vec<Peekable<std::slice::Iter<'a, u32>>>),
+    Walk(Peekable<std::slice::Iter<'a, u32>>),
     Flags(Vec<bool>),
 }
 
 impl<'a> Taken<'a> {
-    fn new(from: &[u32], lists: &[&'a [u32]], len: usize) -> Self {
-        if from.is_sorted() && lists.iter().all(|t| t.is_sorted()) {
-            return Self::Walk(lists.iter().map(|t| t.iter().peekable()).collect());
+    fn new(from: &[u32], taken: &'a [u32], len: usize) -> Self {
+        if from.is_sorted() && taken.is_sorted() {
+            return Self::Walk(taken.iter().peekable());
         }
         let mut flags = vec![false; len];
-        for &i in lists.iter().flat_map(|t| t.iter()) {
+        for &i in taken {
             if let Some(flag) = flags.get_mut(i as usize) {
                 *flag = true;
             }
@@ -63,13 +63,13 @@ impl<'a> Taken<'a> {
         Self::Flags(flags)
     }
 
-    /// Whether a list holds `i` (the next index of `from`).
+    /// Whether the list holds `i` (the next index of `from`).
     fn holds(&mut self, i: u32) -> bool {
         match self {
-            Self::Walk(cursors) => cursors.iter_mut().fold(false, |held, c| {
-                while c.next_if(|&&t| t < i).is_some() {}
-                held | (c.peek() == Some(&&i))
-            }),
+            Self::Walk(cursor) => {
+                while cursor.next_if(|&&t| t < i).is_some() {}
+                cursor.peek() == Some(&&i)
+            }
             Self::Flags(flags) => flags.get(i as usize).copied().unwrap_or(false),
         }
     }
@@ -78,24 +78,8 @@ impl<'a> Taken<'a> {
 /// Removes from `from` every index that `taken` holds (both index a cloud of `len` points),
 /// keeping the order ([`Taken`]).
 pub(super) fn remove_indices(from: &mut Vec<u32>, taken: &[u32], len: usize) {
-    let mut taken = Taken::new(from, &[taken], len);
-    from.retain(|&i| !taken.holds(i));
-}
-
-/// [`remove_indices`] for the support's points above it, with every list of `taken` (the
-/// walls' inliers) removed: `alongside` (one item per index) loses the same entries.
-pub(super) fn remove_above(from: &mut Vec<u32>, alongside: &mut Vec<Point3>, taken: &[&[u32]], len: usize) {
     let mut taken = Taken::new(from, taken, len);
-    let mut kept = 0;
-    for k in 0..from.len().min(alongside.len()) {
-        if !taken.holds(from[k]) {
-            from[kept] = from[k];
-            alongside[kept] = alongside[k];
-            kept += 1;
-        }
-    }
-    from.truncate(kept);
-    alongside.truncate(kept);
+    from.retain(|&i| !taken.holds(i));
 }
 
 /// The frame, extent and standing points of `found`.
@@ -219,21 +203,23 @@ pub fn find_support(
 /// edge are searched, so objects in the middle never look like walls; a plane there is a
 /// wall when it has at least `wall_min_points` inliers and under 5% of the support lies
 /// behind it. Each wall takes every point of the support's `above` within twice the inlier
-/// threshold.
+/// threshold, and those points leave `above` (with their support-frame coordinates): what
+/// stays stands on the support.
 ///
 /// With `tracks` (the walls of the same camera's last cloud), those walls refined, when
 /// every one of them still holds and still passes as a wall; the search otherwise. Returns
 /// the walls and whether they are the tracked ones.
 pub fn find_walls(
     points: &[Point3],
-    support: &Support,
+    support: &mut Support,
     config: &PerceptionConfig,
     tracks: Option<&[PlaneTrack]>,
 ) -> (Vec<FoundPlane>, bool) {
     let (lo, hi) = support.extent;
     let band = config.wall_band;
     let (above, in_support) = (&support.above, &support.above_in_support);
-    let near_edge: Vec<u32> = in_pieces(above.len().min(in_support.len()), PER_TASK, |r| {
+    let len = above.len().min(in_support.len());
+    let near_edge: Vec<u32> = in_pieces(len, PER_TASK, |r| {
         r.filter(|&k| {
             let p = in_support[k];
             p.x < lo.x + band || p.x > hi.x - band || p.y > hi.y - band
@@ -247,36 +233,71 @@ pub fn find_walls(
     let walls = tracked
         .or_else(|| walls_among(points, near_edge, support, config, None))
         .unwrap_or_default();
-    // Every wall's points, in one pass over `above`.
+    if walls.is_empty() {
+        return (walls, from_tracks);
+    }
+    // Every wall's points, and the points on none, in one pass over `above`.
     let reach = 2.0 * config.plane.threshold;
     let planes: Vec<Plane> = walls.iter().map(|w| w.plane).collect();
-    let inliers = in_pieces_joined(
-        if planes.is_empty() { 0 } else { above.len() },
+    let mut split = in_pieces_joined(
+        len,
         PER_TASK,
         |r| {
-            let mut lists = vec![Vec::new(); planes.len()];
-            for &i in &above[r] {
+            let mut split = WallSplit::new(planes.len());
+            for k in r {
+                let i = above[k];
                 let p = &points[i as usize];
-                for (list, plane) in lists.iter_mut().zip(&planes) {
+                let mut on_wall = false;
+                for (list, plane) in split.walls.iter_mut().zip(&planes) {
                     if plane.distance(p).abs() < reach {
                         list.push(i);
+                        on_wall = true;
                     }
                 }
+                if !on_wall {
+                    split.standing.push(i);
+                    split.standing_in_support.push(in_support[k]);
+                }
             }
-            lists
+            split
         },
-        |joined, lists| {
-            for (all, part) in joined.iter_mut().zip(lists) {
-                all.extend(part);
-            }
-        },
+        WallSplit::append,
     );
+    support.above = std::mem::take(&mut split.standing);
+    support.above_in_support = std::mem::take(&mut split.standing_in_support);
     let walls = walls
         .into_iter()
-        .zip(inliers)
+        .zip(split.walls)
         .map(|(wall, inliers)| FoundPlane { inliers, ..wall })
         .collect();
     (walls, from_tracks)
+}
+
+/// One piece of [`find_walls`]' last pass: each wall's points, and the points on none with
+/// their support-frame coordinates, in the order of `above`.
+struct WallSplit {
+    walls: Vec<Vec<u32>>,
+    standing: Vec<u32>,
+    standing_in_support: Vec<Point3>,
+}
+
+impl WallSplit {
+    fn new(walls: usize) -> Self {
+        Self {
+            walls: vec![Vec::new(); walls],
+            standing: Vec::new(),
+            standing_in_support: Vec::new(),
+        }
+    }
+
+    /// Appends the next piece.
+    fn append(&mut self, next: Self) {
+        for (all, part) in self.walls.iter_mut().zip(next.walls) {
+            all.extend(part);
+        }
+        self.standing.extend(next.standing);
+        self.standing_in_support.extend(next.standing_in_support);
+    }
 }
 
 /// The walls among `remaining` (see [`find_walls`]): searched, or with `tracks` those
@@ -332,19 +353,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn removing_points_above_keeps_each_index_beside_its_point() {
-        let mut from = vec![4, 1, 7, 3, 9];
-        let mut alongside: Vec<Point3> = from.iter().map(|&i| Point3::new(i as f32, 0.0, 0.0)).collect();
-        // 42 is past the cloud's end: ignored.
-        remove_above(&mut from, &mut alongside, &[&[7, 42], &[4]], 10);
-        assert_eq!(from, vec![1, 3, 9]);
-        assert_eq!(alongside.iter().map(|p| p.x as u32).collect::<Vec<_>>(), from);
-        let mut plain = vec![4, 1, 7, 3, 9];
-        remove_indices(&mut plain, &[7, 4, 42], 10);
-        assert_eq!(plain, from);
-    }
-
-    #[test]
     fn removing_sorted_indices_by_walking_them_removes_what_flags_do() {
         // Ascending lists, as perception's are: the walk; shuffled: the flags.
         let from: Vec<u32> = (0..500).filter(|i| i % 3 != 1).collect();
@@ -353,7 +361,6 @@ mod tests {
             (0..520).filter(|i| i % 11 == 5).collect(),
             vec![2, 2, 3, 499, 600],
         ];
-        let taken: Vec<&[u32]> = walls.iter().map(Vec::as_slice).collect();
         let shuffled: Vec<u32> = from.iter().rev().copied().collect();
         let len = 1000;
         for wall in &walls {
@@ -365,15 +372,5 @@ mod tests {
             assert!(walked.iter().all(|i| !wall.contains(i)));
             assert_eq!(walked.len(), from.iter().filter(|i| !wall.contains(i)).count());
         }
-        let points =
-            |v: &[u32]| -> Vec<Point3> { v.iter().map(|&i| Point3::new(i as f32, 0.0, 0.0)).collect() };
-        let (mut walked, mut beside) = (from.clone(), points(&from));
-        remove_above(&mut walked, &mut beside, &taken, len);
-        let (mut flagged, mut flagged_beside) = (shuffled.clone(), points(&shuffled));
-        remove_above(&mut flagged, &mut flagged_beside, &taken, len);
-        flagged.reverse();
-        assert_eq!(walked, flagged);
-        assert_eq!(beside.iter().map(|p| p.x as u32).collect::<Vec<_>>(), walked);
-        assert!(walked.iter().all(|i| walls.iter().all(|w| !w.contains(i))));
     }
 }

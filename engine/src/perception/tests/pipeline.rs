@@ -290,3 +290,44 @@ fn issue_19_perception_is_the_same_on_any_number_of_threads() {
         }
     }
 }
+
+#[test]
+fn the_walls_take_their_points_out_of_those_above_the_support() {
+    use crate::perception::support::{find_support, find_walls};
+    let pose = camera(Point3::new(0.0, -0.35, 0.2), 12.0, 0.0);
+    let cloud = decode(&render(&shelf_with_walls(), &pose, 640, 480, true, 3), 1_000_000).unwrap();
+    let config = config_with_pose(&pose);
+    let points: Vec<Point3> = cloud.points.iter().filter(|p| p.z.is_finite()).copied().collect();
+    let all: Vec<u32> = (0..points.len() as u32).collect();
+    let up = pose.inverse_transform_vector(&Vector3::z());
+    let mut support = find_support(&points, &all, &up, &config, None).unwrap();
+    let before: Vec<(u32, Point3)> = support
+        .above
+        .iter()
+        .copied()
+        .zip(support.above_in_support.iter().copied())
+        .collect();
+    let (walls, tracked) = find_walls(&points, &mut support, &config, None);
+    assert!(!tracked);
+    assert!(walls.len() >= 2, "the back wall and a side: {}", walls.len());
+    // Each wall holds every point above the support within twice the inlier threshold.
+    let reach = 2.0 * config.plane.threshold;
+    for wall in &walls {
+        let near: Vec<u32> = before
+            .iter()
+            .map(|b| b.0)
+            .filter(|&i| wall.plane.distance(&points[i as usize]).abs() < reach)
+            .collect();
+        assert_eq!(wall.inliers, near);
+    }
+    // What stays above: the points on no wall, in order, each beside its coordinates.
+    let taken: std::collections::HashSet<u32> =
+        walls.iter().flat_map(|w| w.inliers.iter().copied()).collect();
+    let standing: Vec<(u32, Point3)> = before.iter().copied().filter(|b| !taken.contains(&b.0)).collect();
+    assert!(!standing.is_empty() && standing.len() < before.len());
+    assert_eq!(support.above, standing.iter().map(|s| s.0).collect::<Vec<_>>());
+    assert_eq!(
+        support.above_in_support,
+        standing.iter().map(|s| s.1).collect::<Vec<_>>()
+    );
+}
