@@ -45,26 +45,10 @@ impl FreeColumns {
     }
 
     fn all_under_obb(&self, obb: &Obb2, mut f: impl FnMut(Point2, bool, bool) -> bool) -> bool {
-        let (lo, hi) = obb.bounds();
-        let cell = |v: f32, o: f32, n: usize| {
-            // Flooring first changes nothing: a negative cell clamps to 0 either way, and a
-            // cast truncates a non-negative one (`floor` is a libm call here).
-            ((((v - o) / self.res).max(0.0)) as usize).min(n.saturating_sub(1))
-        };
-        let (x0, x1) = (
-            cell(lo.x, self.origin.x, self.nx),
-            cell(hi.x, self.origin.x, self.nx),
-        );
-        let (y0, y1) = (
-            cell(lo.y, self.origin.y, self.ny),
-            cell(hi.y, self.origin.y, self.ny),
-        );
+        let ((x0, x1), (y0, y1)) = self.cells_under(obb);
         for y in y0..=y1 {
             for x in x0..=x1 {
-                let centre = Point2::new(
-                    self.origin.x + (x as f32 + 0.5) * self.res,
-                    self.origin.y + (y as f32 + 0.5) * self.res,
-                );
+                let centre = self.centre(x, y);
                 if obb.contains(&centre)
                     && !f(centre, self.free[y * self.nx + x], self.occupied[y * self.nx + x])
                 {
@@ -73,6 +57,35 @@ impl FreeColumns {
             }
         }
         true
+    }
+
+    /// The columns (first and last, along x and along y) that `obb`'s axis-aligned bounds
+    /// cover, clamped to the grid.
+    fn cells_under(&self, obb: &Obb2) -> ((usize, usize), (usize, usize)) {
+        let (lo, hi) = obb.bounds();
+        let cell = |v: f32, o: f32, n: usize| {
+            // Flooring first changes nothing: a negative cell clamps to 0 either way, and a
+            // cast truncates a non-negative one (`floor` is a libm call here).
+            ((((v - o) / self.res).max(0.0)) as usize).min(n.saturating_sub(1))
+        };
+        (
+            (
+                cell(lo.x, self.origin.x, self.nx),
+                cell(hi.x, self.origin.x, self.nx),
+            ),
+            (
+                cell(lo.y, self.origin.y, self.ny),
+                cell(hi.y, self.origin.y, self.ny),
+            ),
+        )
+    }
+
+    /// The centre of column `x`, `y`.
+    fn centre(&self, x: usize, y: usize) -> Point2 {
+        Point2::new(
+            self.origin.x + (x as f32 + 0.5) * self.res,
+            self.origin.y + (y as f32 + 0.5) * self.res,
+        )
     }
 
     /// Per column, the distance (metres, chamfer 3-4 approximation from below) to the
@@ -133,10 +146,7 @@ impl FreeColumns {
         let mut out = Vec::new();
         for y in 0..self.ny {
             for x in 0..self.nx {
-                let c = Point2::new(
-                    self.origin.x + (x as f32 + 0.5) * self.res,
-                    self.origin.y + (y as f32 + 0.5) * self.res,
-                );
+                let c = self.centre(x, y);
                 if !self.free[y * self.nx + x] && c.x >= lo.x && c.x <= hi.x && c.y >= lo.y && c.y <= hi.y {
                     out.push(c);
                 }
@@ -145,9 +155,15 @@ impl FreeColumns {
         out
     }
 
-    /// Whether any column under `obb` has a free voxel.
+    /// Whether any column under `obb` has a free voxel. The columns are those
+    /// [`Self::all_under_obb`] walks, but a column's flag is read before whether its centre
+    /// lies under `obb` is worked out: most columns near a footprint are not free.
     pub(super) fn any_free_under_obb(&self, obb: &Obb2) -> bool {
-        !self.all_under_obb(obb, |_, free, _| !free)
+        let ((x0, x1), (y0, y1)) = self.cells_under(obb);
+        (y0..=y1).any(|y| {
+            let row = &self.free[y * self.nx..(y + 1) * self.nx];
+            (x0..=x1).any(|x| row[x] && obb.contains(&self.centre(x, y)))
+        })
     }
 
     /// Whether every column under `footprint`, except those under `except`, was seen free.
