@@ -1,8 +1,9 @@
 //! Passes over a cloud's points in parallel: fixed chunks, each filtered by a plain loop,
 //! joined in order, so the result is what one sequential filter gives on any number of
-//! threads (and a chunk's loop is as tight as the sequential one).
+//! threads (and a chunk's loop is as tight as the sequential one). A chunk's list is sized
+//! for all of its items at once: growing it copied what it held over and again.
 
-use crate::parallel::{in_pieces, in_pieces_joined};
+use crate::parallel::{concat, in_pieces, pieces};
 
 /// The points one parallel task of a pass takes (a point's test is a few nanoseconds;
 /// handing out a task costs about a microsecond).
@@ -11,7 +12,9 @@ pub const PER_TASK: usize = 8192;
 /// The items of `items` that `keep` passes, in order.
 pub fn filter_items<T: Copy + Send + Sync>(items: &[T], keep: impl Fn(T) -> bool + Sync) -> Vec<T> {
     in_pieces(items.len(), PER_TASK, |r| {
-        items[r].iter().copied().filter(|&t| keep(t)).collect()
+        let mut kept = Vec::with_capacity(r.len());
+        kept.extend(items[r].iter().copied().filter(|&t| keep(t)));
+        kept
     })
 }
 
@@ -21,30 +24,27 @@ pub fn filter_with<T: Copy + Send + Sync, U: Send>(
     items: &[T],
     keep: impl Fn(T) -> Option<U> + Sync,
 ) -> (Vec<T>, Vec<U>) {
-    in_pieces_joined(
-        items.len(),
-        PER_TASK,
-        |r| {
-            let mut kept = (Vec::new(), Vec::new());
-            for &t in &items[r] {
-                if let Some(u) = keep(t) {
-                    kept.0.push(t);
-                    kept.1.push(u);
-                }
+    let (kept, made): (Vec<Vec<T>>, Vec<Vec<U>>) = pieces(items.len(), PER_TASK, |r| {
+        let mut kept = (Vec::with_capacity(r.len()), Vec::with_capacity(r.len()));
+        for &t in &items[r] {
+            if let Some(u) = keep(t) {
+                kept.0.push(t);
+                kept.1.push(u);
             }
-            kept
-        },
-        |joined, (items, made)| {
-            joined.0.extend(items);
-            joined.1.extend(made);
-        },
-    )
+        }
+        kept
+    })
+    .into_iter()
+    .unzip();
+    (concat(kept), concat(made))
 }
 
 /// The indices below `n` that `keep` passes, in order.
 pub fn filter_indices(n: u32, keep: impl Fn(u32) -> bool + Sync) -> Vec<u32> {
     in_pieces(n as usize, PER_TASK, |r| {
-        (r.start as u32..r.end as u32).filter(|&i| keep(i)).collect()
+        let mut kept = Vec::with_capacity(r.len());
+        kept.extend((r.start as u32..r.end as u32).filter(|&i| keep(i)));
+        kept
     })
 }
 

@@ -14,7 +14,7 @@ use super::frame::SupportFrame;
 use super::passes::{PER_TASK, filter_with};
 use super::plane::{FoundPlane, Plane, PlaneTrack, ransac};
 use crate::math::{Point2, Point3, Vector3};
-use crate::parallel::{in_pieces, in_pieces_joined};
+use crate::parallel::{concat, in_pieces, in_pieces_joined, pieces};
 
 /// The support plane, its frame, and the points standing on it.
 #[derive(Debug, Clone, PartialEq)]
@@ -239,32 +239,27 @@ pub fn find_walls(
     // Every wall's points, and the points on none, in one pass over `above`.
     let reach = 2.0 * config.plane.threshold;
     let planes: Vec<Plane> = walls.iter().map(|w| w.plane).collect();
-    let mut split = in_pieces_joined(
-        len,
-        PER_TASK,
-        |r| {
-            let mut split = WallSplit::new(planes.len());
-            for k in r {
-                let i = above[k];
-                let p = &points[i as usize];
-                let mut on_wall = false;
-                for (list, plane) in split.walls.iter_mut().zip(&planes) {
-                    if plane.distance(p).abs() < reach {
-                        list.push(i);
-                        on_wall = true;
-                    }
-                }
-                if !on_wall {
-                    split.standing.push(i);
-                    split.standing_in_support.push(in_support[k]);
+    let split = WallSplit::join(pieces(len, PER_TASK, |r| {
+        let mut split = WallSplit::new(planes.len(), r.len());
+        for k in r {
+            let i = above[k];
+            let p = &points[i as usize];
+            let mut on_wall = false;
+            for (list, plane) in split.walls.iter_mut().zip(&planes) {
+                if plane.distance(p).abs() < reach {
+                    list.push(i);
+                    on_wall = true;
                 }
             }
-            split
-        },
-        WallSplit::append,
-    );
-    support.above = std::mem::take(&mut split.standing);
-    support.above_in_support = std::mem::take(&mut split.standing_in_support);
+            if !on_wall {
+                split.standing.push(i);
+                split.standing_in_support.push(in_support[k]);
+            }
+        }
+        split
+    }));
+    support.above = split.standing;
+    support.above_in_support = split.standing_in_support;
     let walls = walls
         .into_iter()
         .zip(split.walls)
@@ -282,21 +277,33 @@ struct WallSplit {
 }
 
 impl WallSplit {
-    fn new(walls: usize) -> Self {
+    /// Room for every point of a piece of `len` points in every list (growing them copied
+    /// what they held over and again).
+    fn new(walls: usize, len: usize) -> Self {
         Self {
-            walls: vec![Vec::new(); walls],
-            standing: Vec::new(),
-            standing_in_support: Vec::new(),
+            walls: (0..walls).map(|_| Vec::with_capacity(len)).collect(),
+            standing: Vec::with_capacity(len),
+            standing_in_support: Vec::with_capacity(len),
         }
     }
 
-    /// Appends the next piece.
-    fn append(&mut self, next: Self) {
-        for (all, part) in self.walls.iter_mut().zip(next.walls) {
-            all.extend(part);
+    /// The pieces one after the other, in order, each list sized once.
+    fn join(parts: Vec<Self>) -> Self {
+        let walls = parts.first().map_or(0, |p| p.walls.len());
+        let mut each_wall: Vec<Vec<Vec<u32>>> = vec![Vec::with_capacity(parts.len()); walls];
+        let (mut standing, mut standing_in_support) = (Vec::new(), Vec::new());
+        for part in parts {
+            for (lists, list) in each_wall.iter_mut().zip(part.walls) {
+                lists.push(list);
+            }
+            standing.push(part.standing);
+            standing_in_support.push(part.standing_in_support);
         }
-        self.standing.extend(next.standing);
-        self.standing_in_support.extend(next.standing_in_support);
+        Self {
+            walls: each_wall.into_iter().map(concat).collect(),
+            standing: concat(standing),
+            standing_in_support: concat(standing_in_support),
+        }
     }
 }
 
