@@ -142,12 +142,13 @@ impl Layout {
             row_step,
         } = self;
         let mut valid = 0;
+        let step = step.max(1);
         for (k, out) in points.chunks_mut(width.max(1)).enumerate() {
             let start = (first + k) * row_step;
             let Some(bytes) = data.get(start..start + out.len() * step) else {
                 continue; // not reached: the data's length is checked before
             };
-            for (point, out) in bytes.chunks_exact(step.max(1)).zip(out.iter_mut()) {
+            for (point, out) in bytes.chunks_exact(step).zip(out.iter_mut()) {
                 let p = if fast {
                     let f = |o: usize| {
                         let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
@@ -161,15 +162,20 @@ impl Layout {
                     valid += 1;
                     *out = p;
                 }
-                if let (Some(o), Some(colours)) = (colour, colours.as_mut()) {
+            }
+            // The row's colours in a second pass over its bytes (still in cache): a list
+            // extended from an iterator of known length is written without a check an
+            // item, where pushing checked each.
+            if let (Some(o), Some(colours)) = (colour, colours.as_mut()) {
+                colours.extend(bytes.chunks_exact(step).map(|point| {
                     let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
                     let packed = if big {
                         u32::from_be_bytes(b)
                     } else {
                         u32::from_le_bytes(b)
                     };
-                    colours.push([(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]);
-                }
+                    [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]
+                }));
             }
         }
         (valid, colours)
