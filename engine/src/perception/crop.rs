@@ -1,6 +1,6 @@
 //! Step 1: keep the points inside the workspace.
 
-use super::passes::filter_indices;
+use super::passes::positions_of;
 
 use super::cloud::CameraCloud;
 use super::config::Workspace;
@@ -16,8 +16,7 @@ pub fn crop(
     let kept: Vec<u32> = match *workspace {
         Workspace::Auto { max_range } => {
             let r2 = max_range * max_range;
-            filter_indices(cloud.points.len() as u32, |i| {
-                let p = cloud.points[i as usize];
+            positions_of(&cloud.points, |p| {
                 p.x.is_finite() && p.coords.norm_squared() <= r2
             })
         }
@@ -31,13 +30,18 @@ pub fn crop(
             let pose = world_from_camera.copied().unwrap_or_else(Isometry3::identity);
             // The rotation as a matrix, once: a quaternion applied per point costs more.
             let (rotation, translation) = (pose.rotation.to_rotation_matrix(), pose.translation.vector);
-            filter_indices(cloud.points.len() as u32, |i| {
-                let p = cloud.points[i as usize];
+            positions_of(&cloud.points, |p| {
                 if !p.x.is_finite() {
                     return false;
                 }
                 let q = rotation * p + translation;
-                (0..3).all(|k| q[k] >= min[k] && q[k] <= max[k])
+                // The six bounds tested with no branch between them.
+                (q.x >= min.x)
+                    & (q.x <= max.x)
+                    & (q.y >= min.y)
+                    & (q.y <= max.y)
+                    & (q.z >= min.z)
+                    & (q.z <= max.z)
             })
         }
     };

@@ -39,11 +39,17 @@ pub fn filter_with<T: Copy + Send + Sync, U: Send>(
     (concat(kept), concat(made))
 }
 
-/// The indices below `n` that `keep` passes, in order.
-pub fn filter_indices(n: u32, keep: impl Fn(u32) -> bool + Sync) -> Vec<u32> {
-    in_pieces(n as usize, PER_TASK, |r| {
+/// The positions (below `u32::MAX`, as a cloud's are) of the items of `items` that `keep`
+/// passes, in order.
+pub fn positions_of<T: Sync>(items: &[T], keep: impl Fn(&T) -> bool + Sync) -> Vec<u32> {
+    in_pieces(items.len(), PER_TASK, |r| {
         let mut kept = Vec::with_capacity(r.len());
-        kept.extend((r.start as u32..r.end as u32).filter(|&i| keep(i)));
+        let first = r.start;
+        for (k, item) in items[r].iter().enumerate() {
+            if keep(item) {
+                kept.push((first + k) as u32);
+            }
+        }
         kept
     })
 }
@@ -57,11 +63,15 @@ mod tests {
         let n = 3 * PER_TASK as u32 + 17;
         let keep = |i: u32| i % 7 == 3 || i.is_multiple_of(1000);
         let want: Vec<u32> = (0..n).filter(|&i| keep(i)).collect();
-        assert_eq!(filter_indices(n, keep), want);
+        let all: Vec<u32> = (0..n).collect();
+        assert_eq!(positions_of(&all, |&i| keep(i)), want);
         let items: Vec<u32> = (0..n).rev().collect();
         let want: Vec<u32> = items.iter().copied().filter(|&i| keep(i)).collect();
         assert_eq!(filter_items(&items, keep), want);
-        assert_eq!(filter_indices(5, keep), vec![0, 3]);
+        assert_eq!(positions_of(&all[..5], |&i| keep(i)), vec![0, 3]);
+        // Positions, not items: `items` holds n - 1 - k at position k.
+        let at: Vec<u32> = (0..n).filter(|&k| keep(n - 1 - k)).collect();
+        assert_eq!(positions_of(&items, |&i| keep(i)), at);
         assert!(filter_items::<u32>(&[], keep).is_empty());
         let (kept, made) = filter_with(&items, |i| keep(i).then_some(2 * i));
         assert_eq!(kept, want);
