@@ -53,6 +53,13 @@ impl DisjointSets {
         x
     }
 
+    /// Whether `a` and `b` are in one set by their parents alone (one is the other's, or
+    /// they share one): a quick test that may answer `false` for two in one set.
+    fn joined_directly(&self, a: u32, b: u32) -> bool {
+        let (pa, pb) = (self.parent[a as usize], self.parent[b as usize]);
+        pa == pb || pa == b || pb == a
+    }
+
     pub(super) fn union(&mut self, a: u32, b: u32) {
         let (mut a, mut b) = (self.find(a), self.find(b));
         if a == b {
@@ -190,8 +197,12 @@ impl Neighbours<'_> {
                     let q = nv as usize * width + nu as usize;
                     let other = slot[q];
                     if other != u32::MAX {
-                        if (points[q] - a).norm_squared() < t2 && alike(p as usize, q) {
-                            if (start..end).contains(&other) {
+                        let inside = (start..end).contains(&other);
+                        // Two pixels of one set already need no test: joining them again
+                        // would change nothing (most neighbours inside an object).
+                        let joined = inside && sets.joined_directly(k, other - start);
+                        if !joined && (points[q] - a).norm_squared() < t2 && alike(p as usize, q) {
+                            if inside {
                                 sets.union(k, other - start);
                             } else {
                                 across.push((start + k, other));
