@@ -20,6 +20,24 @@ pub fn pieces<T: Send>(len: usize, piece_len: usize, piece: impl Fn(Range<usize>
         .collect()
 }
 
+/// [`pieces`] over the runs of `piece_len` items of `items`, each run handed to `piece`
+/// (with where it starts) to write in place: what it makes of each, in order.
+pub fn pieces_mut<T: Send, R: Send>(
+    items: &mut [T],
+    piece_len: usize,
+    piece: impl Fn(usize, &mut [T]) -> R + Sync,
+) -> Vec<R> {
+    let piece_len = piece_len.max(1);
+    if items.len() <= piece_len || rayon::current_num_threads() == 1 {
+        return vec![piece(0, items)];
+    }
+    items
+        .par_chunks_mut(piece_len)
+        .enumerate()
+        .map(|(k, run)| piece(k * piece_len, run))
+        .collect()
+}
+
 /// What `piece` makes of each run of `piece_len` indices below `len`, joined in order (one
 /// call, on this thread, when there is only one piece).
 pub fn in_pieces<T: Send>(
@@ -111,6 +129,28 @@ mod tests {
                 assert_eq!(joined, want, "{piece_len}");
             }
             assert_eq!(in_pieces_joined(0, 8, split, |_, _| ()), (Vec::new(), Vec::new()));
+        });
+    }
+
+    #[test]
+    fn runs_written_in_place_are_those_of_one_loop() {
+        on_one_and_three_threads(|threads| {
+            for piece_len in [1, 10, 999, 1000, 5000] {
+                let mut items = vec![0usize; 1000];
+                let starts = pieces_mut(&mut items, piece_len, |start, run| {
+                    for (k, item) in run.iter_mut().enumerate() {
+                        *item = start + k;
+                    }
+                    start
+                });
+                assert_eq!(items, (0..1000).collect::<Vec<_>>(), "{piece_len}");
+                let want: Vec<usize> = if threads == 1 {
+                    vec![0]
+                } else {
+                    (0..1000).step_by(piece_len).collect()
+                };
+                assert_eq!(starts, want, "{threads} threads, {piece_len}");
+            }
         });
     }
 

@@ -1,12 +1,11 @@
 //! Decoding a raw cloud (the PointCloud2 layout) into camera-frame points, checking every
 //! size and offset so that bad input is an error, never a panic.
 
-use rayon::prelude::*;
-
 use super::error::PerceptionError;
 use super::passes::PER_TASK;
 use super::raw::{RawCloud, RawField, datatype};
 use crate::math::Point3;
+use crate::parallel::{concat, pieces_mut};
 
 /// Points in the camera frame, one per pixel for an organized cloud; invalid ones NaN.
 #[derive(Debug, Clone, PartialEq)]
@@ -250,35 +249,19 @@ pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<C
     let mut points = vec![nan; total];
     // Pushed, never allocated zeroed: jemalloc (`rummaged`'s allocator) makes a large
     // zeroed block by handing a reused one's pages back to the kernel, so that each page
-    // faults again when written.
-    let (valid, colours) = if rayon::current_num_threads() > 1 {
-        // Pieces of rows in parallel, each writing its points in place; their colours
-        // joined in order.
-        let rows_per_task = (PER_TASK / width.max(1)).max(1);
-        let pieces: Vec<(usize, Option<Vec<[u8; 3]>>)> = points
-            .par_chunks_mut((rows_per_task * width).max(1))
-            .enumerate()
-            .map(|(k, points)| {
-                let piece_colours = colour.map(|_| Vec::with_capacity(points.len()));
-                layout.decode_rows(cloud.data, k * rows_per_task, points, piece_colours)
-            })
-            .collect();
-        let (mut valid, mut colours) = (0, colour.map(|_| Vec::with_capacity(total)));
-        for (n, piece_colours) in pieces {
-            valid += n;
-            if let (Some(all), Some(piece)) = (colours.as_mut(), piece_colours) {
-                all.extend(piece);
-            }
-        }
-        (valid, colours)
-    } else {
-        layout.decode_rows(
-            cloud.data,
-            0,
-            &mut points,
-            colour.map(|_| Vec::with_capacity(total)),
-        )
-    };
+    // faults again when written. Pieces of whole rows, each writing its points in place;
+    // their colours joined in order.
+    let rows_per_task = (PER_TASK / width.max(1)).max(1);
+    let pieces = pieces_mut(&mut points, rows_per_task * width, |start, points| {
+        let piece_colours = colour.map(|_| Vec::with_capacity(points.len()));
+        layout.decode_rows(cloud.data, start / width.max(1), points, piece_colours)
+    });
+    let valid: usize = pieces.iter().map(|(n, _)| n).sum();
+    let colours = pieces
+        .into_iter()
+        .map(|(_, piece_colours)| piece_colours)
+        .collect::<Option<Vec<_>>>()
+        .map(concat);
     if valid == 0 {
         return Err(PerceptionError::NoValidPoints { total });
     }
