@@ -126,6 +126,9 @@ pub struct WorldConfig {
     /// Range of the automatic workspace when an observation gives none, metres (default
     /// 1.5).
     pub max_range: f32,
+    /// Perception looks at every N-th pixel of every N-th row of an organized cloud, 1 to 8
+    /// (default 1: every pixel). The world model integrates every pixel either way.
+    pub pixel_stride: u32,
 }
 
 impl Default for DaemonConfig {
@@ -177,6 +180,7 @@ impl Default for WorldConfig {
             resolution: 0.01,
             margin: 0.01,
             max_range: 1.5,
+            pixel_stride: 1,
         }
     }
 }

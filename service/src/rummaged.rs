@@ -16,6 +16,7 @@ use crate::controller::TaskController;
 use crate::daemon::{Scene, SceneContext, Scenes, ScenesConfig, Stats};
 use crate::store::{SceneStore, StoreError};
 use crate::viz::Viz;
+use rummage_engine::perception::PerceptionConfig;
 use rummage_engine::scene::ObservationLimits;
 
 /// Why the daemon could not start (or stop cleanly).
@@ -91,6 +92,13 @@ pub async fn run_with(
             world.resolution
         )));
     }
+    if !(1..=PerceptionConfig::MAX_PIXEL_STRIDE as u32).contains(&world.pixel_stride) {
+        return Err(DaemonError::Config(format!(
+            "world.pixel_stride {} is not in 1..={}",
+            world.pixel_stride,
+            PerceptionConfig::MAX_PIXEL_STRIDE
+        )));
+    }
     let state_dir = config.state_dir.clone().unwrap_or_else(default_state_dir);
     let store = Arc::new(SceneStore::open(&state_dir)?);
     let mut restored = Vec::new();
@@ -135,6 +143,7 @@ pub async fn run_with(
             margin: world.margin,
             max_range: world.max_range,
             incremental: true,
+            pixel_stride: world.pixel_stride as usize,
         },
         sequence_restart: Duration::from_millis(config.limits.sequence_restart_ms),
         cpu: crate::daemon::Cores::new(std::thread::available_parallelism().map_or(2, |n| n.get()))?,

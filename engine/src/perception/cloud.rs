@@ -1,6 +1,8 @@
 //! Decoding a raw cloud (the PointCloud2 layout) into camera-frame points, checking every
 //! size and offset so that bad input is an error, never a panic.
 
+use std::borrow::Cow;
+
 use super::error::PerceptionError;
 use super::passes::PER_TASK;
 use super::raw::{RawCloud, RawField, datatype};
@@ -33,10 +35,40 @@ impl CameraCloud {
         self.points.len()
     }
 
+    /// Every `stride`-th pixel of every `stride`-th row, the first of each kept (an
+    /// organized cloud of `ceil(width / stride)` x `ceil(height / stride)` points whose
+    /// pixel `(u, v)` is this one's `(stride u, stride v)`); an unorganized cloud, or a
+    /// stride of 1, is borrowed as it is.
+    pub fn strided(&self, stride: usize) -> Cow<'_, CameraCloud> {
+        if !self.is_organized() || stride <= 1 {
+            return Cow::Borrowed(self);
+        }
+        let width = self.width.div_ceil(stride);
+        let height = self.height.div_ceil(stride);
+        let points = strided(&self.points, self.width, stride);
+        let colours = self.colours.as_deref().map(|c| strided(c, self.width, stride));
+        let valid = points.iter().filter(|p| p.x.is_finite()).count();
+        Cow::Owned(CameraCloud {
+            width,
+            height,
+            points,
+            colours,
+            valid,
+        })
+    }
+
     /// Whether the cloud has no points.
     pub fn is_empty(&self) -> bool {
         self.points.is_empty()
     }
+}
+
+/// Every `stride`-th item of every `stride`-th row of `width` items.
+fn strided<T: Copy>(all: &[T], width: usize, stride: usize) -> Vec<T> {
+    all.chunks(width)
+        .step_by(stride)
+        .flat_map(|row| row.iter().step_by(stride).copied())
+        .collect()
 }
 
 fn malformed(message: impl Into<String>) -> PerceptionError {
@@ -116,12 +148,14 @@ struct Layout {
     width: usize,
     step: usize,
     row_step: usize,
+    /// Every `stride`-th point of every `stride`-th row is decoded.
+    stride: usize,
 }
 
 impl Layout {
-    /// The points of the rows from `first` on, written into `points` (NaN left where one
-    /// is not finite), and their colours pushed onto `colours`: how many are finite, and
-    /// the colours.
+    /// The points of the decoded rows from `first` on (the cloud's rows `stride` times
+    /// those), written into `points` (NaN left where one is not finite), and their colours
+    /// pushed onto `colours`: how many are finite, and the colours.
     fn decode_rows(
         self,
         data: &[u8],
@@ -139,15 +173,16 @@ impl Layout {
             width,
             step,
             row_step,
+            stride,
         } = self;
         let mut valid = 0;
         let step = step.max(1);
-        for (k, out) in points.chunks_mut(width.max(1)).enumerate() {
-            let start = (first + k) * row_step;
-            let Some(bytes) = data.get(start..start + out.len() * step) else {
+        for (k, out) in points.chunks_mut(width.div_ceil(stride).max(1)).enumerate() {
+            let start = (first + k) * stride * row_step;
+            let Some(bytes) = data.get(start..start + width * step) else {
                 continue; // not reached: the data's length is checked before
             };
-            for (point, out) in bytes.chunks_exact(step).zip(out.iter_mut()) {
+            for (point, out) in bytes.chunks_exact(step).step_by(stride).zip(out.iter_mut()) {
                 let p = if fast {
                     let f = |o: usize| {
                         let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
@@ -166,7 +201,7 @@ impl Layout {
             // extended from an iterator of known length is written without a check an
             // item, where pushing checked each.
             if let (Some(o), Some(colours)) = (colour, colours.as_mut()) {
-                colours.extend(bytes.chunks_exact(step).map(|point| {
+                colours.extend(bytes.chunks_exact(step).step_by(stride).map(|point| {
                     let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
                     let packed = if big {
                         u32::from_be_bytes(b)
@@ -193,6 +228,18 @@ fn check_fits(cloud: &RawCloud<'_>, field: &RawField<'_>, size: u32) -> Result<(
 
 /// Decodes `cloud`, refusing more than `max_points` points.
 pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<CameraCloud, PerceptionError> {
+    decode_strided(cloud, max_points, 1)
+}
+
+/// Decodes every `stride`-th point of every `stride`-th row of an organized `cloud` (as
+/// [`CameraCloud::strided`] of the whole cloud would keep them); an unorganized cloud
+/// whole. Every size is checked as [`decode`] checks it, and more than `max_points` points
+/// in the whole cloud are refused.
+pub fn decode_strided<'a>(
+    cloud: impl Into<RawCloud<'a>>,
+    max_points: usize,
+    stride: usize,
+) -> Result<CameraCloud, PerceptionError> {
     let cloud = &cloud.into();
     let (width, height) = (cloud.width as usize, cloud.height as usize);
     let total = width
@@ -244,9 +291,11 @@ pub fn decode<'a>(cloud: impl Into<RawCloud<'a>>, max_points: usize) -> Result<C
         width,
         step,
         row_step: cloud.row_step as usize,
+        stride: if height > 1 { stride.max(1) } else { 1 },
     };
+    let (width, height) = (width.div_ceil(layout.stride), height.div_ceil(layout.stride));
     let nan = Point3::new(f32::NAN, f32::NAN, f32::NAN);
-    let mut points = vec![nan; total];
+    let mut points = vec![nan; width * height];
     // Pushed, never allocated zeroed: jemalloc (`rummaged`'s allocator) makes a large
     // zeroed block by handing a reused one's pages back to the kernel, so that each page
     // faults again when written. Pieces of whole rows, each writing its points in place;

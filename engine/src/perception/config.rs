@@ -75,6 +75,11 @@ pub struct PerceptionConfig {
     pub max_cluster_points: usize,
     /// Pixel radius searched for neighbours in an organized cloud.
     pub pixel_radius: usize,
+    /// An organized cloud is perceived on every `pixel_stride`-th pixel of every
+    /// `pixel_stride`-th row (1, the default: every pixel). The counts above and the pixel
+    /// radius are at the camera's full resolution: perception scales them to the pixels it
+    /// looks at ([`PerceptionConfig::at_stride`]). An unorganized cloud is perceived whole.
+    pub pixel_stride: usize,
     /// Neighbouring pixels whose colours differ by more than this (sum over the channels,
     /// 0-765) are not joined; `None`: colour is not looked at.
     pub colour_break: Option<u16>,
@@ -124,6 +129,7 @@ impl Default for PerceptionConfig {
             min_cluster_points: 500,
             max_cluster_points: 1_000_000,
             pixel_radius: 2,
+            pixel_stride: 1,
             colour_break: Some(300),
             min_seen_depth: 0.04,
             default_depth: 0.08,
@@ -132,5 +138,34 @@ impl Default for PerceptionConfig {
             max_grasp_height: 0.35,
             path_margin: 0.02,
         }
+    }
+}
+
+impl PerceptionConfig {
+    /// Largest [`PerceptionConfig::pixel_stride`]: every 64th pixel of a Kinect's row is
+    /// 10 to a row.
+    pub const MAX_PIXEL_STRIDE: usize = 8;
+
+    /// This configuration for the strided pixels of an organized cloud: the point counts
+    /// divided by the stride squared (a surface shows that many fewer pixels), the pixel
+    /// radius by the stride (each at least 1), and a stride of 1 (the pixels are already
+    /// strided). A stride of 1 leaves it as it is.
+    pub fn at_stride(&self) -> PerceptionConfig {
+        let stride = self.pixel_stride.clamp(1, Self::MAX_PIXEL_STRIDE);
+        if stride == 1 {
+            return self.clone();
+        }
+        let area = stride * stride;
+        let fewer = |n: usize| (n / area).max(1);
+        let mut config = PerceptionConfig {
+            wall_min_points: fewer(self.wall_min_points),
+            min_cluster_points: fewer(self.min_cluster_points),
+            max_cluster_points: fewer(self.max_cluster_points),
+            pixel_radius: (self.pixel_radius / stride).max(1),
+            pixel_stride: 1,
+            ..self.clone()
+        };
+        config.plane.min_inliers = fewer(self.plane.min_inliers);
+        config
     }
 }

@@ -18,7 +18,7 @@ mod raw;
 mod support;
 mod voxel;
 
-pub use cloud::{CameraCloud, decode};
+pub use cloud::{CameraCloud, decode, decode_strided};
 pub use colours::{COLOUR_BINS, COLOUR_LEVELS, ColourHistogram};
 pub use config::{PerceptionConfig, PlaneConfig, Workspace};
 pub use crop::crop;

@@ -18,7 +18,7 @@ pub struct ObjectBox {
     pub size: Vector3,
     /// Rotation of the first axis about the support normal, from support x, radians.
     pub yaw: f32,
-    /// Points of the cluster.
+    /// Points of the cluster, of the pixels perceived ([`super::PerceptionConfig::pixel_stride`]).
     pub points: usize,
     /// Mean colour of its points, when the cloud has colour.
     pub colour: Option<[u8; 3]>,

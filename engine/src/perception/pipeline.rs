@@ -1,11 +1,12 @@
 //! The whole of perception, stage by stage and timed: cloud → workspace → support frame →
 //! object points → voxels → clusters → boxes and their relations.
 
+use std::borrow::Cow;
 use std::time::{Duration, Instant};
 
 use rayon::prelude::*;
 
-use super::cloud::{CameraCloud, decode};
+use super::cloud::{CameraCloud, decode_strided};
 use super::cluster::{cluster_organized, cluster_voxels, contacts, pixel_slots};
 use super::config::PerceptionConfig;
 use super::crop::crop;
@@ -48,13 +49,13 @@ pub struct StageTimings {
 pub struct Perception {
     /// Points in the cloud.
     pub total_points: usize,
-    /// Finite points.
+    /// Finite points, of the pixels perceived ([`PerceptionConfig::pixel_stride`]).
     pub valid_points: usize,
-    /// Finite points inside the workspace.
+    /// Finite points inside the workspace, of the pixels perceived.
     pub workspace_points: usize,
     /// The support plane, in the camera frame.
     pub support: Plane,
-    /// Its inliers.
+    /// Its inliers, of the pixels perceived.
     pub support_inliers: usize,
     /// The support frame.
     pub frame: SupportFrame,
@@ -78,8 +79,16 @@ pub fn perceive<'a>(
     config: &PerceptionConfig,
 ) -> Result<Perception, PerceptionError> {
     let started = Instant::now();
-    let decoded = decode(cloud, config.max_points)?;
-    let mut result = perceive_decoded(&decoded, config)?;
+    let cloud: RawCloud<'a> = cloud.into();
+    // An organized cloud's strided pixels are all that is decoded.
+    let stride = if cloud.height > 1 {
+        config.pixel_stride.clamp(1, PerceptionConfig::MAX_PIXEL_STRIDE)
+    } else {
+        1
+    };
+    let total_points = cloud.width as usize * cloud.height as usize;
+    let decoded = decode_strided(cloud, config.max_points, stride)?;
+    let mut result = support_of(Cow::Borrowed(&decoded), config, stride, total_points, None)?.finish();
     let decode_time = started.elapsed() - result.timings.total;
     result.timings.crop += decode_time;
     result.timings.total += decode_time;
@@ -121,8 +130,26 @@ pub fn perceive_support<'a>(
     config: &'a PerceptionConfig,
     last: Option<&'a PlaneTracks>,
 ) -> Result<Supported<'a>, PerceptionError> {
+    let stride = pixel_stride(cloud, config);
+    support_of(cloud.strided(stride), config, stride, cloud.len(), last)
+}
+
+/// [`perceive_support`] of the pixels `cloud` kept at `stride` (of a cloud of
+/// `total_points`), with `config` at full resolution.
+fn support_of<'a>(
+    cloud: Cow<'a, CameraCloud>,
+    config: &'a PerceptionConfig,
+    stride: usize,
+    total_points: usize,
+    last: Option<&'a PlaneTracks>,
+) -> Result<Supported<'a>, PerceptionError> {
     let started = Instant::now();
-    let cropped = crop(cloud, &config.workspace, config.world_from_camera.as_ref())?;
+    let config = if stride > 1 {
+        Cow::Owned(config.at_stride())
+    } else {
+        Cow::Borrowed(config)
+    };
+    let cropped = crop(&cloud, &config.workspace, config.world_from_camera.as_ref())?;
     let t_crop = started.elapsed();
 
     let t1 = Instant::now();
@@ -137,13 +164,15 @@ pub fn perceive_support<'a>(
     let support = find_support(
         &points,
         &all,
-        &up_in_camera(config),
-        config,
+        &up_in_camera(&config),
+        &config,
         last.map(|l| &l.support),
     )?;
     Ok(Supported {
         cloud,
         config,
+        stride,
+        total_points,
         last,
         cropped,
         points,
@@ -154,10 +183,26 @@ pub fn perceive_support<'a>(
     })
 }
 
+/// The stride perception looks at `cloud`'s pixels with: `config`'s for an organized cloud
+/// (within 1 and [`PerceptionConfig::MAX_PIXEL_STRIDE`]), 1 for an unorganized one.
+fn pixel_stride(cloud: &CameraCloud, config: &PerceptionConfig) -> usize {
+    if cloud.is_organized() {
+        config.pixel_stride.clamp(1, PerceptionConfig::MAX_PIXEL_STRIDE)
+    } else {
+        1
+    }
+}
+
 /// A cloud perceived up to its support ([`perceive_support`]).
 pub struct Supported<'a> {
-    cloud: &'a CameraCloud,
-    config: &'a PerceptionConfig,
+    /// The pixels perceived: the cloud's, or every `stride`-th of them.
+    cloud: Cow<'a, CameraCloud>,
+    /// The configuration for those pixels ([`PerceptionConfig::at_stride`]).
+    config: Cow<'a, PerceptionConfig>,
+    /// The pixel stride.
+    stride: usize,
+    /// The whole cloud's points.
+    total_points: usize,
     last: Option<&'a PlaneTracks>,
     /// The workspace's pixels.
     cropped: Vec<u32>,
@@ -189,6 +234,8 @@ impl Supported<'_> {
         let Self {
             cloud,
             config,
+            stride,
+            total_points,
             last,
             cropped,
             points,
@@ -197,6 +244,7 @@ impl Supported<'_> {
             t_crop,
             t_support,
         } = self;
+        let (cloud, config) = (&*cloud, &*config);
         let t1 = Instant::now();
         let (frame, extent) = (support.frame, support.extent);
         // Walls are tracked only on a tracked support (the frame they were found in).
@@ -214,9 +262,10 @@ impl Supported<'_> {
 
         let t2 = Instant::now();
         // Pixels of an organized cloud are millimetres apart, a voxel is a centimetre: every
-        // other object point fills the same voxels (clustering still sees them all).
-        let stride = if cloud.is_organized() { 2 } else { 1 };
-        let object_points: Vec<Point3> = above_in_support.iter().step_by(stride).copied().collect();
+        // other object point fills the same voxels (clustering still sees them all), unless
+        // the pixels are strided already.
+        let every = if cloud.is_organized() && stride == 1 { 2 } else { 1 };
+        let object_points: Vec<Point3> = above_in_support.iter().step_by(every).copied().collect();
         let grid = voxel_grid(&object_points, config.voxel);
         let t_downsample = t2.elapsed();
 
@@ -253,7 +302,7 @@ impl Supported<'_> {
         for (k, &label) in labels.iter().enumerate() {
             members[label as usize].push(k as u32);
         }
-        let mut shape = |m: &[u32]| shape_of(m, &grid, stride, &above, &cropped, cloud, &mut seen);
+        let mut shape = |m: &[u32]| shape_of(m, &grid, every, &above, &cropped, cloud, &mut seen);
         let fitted = |s: ClusterShape| fit_box(&s, config).map(|o| (s, o));
         // The clusters of an object's size that make a box, with their boxes.
         let mut fits: Vec<Option<(ClusterShape, ObjectBox)>> = members
@@ -276,7 +325,7 @@ impl Supported<'_> {
                 &slot,
                 &labels,
                 &kept,
-                OCCLUSION_REACH,
+                (OCCLUSION_REACH / stride).max(1),
                 config.cluster_tolerance,
             )
         });
@@ -325,7 +374,7 @@ impl Supported<'_> {
             let mut pairs: Vec<(u32, u32)> = c
                 .steps
                 .into_iter()
-                .filter(|&(_, _, n)| n >= MIN_OCCLUSION_PIXELS)
+                .filter(|&(_, _, n)| n >= (MIN_OCCLUSION_PIXELS / stride as u32).max(1))
                 .filter_map(|(front, back, _)| Some((id_of(front)?, id_of(back)?)))
                 .filter(|(front, back)| front != back)
                 .collect();
@@ -344,7 +393,7 @@ impl Supported<'_> {
         let t_boxes = t4.elapsed();
 
         Perception {
-            total_points: cloud.len(),
+            total_points,
             valid_points: cloud.valid,
             workspace_points: cropped.len(),
             support: support.found.plane,

@@ -52,10 +52,15 @@ pub struct ObservationLimits {
     /// of the camera's last cloud where they still hold (true); false: every cloud in full,
     /// its planes searched by RANSAC.
     pub incremental: bool,
+    /// Perception looks at every `pixel_stride`-th pixel of an organized cloud's every
+    /// `pixel_stride`-th row ([`crate::perception::PerceptionConfig::pixel_stride`]; 1:
+    /// every pixel). The world model integrates every pixel either way.
+    pub pixel_stride: usize,
 }
 
 impl Default for ObservationLimits {
-    /// 5 million points, 1 cm voxels, a 1 cm margin, 1.5 m of range, incremental.
+    /// 5 million points, 1 cm voxels, a 1 cm margin, 1.5 m of range, incremental, every
+    /// pixel perceived.
     fn default() -> Self {
         Self {
             max_points: 5_000_000,
@@ -63,6 +68,7 @@ impl Default for ObservationLimits {
             margin: 0.01,
             max_range: 1.5,
             incremental: true,
+            pixel_stride: 1,
         }
     }
 }

@@ -224,6 +224,7 @@ impl Scene {
                 max_range: limits.max_range,
             }),
             world_from_camera: obs.world_from_camera,
+            pixel_stride: limits.pixel_stride,
             ..PerceptionConfig::default()
         };
         let perceive_started = Instant::now();

@@ -140,6 +140,10 @@ pub struct PlanOfflineArgs {
     /// Voxel edge of the world model, metres.
     #[arg(long, default_value_t = 0.01)]
     pub resolution: f32,
+    /// Perceive every N-th pixel of every N-th row of the camera image (1: every pixel;
+    /// the world model integrates every pixel either way).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub pixel_stride: u32,
     /// Run N times and report the median time of each stage.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub repeat: u32,
@@ -318,9 +322,13 @@ pub struct PerceiveArgs {
     /// Fewest points in an object.
     #[arg(long, default_value_t = 500)]
     pub min_cluster_points: usize,
-    /// Pixel radius searched for neighbours in an organized cloud.
+    /// Pixel radius searched for neighbours in an organized cloud (at full resolution).
     #[arg(long, default_value_t = 2)]
     pub pixel_radius: usize,
+    /// Perceive every N-th pixel of every N-th row of the camera image (1: every pixel).
+    /// The point counts and the pixel radius keep their meaning at full resolution.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub pixel_stride: u32,
     /// Voxel edge of the downsampled object points, metres.
     #[arg(long, default_value_t = 0.01)]
     pub voxel: f32,

@@ -213,6 +213,10 @@ pub struct SimStudyArgs {
     /// refining the last cloud's (to compare the two; the daemon does both incrementally).
     #[arg(long)]
     pub full_integration: bool,
+    /// Perceive every N-th pixel of every N-th row of the camera image (1: every pixel;
+    /// the world model integrates every pixel either way).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub pixel_stride: u32,
 }
 
 #[cfg(test)]

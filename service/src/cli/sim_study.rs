@@ -46,7 +46,9 @@ fn backend(planner: SimPlanner, args: &SimStudyArgs) -> InProcessPlanner {
         SimPlanner::Oracle => InProcessPlanner::oracle(ORACLE_HORIZON),
         _ => InProcessPlanner::new(strategy(planner, args)),
     };
-    backend.with_incremental_integration(!args.full_integration)
+    backend
+        .with_incremental_integration(!args.full_integration)
+        .with_pixel_stride(args.pixel_stride as usize)
 }
 
 /// `ends` against the oracle's runs of the same scenes.

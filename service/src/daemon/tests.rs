@@ -327,6 +327,7 @@ pub(crate) mod engine_panic {
                 margin: 0.01,
                 max_range: 1.5,
                 incremental: true,
+                pixel_stride: 1,
             },
             sequence_restart: Duration::from_secs(5),
             cpu: crate::daemon::Cores::new(2).expect("two engine threads"),
@@ -908,13 +909,32 @@ fn issue_15_the_daemons_default_limits_are_the_engines() {
             config.limits.max_points,
             config.world.resolution,
             config.world.margin,
-            config.world.max_range
+            config.world.max_range,
+            config.world.pixel_stride as usize
         ),
         (
             engine.max_points,
             engine.resolution,
             engine.margin,
-            engine.max_range
+            engine.max_range,
+            engine.pixel_stride
         )
     );
+}
+
+/// A pixel stride outside 1..=8 is a configuration error, before any state is opened.
+#[tokio::test(flavor = "current_thread")]
+async fn issue_19_a_pixel_stride_out_of_range_is_refused_as_configuration() {
+    for stride in [0, 9] {
+        let mut config = rummage_schemas::config::DaemonConfig::default();
+        config.world.pixel_stride = stride;
+        config.state_dir = Some(std::path::PathBuf::from("/nonexistent/rummage-never-opened"));
+        let refused = crate::rummaged::run(config, tokio_util::sync::CancellationToken::new()).await;
+        match refused {
+            Err(crate::rummaged::DaemonError::Config(why)) => {
+                assert!(why.contains("world.pixel_stride"), "{why}")
+            }
+            other => panic!("stride {stride}: {other:?}"),
+        }
+    }
 }

@@ -53,6 +53,12 @@ impl InProcessPlanner {
         self
     }
 
+    /// Perception on every `stride`-th pixel of every `stride`-th row (1: every pixel).
+    pub fn with_pixel_stride(mut self, stride: usize) -> Self {
+        self.limits.pixel_stride = stride;
+        self
+    }
+
     /// The studies' oracle, a yardstick: it knows where the target is, and plans the
     /// fewest moves that bring that pose into view (its one target sample is the truth: one
     /// move if one does it, else the shortest chain the search finds up to `cap`, else the

@@ -3,3 +3,4 @@
 mod colour;
 mod parts;
 mod pipeline;
+mod stride;

@@ -6,13 +6,24 @@ use crate::math::{Isometry3, Point3};
 use crate::perception::{ObjectBox, PerceptionConfig, perceive};
 use crate::testing::scene::{Solid, block, board, camera, render};
 
-const GREY_BLUE: [u8; 3] = [60, 90, 180];
+pub(super) const GREY_BLUE: [u8; 3] = [60, 90, 180];
 
 /// The objects perception finds in `scene` seen from `pose`, with the colour test on or off.
 fn objects_from(pose: Isometry3, scene: &[Solid], colour: bool) -> Vec<ObjectBox> {
+    objects_at_stride(pose, scene, colour, 1)
+}
+
+/// [`objects_from`] on every `stride`-th pixel of every `stride`-th row.
+pub(super) fn objects_at_stride(
+    pose: Isometry3,
+    scene: &[Solid],
+    colour: bool,
+    stride: usize,
+) -> Vec<ObjectBox> {
     let cloud = render(scene, &pose, 640, 480, true, 11);
     let config = PerceptionConfig {
         world_from_camera: Some(pose),
+        pixel_stride: stride,
         colour_break: if colour {
             PerceptionConfig::default().colour_break
         } else {
@@ -25,20 +36,28 @@ fn objects_from(pose: Isometry3, scene: &[Solid], colour: bool) -> Vec<ObjectBox
 
 /// The objects perception finds in `scene`, with the colour test on or off.
 fn objects(scene: &[Solid], colour: bool) -> Vec<ObjectBox> {
-    // Left of the objects and above them: a far part's front face is seen beside the near
-    // part's, the near part's right side is not.
-    objects_from(camera(Point3::new(-0.12, -0.3, 0.42), 32.0, 0.0), scene, colour)
+    objects_from(above_left(), scene, colour)
+}
+
+/// Left of the objects and above them: a far part's front face is seen beside the near
+/// part's, the near part's right side is not.
+pub(super) fn above_left() -> Isometry3 {
+    camera(Point3::new(-0.12, -0.3, 0.42), 32.0, 0.0)
+}
+
+/// A box 3.5 cm behind another and to its right, same colour.
+pub(super) fn two_boxes_3_5_cm_apart() -> [Solid; 3] {
+    [
+        board(1.0, 0.8),
+        block(-0.03, 0.33, 0.06, 0.06, 0.18, GREY_BLUE),
+        block(0.02, 0.36 + 0.035 + 0.04, 0.04, 0.08, 0.12, GREY_BLUE),
+    ]
 }
 
 #[test]
 fn issue_19_two_boxes_3_5_cm_apart_stay_two() {
-    // A box 3.5 cm behind another and to its right, same colour, seen beside it across a
-    // depth step: two objects.
-    let scene = [
-        board(1.0, 0.8),
-        block(-0.03, 0.33, 0.06, 0.06, 0.18, GREY_BLUE),
-        block(0.02, 0.36 + 0.035 + 0.04, 0.04, 0.08, 0.12, GREY_BLUE),
-    ];
+    // Seen beside each other across a depth step: two objects.
+    let scene = two_boxes_3_5_cm_apart();
     for colour in [true, false] {
         let found = objects(&scene, colour);
         assert_eq!(found.len(), 2, "colour test {colour}: {found:#?}");
@@ -82,13 +101,18 @@ fn issue_19_a_box_seen_only_above_a_nearer_one_standing_against_it_stays_its_own
 /// The objects perception finds in `scene` seen from a camera at the height of the objects'
 /// middles (a shelf's camera), left of them, looking slightly down.
 fn objects_at_shelf_height(scene: &[Solid]) -> Vec<ObjectBox> {
-    objects_from(camera(Point3::new(-0.12, -0.3, 0.12), 10.0, 0.0), scene, true)
+    objects_from(shelf_height(), scene, true)
+}
+
+/// A camera at the height of the objects' middles, left of them, looking slightly down.
+pub(super) fn shelf_height() -> Isometry3 {
+    camera(Point3::new(-0.12, -0.3, 0.12), 10.0, 0.0)
 }
 
 /// A low grey-blue front and a tall back of colour `back` standing against it: the camera at
 /// shelf height, below the front's top, sees the back above it, 10 cm further, and not the
 /// back's foot.
-fn low_front_tall_back(back: [u8; 3]) -> [Solid; 3] {
+pub(super) fn low_front_tall_back(back: [u8; 3]) -> [Solid; 3] {
     [
         board(1.0, 0.8),
         block(0.0, 0.31, 0.08, 0.10, 0.16, GREY_BLUE),

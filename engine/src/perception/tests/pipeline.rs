@@ -46,7 +46,7 @@ fn support_planes_at_several_tilts_with_noise() {
 }
 
 /// A shelf board 0.8 x 0.4 m with a back wall 0.8 x 0.5 m and side walls, two blocks on it.
-fn shelf_with_walls() -> [Solid; 6] {
+pub(super) fn shelf_with_walls() -> [Solid; 6] {
     [
         board(0.8, 0.4),
         Solid {
