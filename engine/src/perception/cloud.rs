@@ -164,16 +164,11 @@ impl Layout {
         mut colours: Option<Vec<[u8; 3]>>,
     ) -> (usize, Option<Vec<[u8; 3]>>) {
         let Self {
-            fast,
-            big,
-            x,
-            y,
-            z,
-            colour,
             width,
             step,
             row_step,
             stride,
+            ..
         } = self;
         let mut valid = 0;
         let step = step.max(1);
@@ -182,37 +177,60 @@ impl Layout {
             let Some(bytes) = data.get(start..start + width * step) else {
                 continue; // not reached: the data's length is checked before
             };
-            for (point, out) in bytes.chunks_exact(step).step_by(stride).zip(out.iter_mut()) {
-                let p = if fast {
-                    let f = |o: usize| {
-                        let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
-                        f32::from_le_bytes(bytes)
-                    };
-                    Point3::new(f(x.offset), f(y.offset), f(z.offset))
-                } else {
-                    Point3::new(x.read(point, big), y.read(point, big), z.read(point, big))
-                };
-                if p.x.is_finite() && p.y.is_finite() && p.z.is_finite() {
-                    valid += 1;
-                    *out = p;
-                }
-            }
-            // The row's colours in a second pass over its bytes (still in cache): a list
-            // extended from an iterator of known length is written without a check an
-            // item, where pushing checked each.
-            if let (Some(o), Some(colours)) = (colour, colours.as_mut()) {
-                colours.extend(bytes.chunks_exact(step).step_by(stride).map(|point| {
-                    let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
-                    let packed = if big {
-                        u32::from_be_bytes(b)
-                    } else {
-                        u32::from_le_bytes(b)
-                    };
-                    [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]
-                }));
-            }
+            // Every point of the row in its own loop: a step of one would cost the
+            // strided loop's count an item.
+            let row = bytes.chunks_exact(step);
+            valid += if stride == 1 {
+                self.decode_row(row, out, colours.as_mut())
+            } else {
+                self.decode_row(row.step_by(stride), out, colours.as_mut())
+            };
         }
         (valid, colours)
+    }
+
+    /// One row's `points` (each a point's bytes) into `out`, and their colours pushed onto
+    /// `colours`: how many are finite.
+    fn decode_row<'b>(
+        &self,
+        points: impl ExactSizeIterator<Item = &'b [u8]> + Clone,
+        out: &mut [Point3],
+        colours: Option<&mut Vec<[u8; 3]>>,
+    ) -> usize {
+        let Self {
+            fast, big, x, y, z, ..
+        } = *self;
+        let mut valid = 0;
+        for (point, out) in points.clone().zip(out.iter_mut()) {
+            let p = if fast {
+                let f = |o: usize| {
+                    let bytes: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0xFF; 4]);
+                    f32::from_le_bytes(bytes)
+                };
+                Point3::new(f(x.offset), f(y.offset), f(z.offset))
+            } else {
+                Point3::new(x.read(point, big), y.read(point, big), z.read(point, big))
+            };
+            if p.x.is_finite() && p.y.is_finite() && p.z.is_finite() {
+                valid += 1;
+                *out = p;
+            }
+        }
+        // The row's colours in a second pass over its bytes (still in cache): a list
+        // extended from an iterator of known length is written without a check an item,
+        // where pushing checked each.
+        if let (Some(o), Some(colours)) = (self.colour, colours) {
+            colours.extend(points.map(|point| {
+                let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
+                let packed = if big {
+                    u32::from_be_bytes(b)
+                } else {
+                    u32::from_le_bytes(b)
+                };
+                [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]
+            }));
+        }
+        valid
     }
 }
 
