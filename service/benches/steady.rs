@@ -114,6 +114,7 @@ impl<'f> Iterations<'f> {
         frames: &'f [ObservationPut],
         strategy: PlanStrategy,
         incremental: bool,
+        pixel_stride: usize,
     ) -> Self {
         let mut request = PlanRequest::for_target(spec.target_size.into());
         request.target.colour = Some(spec.target_colour);
@@ -121,6 +122,7 @@ impl<'f> Iterations<'f> {
         request.max_horizon = 1;
         let limits = ObservationLimits {
             incremental,
+            pixel_stride,
             ..ObservationLimits::default()
         };
         let mut iterations = Self {
@@ -170,13 +172,15 @@ fn steady(c: &mut Criterion) {
     let pool = pool(1);
     let mut group = c.benchmark_group("steady_state_iteration_5_objects");
     group.sample_size(20);
-    for (name, strategy, incremental) in [
-        ("H = 1, by tiles", PlanStrategy::Adaptive, true),
-        ("H = 1, in full", PlanStrategy::Adaptive, false),
-        ("belief, by tiles", PlanStrategy::Belief, true),
+    // The last: perception on every other pixel of every other row (off by default).
+    for (name, strategy, incremental, stride) in [
+        ("H = 1, by tiles", PlanStrategy::Adaptive, true, 1),
+        ("H = 1, in full", PlanStrategy::Adaptive, false, 1),
+        ("belief, by tiles", PlanStrategy::Belief, true, 1),
+        ("H = 1, by tiles, pixel stride 2", PlanStrategy::Adaptive, true, 2),
     ] {
         let mut stages = Stages::default();
-        let mut iterations = pool.install(|| Iterations::new(&spec, &frames, strategy, incremental));
+        let mut iterations = pool.install(|| Iterations::new(&spec, &frames, strategy, incremental, stride));
         group.bench_function(name, |b| b.iter(|| pool.install(|| iterations.next(&mut stages))));
         stages.report(name);
     }
@@ -213,7 +217,8 @@ fn threads(c: &mut Criterion) {
         let pool = pool(n);
         let name = format!("H = 1, by tiles, {n} thread{}", if n == 1 { "" } else { "s" });
         let mut stages = Stages::default();
-        let mut iterations = pool.install(|| Iterations::new(&spec, &frames, PlanStrategy::Adaptive, true));
+        let mut iterations =
+            pool.install(|| Iterations::new(&spec, &frames, PlanStrategy::Adaptive, true, 1));
         group.bench_function(&name, |b| {
             b.iter(|| pool.install(|| iterations.next(&mut stages)))
         });

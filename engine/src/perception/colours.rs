@@ -60,6 +60,18 @@ impl ColourHistogram {
         (mean, Self { bins })
     }
 
+    /// Each bin's count times `factor` (saturating): the histogram of points each standing
+    /// for `factor` pixels.
+    pub fn scaled(&self, factor: u32) -> Self {
+        Self {
+            bins: self
+                .bins
+                .iter()
+                .map(|&(b, n)| (b, n.saturating_mul(factor)))
+                .collect(),
+        }
+    }
+
     /// Points counted.
     pub fn total(&self) -> u32 {
         self.bins.iter().map(|b| b.1).sum()

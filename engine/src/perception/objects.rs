@@ -18,7 +18,9 @@ pub struct ObjectBox {
     pub size: Vector3,
     /// Rotation of the first axis about the support normal, from support x, radians.
     pub yaw: f32,
-    /// Points of the cluster, of the pixels perceived ([`super::PerceptionConfig::pixel_stride`]).
+    /// Points of the cluster, at the camera's full resolution: when perception looks at
+    /// every N-th pixel of every N-th row ([`super::PerceptionConfig::pixel_stride`]), each
+    /// pixel it saw counts N squared.
     pub points: usize,
     /// Mean colour of its points, when the cloud has colour.
     pub colour: Option<[u8; 3]>,

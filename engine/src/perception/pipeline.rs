@@ -81,11 +81,7 @@ pub fn perceive<'a>(
     let started = Instant::now();
     let cloud: RawCloud<'a> = cloud.into();
     // An organized cloud's strided pixels are all that is decoded.
-    let stride = if cloud.height > 1 {
-        config.pixel_stride.clamp(1, PerceptionConfig::MAX_PIXEL_STRIDE)
-    } else {
-        1
-    };
+    let stride = pixel_stride(cloud.height > 1, config);
     let total_points = cloud.width as usize * cloud.height as usize;
     let decoded = decode_strided(cloud, config.max_points, stride)?;
     let mut result = support_of(Cow::Borrowed(&decoded), config, stride, total_points, None)?.finish();
@@ -130,7 +126,7 @@ pub fn perceive_support<'a>(
     config: &'a PerceptionConfig,
     last: Option<&'a PlaneTracks>,
 ) -> Result<Supported<'a>, PerceptionError> {
-    let stride = pixel_stride(cloud, config);
+    let stride = pixel_stride(cloud.is_organized(), config);
     support_of(cloud.strided(stride), config, stride, cloud.len(), last)
 }
 
@@ -183,10 +179,10 @@ fn support_of<'a>(
     })
 }
 
-/// The stride perception looks at `cloud`'s pixels with: `config`'s for an organized cloud
+/// The stride perception looks at a cloud's pixels with: `config`'s for an organized cloud
 /// (within 1 and [`PerceptionConfig::MAX_PIXEL_STRIDE`]), 1 for an unorganized one.
-fn pixel_stride(cloud: &CameraCloud, config: &PerceptionConfig) -> usize {
-    if cloud.is_organized() {
+fn pixel_stride(organized: bool, config: &PerceptionConfig) -> usize {
+    if organized {
         config.pixel_stride.clamp(1, PerceptionConfig::MAX_PIXEL_STRIDE)
     } else {
         1
@@ -390,6 +386,15 @@ impl Supported<'_> {
             config,
             seen_occlusion.as_deref(),
         );
+        // Strided, each pixel perceived stands for stride squared of the camera's: the
+        // objects' counts are the camera's, as every later threshold expects.
+        if stride > 1 {
+            let area = (stride * stride) as u32;
+            for o in &mut objects {
+                o.points = o.points.saturating_mul(area as usize);
+                o.colours = o.colours.scaled(area);
+            }
+        }
         let t_boxes = t4.elapsed();
 
         Perception {

@@ -28,6 +28,10 @@ fn assert_alike(full: &[ObjectBox], strided: &[ObjectBox]) {
     for (a, b) in full.iter().zip(strided) {
         assert!((a.center - b.center).norm() < 0.01, "{a:?}\n{b:?}");
         assert!((a.size - b.size).abs().max() < 0.015, "{a:?}\n{b:?}");
+        // Counted at the camera's resolution: each pixel seen stands for four.
+        let ratio = b.points as f64 / a.points as f64;
+        assert!((0.9..1.1).contains(&ratio), "{ratio}: {a:?}\n{b:?}");
+        assert_eq!(b.points as u32, b.colours.total(), "{b:?}");
         assert_eq!(
             (&a.occluded_by, a.graspable, a.movable, a.depth_extended),
             (&b.occluded_by, b.graspable, b.movable, b.depth_extended),
