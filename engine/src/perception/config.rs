@@ -142,8 +142,8 @@ impl Default for PerceptionConfig {
 }
 
 impl PerceptionConfig {
-    /// Largest [`PerceptionConfig::pixel_stride`]: every 64th pixel of a Kinect's row is
-    /// 10 to a row.
+    /// Largest [`PerceptionConfig::pixel_stride`]: every 8th pixel of every 8th row leaves
+    /// a Kinect's 640 x 480 image 80 x 60 pixels.
     pub const MAX_PIXEL_STRIDE: usize = 8;
 
     /// This configuration for the strided pixels of an organized cloud: the point counts

@@ -314,7 +314,7 @@ impl Supported<'_> {
         // object seen apart.
         let contacts = cloud.is_organized().then(|| {
             let kept: Vec<bool> = fits.iter().map(Option::is_some).collect();
-            contacts(
+            let mut c = contacts(
                 &cloud.points,
                 cloud.width,
                 &pixels,
@@ -323,7 +323,15 @@ impl Supported<'_> {
                 &kept,
                 (OCCLUSION_REACH / stride).max(1),
                 config.cluster_tolerance,
-            )
+            );
+            // Strided, a boundary pixel stands for `stride` of the camera's: the counts
+            // are the camera's, as the joins' and the occlusion's thresholds expect.
+            if stride > 1 {
+                for (_, _, n) in c.steps.iter_mut().chain(c.level.iter_mut()) {
+                    *n = n.saturating_mul(stride as u32);
+                }
+            }
+            c
         });
         let group: Vec<u32> = match &contacts {
             Some(c) => {
@@ -370,7 +378,7 @@ impl Supported<'_> {
             let mut pairs: Vec<(u32, u32)> = c
                 .steps
                 .into_iter()
-                .filter(|&(_, _, n)| n >= (MIN_OCCLUSION_PIXELS / stride as u32).max(1))
+                .filter(|&(_, _, n)| n >= MIN_OCCLUSION_PIXELS)
                 .filter_map(|(front, back, _)| Some((id_of(front)?, id_of(back)?)))
                 .filter(|(front, back)| front != back)
                 .collect();
