@@ -64,7 +64,7 @@ pub fn run(args: &PerceiveArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if args.json {
         json_line(out, &report)?;
     } else {
-        write_table(out, &report)?;
+        write_table(out, &report, args.pixel_stride)?;
         if let Some(path) = &args.picture {
             writeln!(out, "wrote {}", path.display())?;
         }
@@ -72,10 +72,16 @@ pub fn run(args: &PerceiveArgs, out: &mut dyn Write) -> Result<(), CliError> {
     Ok(())
 }
 
-fn write_table(out: &mut dyn Write, r: &PerceptionReport) -> Result<(), CliError> {
+fn write_table(out: &mut dyn Write, r: &PerceptionReport, stride: u32) -> Result<(), CliError> {
+    // Strided, the valid and workspace counts (and the support's inliers) are of the
+    // pixels perceived; the objects' points are at the camera's resolution.
+    let perceived = match stride {
+        1 => String::new(),
+        n => format!(" (perceived: 1 pixel in {n} x {n})"),
+    };
     writeln!(
         out,
-        "points: {} total, {} valid, {} in workspace",
+        "points: {} total, {} valid, {} in workspace{perceived}",
         r.points.total, r.points.valid, r.points.in_workspace
     )?;
     let n = r.support.normal;
