@@ -3,9 +3,10 @@
 //! k_v 50) in a loop for 30 s, over loopback TCP to an in-process daemon. Goal: every
 //! scene's median round trip under 250 ms, no errors.
 //!
-//! `cargo bench -p rummage-tests --bench fleet_throughput [-- SECONDS [CLIENTS]]` prints one
-//! line per scene (round trips, median, p90, max, errors) and a verdict; it is a benchmark,
-//! not a test: these machines are shared, so read it with the load it ran under.
+//! `cargo bench -p rummage-tests --bench fleet_throughput [-- SECONDS [CLIENTS [STRIDE]]]`
+//! prints one line per scene (round trips, median, p90, max, errors) and a verdict; STRIDE
+//! is the daemon's `[world] pixel_stride` (default 1). It is a benchmark, not a test: these
+//! machines are shared, so read it with the load it ran under.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::time::{Duration, Instant};
@@ -27,6 +28,7 @@ fn main() {
     let numbers: Vec<u64> = std::env::args().skip(1).filter_map(|a| a.parse().ok()).collect();
     let seconds = numbers.first().copied().unwrap_or(30);
     let clients = numbers.get(1).copied().unwrap_or(8) as usize;
+    let stride = numbers.get(2).copied().unwrap_or(1) as u32;
     let runtime = tokio::runtime::Builder::new_multi_thread()
         .worker_threads(2)
         .enable_all()
@@ -34,7 +36,9 @@ fn main() {
         .unwrap();
     let dir = tempfile::tempdir().unwrap();
     runtime.block_on(async {
-        let daemon = InProcess::start(config(free_port(), dir.path())).await;
+        let mut daemon_config = config(free_port(), dir.path());
+        daemon_config.world.pixel_stride = stride;
+        let daemon = InProcess::start(daemon_config).await;
         let template = fixture_observation(0);
         let request = PlanRequest {
             horizon: 1,
@@ -69,7 +73,9 @@ fn main() {
         }
         let mut worst = 0.0f64;
         let mut all_errors = 0;
-        println!("{clients} scenes, {clients} clients, {seconds} s, observe 307,200 points + H=1 plan (k_t 20,000, k_v 50):");
+        println!(
+            "{clients} scenes, {clients} clients, {seconds} s, observe 307,200 points + H=1 plan (k_t 20,000, k_v 50), pixel stride {stride}:"
+        );
         for run in runs {
             let (scene, mut times, errors) = run.await.unwrap();
             times.sort_by(f64::total_cmp);
