@@ -4,6 +4,9 @@ use std::path::PathBuf;
 
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
+/// `--pixel-stride`'s largest value: the engine's.
+pub const MAX_PIXEL_STRIDE: i64 = crate::perception::PerceptionConfig::MAX_PIXEL_STRIDE as i64;
+
 pub use super::online_args::{
     BusArgs, ObservationArgs, ObserveArgs, PlanArgs, ReportArgs, ResetArgs, StatusArgs, WatchArgs, Wire,
     WorldArgs,
@@ -142,7 +145,7 @@ pub struct PlanOfflineArgs {
     pub resolution: f32,
     /// Perceive every N-th pixel of every N-th row of the camera image (1: every pixel;
     /// the world model integrates every pixel either way).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=8))]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=MAX_PIXEL_STRIDE))]
     pub pixel_stride: u32,
     /// Run N times and report the median time of each stage.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10_000))]
@@ -327,7 +330,7 @@ pub struct PerceiveArgs {
     pub pixel_radius: usize,
     /// Perceive every N-th pixel of every N-th row of the camera image (1: every pixel).
     /// The point counts and the pixel radius keep their meaning at full resolution.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=8))]
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=MAX_PIXEL_STRIDE))]
     pub pixel_stride: u32,
     /// Voxel edge of the downsampled object points, metres.
     #[arg(long, default_value_t = 0.01)]
