@@ -146,12 +146,17 @@ impl PerceptionConfig {
     /// a Kinect's 640 x 480 image 80 x 60 pixels.
     pub const MAX_PIXEL_STRIDE: usize = 8;
 
+    /// [`PerceptionConfig::pixel_stride`] within 1 and [`PerceptionConfig::MAX_PIXEL_STRIDE`].
+    pub fn stride(&self) -> usize {
+        self.pixel_stride.clamp(1, Self::MAX_PIXEL_STRIDE)
+    }
+
     /// This configuration for the strided pixels of an organized cloud: the point counts
     /// divided by the stride squared (a surface shows that many fewer pixels), the pixel
     /// radius by the stride (each at least 1), and a stride of 1 (the pixels are already
     /// strided). A stride of 1 leaves it as it is.
     pub fn at_stride(&self) -> PerceptionConfig {
-        let stride = self.pixel_stride.clamp(1, Self::MAX_PIXEL_STRIDE);
+        let stride = self.stride();
         if stride == 1 {
             return self.clone();
         }

@@ -182,11 +182,7 @@ fn support_of<'a>(
 /// The stride perception looks at a cloud's pixels with: `config`'s for an organized cloud
 /// (within 1 and [`PerceptionConfig::MAX_PIXEL_STRIDE`]), 1 for an unorganized one.
 fn pixel_stride(organized: bool, config: &PerceptionConfig) -> usize {
-    if organized {
-        config.pixel_stride.clamp(1, PerceptionConfig::MAX_PIXEL_STRIDE)
-    } else {
-        1
-    }
+    if organized { config.stride() } else { 1 }
 }
 
 /// A cloud perceived up to its support ([`perceive_support`]).

@@ -5,7 +5,24 @@ use std::path::PathBuf;
 use clap::{Args, Parser, Subcommand, ValueEnum};
 
 /// `--pixel-stride`'s largest value: the engine's.
-pub const MAX_PIXEL_STRIDE: i64 = crate::perception::PerceptionConfig::MAX_PIXEL_STRIDE as i64;
+const MAX_PIXEL_STRIDE: i64 = crate::perception::PerceptionConfig::MAX_PIXEL_STRIDE as i64;
+
+/// `--pixel-stride`, for the commands that perceive.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct PixelStrideArg {
+    /// Perceive every N-th pixel of every N-th row of the camera image (1: every pixel).
+    /// The point counts and the pixel radius keep their meaning at full resolution; the
+    /// world model integrates every pixel either way.
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=MAX_PIXEL_STRIDE))]
+    pub pixel_stride: u32,
+}
+
+impl PixelStrideArg {
+    /// The stride, as the engine takes it.
+    pub fn get(self) -> usize {
+        self.pixel_stride as usize
+    }
+}
 
 pub use super::online_args::{
     BusArgs, ObservationArgs, ObserveArgs, PlanArgs, ReportArgs, ResetArgs, StatusArgs, WatchArgs, Wire,
@@ -143,10 +160,8 @@ pub struct PlanOfflineArgs {
     /// Voxel edge of the world model, metres.
     #[arg(long, default_value_t = 0.01)]
     pub resolution: f32,
-    /// Perceive every N-th pixel of every N-th row of the camera image (1: every pixel;
-    /// the world model integrates every pixel either way).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=MAX_PIXEL_STRIDE))]
-    pub pixel_stride: u32,
+    #[command(flatten)]
+    pub stride: PixelStrideArg,
     /// Run N times and report the median time of each stage.
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10_000))]
     pub repeat: u32,
@@ -328,10 +343,8 @@ pub struct PerceiveArgs {
     /// Pixel radius searched for neighbours in an organized cloud (at full resolution).
     #[arg(long, default_value_t = 2)]
     pub pixel_radius: usize,
-    /// Perceive every N-th pixel of every N-th row of the camera image (1: every pixel).
-    /// The point counts and the pixel radius keep their meaning at full resolution.
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=MAX_PIXEL_STRIDE))]
-    pub pixel_stride: u32,
+    #[command(flatten)]
+    pub stride: PixelStrideArg,
     /// Voxel edge of the downsampled object points, metres.
     #[arg(long, default_value_t = 0.01)]
     pub voxel: f32,

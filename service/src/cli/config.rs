@@ -38,7 +38,7 @@ impl PerceiveArgs {
             cluster_tolerance: self.cluster_tolerance,
             min_cluster_points: self.min_cluster_points,
             pixel_radius: self.pixel_radius,
-            pixel_stride: self.pixel_stride as usize,
+            pixel_stride: self.stride.get(),
             voxel: self.voxel,
             ..PerceptionConfig::default()
         };

@@ -64,7 +64,7 @@ pub fn run(args: &PerceiveArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if args.json {
         json_line(out, &report)?;
     } else {
-        write_table(out, &report, args.pixel_stride)?;
+        write_table(out, &report, args.stride.pixel_stride)?;
         if let Some(path) = &args.picture {
             writeln!(out, "wrote {}", path.display())?;
         }

@@ -96,7 +96,7 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
     let limits = ObservationLimits {
         resolution: args.resolution,
         margin: args.resolution,
-        pixel_stride: args.pixel_stride as usize,
+        pixel_stride: args.stride.get(),
         ..ObservationLimits::default()
     };
     let params = ShelfParams {

@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use super::args::{MAX_PIXEL_STRIDE, ObjectCounts};
+use super::args::{ObjectCounts, PixelStrideArg};
 
 /// The closed loop's settings shared by `demo` and `sim-study`.
 #[derive(Debug, Clone, Args)]
@@ -213,10 +213,8 @@ pub struct SimStudyArgs {
     /// refining the last cloud's (to compare the two; the daemon does both incrementally).
     #[arg(long)]
     pub full_integration: bool,
-    /// Perceive every N-th pixel of every N-th row of the camera image (1: every pixel;
-    /// the world model integrates every pixel either way).
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=MAX_PIXEL_STRIDE))]
-    pub pixel_stride: u32,
+    #[command(flatten)]
+    pub stride: PixelStrideArg,
 }
 
 #[cfg(test)]

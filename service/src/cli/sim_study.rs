@@ -48,7 +48,7 @@ fn backend(planner: SimPlanner, args: &SimStudyArgs) -> InProcessPlanner {
     };
     backend
         .with_incremental_integration(!args.full_integration)
-        .with_pixel_stride(args.pixel_stride as usize)
+        .with_pixel_stride(args.stride.get())
 }
 
 /// `ends` against the oracle's runs of the same scenes.
