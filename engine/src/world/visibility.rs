@@ -135,6 +135,27 @@ impl VisibilityMap {
         z < self.nearest[pixel_index(u, v, self.intrinsics.width)]
     }
 
+    /// Whether every one of `points` (normalised image coordinates and camera depth) is
+    /// [`Self::visible_normalised`], given their bounds (min and max x, min and max y, min
+    /// depth). When the bounds lie inside the image in front of the camera, so does every
+    /// point (the projection is monotonic in each coordinate for positive focal lengths),
+    /// and each point takes only its lookup; the answer is the same.
+    pub fn all_visible_normalised(&self, points: &[[f32; 3]], bounds: &[f32; 5]) -> bool {
+        let k = &self.intrinsics;
+        let inside = k.fx > 0.0 && k.fy > 0.0 && bounds[4] > 1e-4 && {
+            let (u0, u1) = (k.fx * bounds[0] + k.cx + 0.5, k.fx * bounds[1] + k.cx + 0.5);
+            let (v0, v1) = (k.fy * bounds[2] + k.cy + 0.5, k.fy * bounds[3] + k.cy + 0.5);
+            u0 >= 0.0 && v0 >= 0.0 && u1 < k.width as f32 && v1 < k.height as f32
+        };
+        if !inside {
+            return points.iter().all(|q| self.visible_normalised(q[0], q[1], q[2]));
+        }
+        points.iter().all(|&[x, y, z]| {
+            let (u, v) = (k.fx * x + k.cx + 0.5, k.fy * y + k.cy + 0.5);
+            z < self.nearest[pixel_index(u, v, k.width)]
+        })
+    }
+
     /// Whether the camera sees `point_in_model`: inside the image and nearer than every
     /// occupied voxel on its pixel.
     pub fn visible(&self, point_in_model: &Point3) -> bool {

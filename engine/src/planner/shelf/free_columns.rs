@@ -15,6 +15,9 @@ pub(super) struct FreeColumns {
     nx: usize,
     ny: usize,
     free: Vec<bool>,
+    /// Per row, the free columns before each column (`nx + 1` counts a row): whether a run
+    /// of a row holds any free column, in two reads.
+    free_before: Vec<u32>,
     /// Any voxel in the same band known occupied.
     occupied: Vec<bool>,
 }
@@ -28,14 +31,30 @@ impl FreeColumns {
         let z0 = (((from - o.z) / res).floor().max(0.0) as u32).min(dims[2]);
         let z1 = (((height - o.z) / res).ceil().max(0.0) as u32).min(dims[2]);
         let ColumnStates { free, occupied } = world.column_states(z0, z1);
+        let mut free_before = Vec::with_capacity(ny * (nx + 1));
+        for row in free.chunks_exact(nx.max(1)).take(ny) {
+            let mut count = 0u32;
+            free_before.push(0);
+            for &f in row {
+                count += u32::from(f);
+                free_before.push(count);
+            }
+        }
         Self {
             origin: o.xy(),
             res,
             nx,
             ny,
             free,
+            free_before,
             occupied,
         }
+    }
+
+    /// Whether any of columns `x0..=x1` of row `y` was seen free.
+    fn any_free_in_row(&self, y: usize, x0: usize, x1: usize) -> bool {
+        let counts = &self.free_before[y * (self.nx + 1)..(y + 1) * (self.nx + 1)];
+        counts[x1 + 1] > counts[x0]
     }
 
     /// Calls `f` with the free flag of every column whose centre lies under `footprint`,
@@ -160,7 +179,11 @@ impl FreeColumns {
     /// lies under `obb` is worked out: most columns near a footprint are not free.
     pub(super) fn any_free_under_obb(&self, obb: &Obb2) -> bool {
         let ((x0, x1), (y0, y1)) = self.cells_under(obb);
+        // A row with no free column under the bounds needs no column's test.
         (y0..=y1).any(|y| {
+            if !self.any_free_in_row(y, x0, x1) {
+                return false;
+            }
             let row = &self.free[y * self.nx..(y + 1) * self.nx];
             (x0..=x1).any(|x| row[x] && obb.contains(&self.centre(x, y)))
         })

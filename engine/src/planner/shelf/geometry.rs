@@ -34,8 +34,19 @@ impl Obb2 {
     /// Whether the two overlap, each grown by `margin` (separating axes, after a quick
     /// test of their bounding circles).
     pub fn overlaps(&self, b: &Obb2, margin: f32) -> bool {
+        self.overlaps_within(b, margin, self.reach(b, margin))
+    }
+
+    /// How far apart two centres may lie for [`Self::overlaps`] to need its axes: the
+    /// bounding circles' radii, grown by `margin`.
+    pub fn reach(&self, b: &Obb2, margin: f32) -> f32 {
+        self.half.norm() + b.half.norm() + 2.0 * margin * std::f32::consts::SQRT_2
+    }
+
+    /// [`Self::overlaps`] with its [`Self::reach`] worked out before (the same for every
+    /// pair of the same sizes).
+    pub fn overlaps_within(&self, b: &Obb2, margin: f32, reach: f32) -> bool {
         let d = b.center - self.center;
-        let reach = self.half.norm() + b.half.norm() + 2.0 * margin * std::f32::consts::SQRT_2;
         if d.norm_squared() > reach * reach {
             return false;
         }

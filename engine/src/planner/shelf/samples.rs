@@ -222,6 +222,14 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         &Point2::new(hi.x - edge, hi.y - edge),
     );
     hidden_cells.retain(|c| !grown.iter().any(|o| o.contains(c)) && columns.at(&distance, c) >= inner);
+    // Every footprint drawn has the target's size: how near each object it takes the
+    // overlap's axes is the same for all of them.
+    let target_obb = Obb2::from(&Rectangle {
+        center: Point2::origin(),
+        size: t.xy(),
+        yaw: 0.0,
+    });
+    let object_reach: Vec<f32> = object_obbs.iter().map(|o| o.reach(&target_obb, 0.0)).collect();
     // The draw, beside the static occluders' view below (neither needs the other).
     let draw = || {
         let mut footprints = Vec::with_capacity(params.target_samples);
@@ -256,7 +264,11 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
             if blo.x < lo.x || blo.y < lo.y || bhi.x > hi.x || bhi.y > hi.y {
                 return None;
             }
-            if object_obbs.iter().any(|o| o.overlaps(&obb, 0.0)) {
+            if object_obbs
+                .iter()
+                .zip(&object_reach)
+                .any(|(o, &reach)| o.overlaps_within(&obb, 0.0, reach))
+            {
                 return None;
             }
             // Far from every free column: accepted at once; a free column well inside the
@@ -341,18 +353,23 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
             0.0,
         ];
         let mut image = [[0.0f32; 3]; 8];
+        let mut nearest = f32::INFINITY;
         for (k, p) in pts.iter().enumerate() {
             let c = rotation * p.coords + translation;
             let inverse = 1.0 / c.z.max(1e-3);
             let (x, y) = (c.x * inverse, c.y * inverse);
             image[k] = [x, y, c.z];
-            b[0] = b[0].min(x);
-            b[1] = b[1].max(x);
-            b[2] = b[2].min(y);
-            b[3] = b[3].max(y);
-            b[4] = b[4].max(c.z);
+            // Comparisons, not `f32::min`: its NaN handling costs three more instructions
+            // a bound, and no coordinate here is NaN (the depth is clamped before the
+            // division), so the bounds are the same.
+            b[0] = if x < b[0] { x } else { b[0] };
+            b[1] = if x > b[1] { x } else { b[1] };
+            b[2] = if y < b[2] { y } else { b[2] };
+            b[3] = if y > b[3] { y } else { b[3] };
+            b[4] = if c.z > b[4] { c.z } else { b[4] };
+            nearest = if c.z < nearest { c.z } else { nearest };
         }
-        let hidden_for_good = image.iter().any(|q| !view.visible_normalised(q[0], q[1], q[2]));
+        let hidden_for_good = !view.all_visible_normalised(&image, &[b[0], b[1], b[2], b[3], nearest]);
         let mut mask = ObjectMask::EMPTY;
         // What something static hides, no object's move reveals: no mask needed.
         for (j, shadow) in shadows
