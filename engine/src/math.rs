@@ -24,9 +24,31 @@ pub fn floor_i32(x: f32) -> i32 {
     if (t as f32) > x { t.saturating_sub(1) } else { t }
 }
 
+/// `(x as usize).min(last)`, the same for every `x` (NaN and out of range included) when
+/// `last` is below `u32::MAX`, through a conversion to `u32`: a float's conversion to
+/// `usize` takes a branch on x86-64, to `u32` none. For a grid cell or a pixel index.
+pub fn index_at_most(x: f32, last: usize) -> usize {
+    (x as u32 as usize).min(last)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn issue_19_index_at_most_is_the_usize_conversion_clamped_for_every_kind_of_float() {
+        for last in [0, 1, 639, 4095, u32::MAX as usize - 1] {
+            let check = |x: f32| assert_eq!(index_at_most(x, last), (x as usize).min(last), "{x:e} {last}");
+            for bits in (0..=u32::MAX).step_by(4093) {
+                check(f32::from_bits(bits));
+            }
+            for x in [0.0, -0.0, 0.999, 639.5, 4294967040.0, 4294967296.0, 1e19, f32::MAX, f32::INFINITY] {
+                check(x);
+                check(-x);
+            }
+            check(f32::NAN);
+        }
+    }
 
     #[test]
     fn issue_19_floor_i32_is_floor_as_i32_for_every_kind_of_float() {

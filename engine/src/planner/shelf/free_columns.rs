@@ -3,7 +3,7 @@
 //! footprint. Target samples and placements both ask it.
 
 use super::geometry::Obb2;
-use crate::math::Point2;
+use crate::math::{Point2, index_at_most};
 use crate::perception::Rectangle;
 use crate::world::{ColumnStates, WorldModel};
 
@@ -85,7 +85,7 @@ impl FreeColumns {
         let cell = |v: f32, o: f32, n: usize| {
             // Flooring first changes nothing: a negative cell clamps to 0 either way, and a
             // cast truncates a non-negative one (`floor` is a libm call here).
-            ((((v - o) / self.res).max(0.0)) as usize).min(n.saturating_sub(1))
+            index_at_most(((v - o) / self.res).max(0.0), n.saturating_sub(1))
         };
         (
             (
@@ -155,8 +155,8 @@ impl FreeColumns {
 
     /// The distance map entry under `p`.
     pub(super) fn at(&self, map: &[f32], p: &Point2) -> f32 {
-        let x = (((p.x - self.origin.x) / self.res).max(0.0) as usize).min(self.nx - 1);
-        let y = (((p.y - self.origin.y) / self.res).max(0.0) as usize).min(self.ny - 1);
+        let x = index_at_most(((p.x - self.origin.x) / self.res).max(0.0), self.nx - 1);
+        let y = index_at_most(((p.y - self.origin.y) / self.res).max(0.0), self.ny - 1);
         map[y * self.nx + x]
     }
 

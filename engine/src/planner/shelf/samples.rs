@@ -14,7 +14,7 @@ use super::mask::{MAX_OBJECTS, ObjectMask};
 use super::sample_set::SampleSet;
 use super::scene::{ShelfParams, ShelfScene};
 use super::shadow::Shadow;
-use crate::math::{Point2, Point3, Vector2, Vector3};
+use crate::math::{Point2, Point3, Vector2, Vector3, index_at_most};
 use crate::parallel::in_pieces;
 use crate::perception::Rectangle;
 use crate::world::{UprightBox, VisibilityMap};
@@ -86,8 +86,8 @@ impl ImageIndex {
                 continue;
             }
             let c = centre(b);
-            let x = (((c[0] - lo[0]) / cell) as usize).min(cols - 1);
-            let y = (((c[1] - lo[1]) / cell) as usize).min(rows - 1);
+            let x = index_at_most((c[0] - lo[0]) / cell, cols - 1);
+            let y = index_at_most((c[1] - lo[1]) / cell, rows - 1);
             cells[y * cols + x].push(i as u32);
         }
         Self {
@@ -253,7 +253,7 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         let attempt = |i: u64| -> Option<(Rectangle, Obb2)> {
             let u = |k: usize| positive_fract(r4(i, k) + f64::from(shift[k % 3]) * (k as f64 + 1.0)) as f32;
             let cell =
-                hidden_cells[((u(0) * hidden_cells.len() as f32) as usize).min(hidden_cells.len() - 1)];
+                hidden_cells[index_at_most(u(0) * hidden_cells.len() as f32, hidden_cells.len() - 1)];
             let footprint = Rectangle {
                 center: cell + Vector2::new(u(1) - 0.5, u(2) - 0.5) * res,
                 size: t.xy(),
