@@ -42,7 +42,17 @@ mod tests {
             for bits in (0..=u32::MAX).step_by(4093) {
                 check(f32::from_bits(bits));
             }
-            for x in [0.0, -0.0, 0.999, 639.5, 4294967040.0, 4294967296.0, 1e19, f32::MAX, f32::INFINITY] {
+            for x in [
+                0.0,
+                -0.0,
+                0.999,
+                639.5,
+                4294967040.0,
+                4294967296.0,
+                1e19,
+                f32::MAX,
+                f32::INFINITY,
+            ] {
                 check(x);
                 check(-x);
             }

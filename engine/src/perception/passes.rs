@@ -24,10 +24,18 @@ pub fn filter_with<T: Copy + Send + Sync, U: Send>(
     items: &[T],
     keep: impl Fn(T) -> Option<U> + Sync,
 ) -> (Vec<T>, Vec<U>) {
-    let (kept, made): (Vec<Vec<T>>, Vec<Vec<U>>) = pieces(items.len(), PER_TASK, |r| {
+    filter_pairs(items.len(), |k| keep(items[k]).map(|u| (items[k], u)))
+}
+
+/// The pairs `keep` makes of the positions below `len`, in order, as two lists.
+pub fn filter_pairs<T: Send, U: Send>(
+    len: usize,
+    keep: impl Fn(usize) -> Option<(T, U)> + Sync,
+) -> (Vec<T>, Vec<U>) {
+    let (kept, made): (Vec<Vec<T>>, Vec<Vec<U>>) = pieces(len, PER_TASK, |r| {
         let mut kept = (Vec::with_capacity(r.len()), Vec::with_capacity(r.len()));
-        for &t in &items[r] {
-            if let Some(u) = keep(t) {
+        for k in r {
+            if let Some((t, u)) = keep(k) {
                 kept.0.push(t);
                 kept.1.push(u);
             }

@@ -11,10 +11,10 @@ use rand_chacha::ChaCha8Rng;
 use super::config::PerceptionConfig;
 use super::error::PerceptionError;
 use super::frame::SupportFrame;
-use super::passes::{PER_TASK, filter_with};
+use super::passes::{PER_TASK, filter_pairs, filter_with};
 use super::plane::{FoundPlane, Plane, PlaneTrack, ransac};
 use crate::math::{Point2, Point3, Vector3};
-use crate::parallel::{concat, in_pieces, in_pieces_joined, pieces};
+use crate::parallel::{in_pieces, in_pieces_joined};
 
 /// The support plane, its frame, and the points standing on it.
 #[derive(Debug, Clone, PartialEq)]
@@ -202,9 +202,9 @@ pub fn find_support(
 /// support. Only the points over the support within `wall_band` of its left, right or back
 /// edge are searched, so objects in the middle never look like walls; a plane there is a
 /// wall when it has at least `wall_min_points` inliers and under 5% of the support lies
-/// behind it. Each wall takes every point of the support's `above` within twice the inlier
-/// threshold, and those points leave `above` (with their support-frame coordinates): what
-/// stays stands on the support.
+/// behind it. Every point of the support's `above` within twice the inlier threshold of a
+/// wall leaves `above` (with its support-frame coordinates): what stays stands on the
+/// support. A wall's inliers are those of its fit, among the points near the edges.
 ///
 /// With `tracks` (the walls of the same camera's last cloud), those walls refined, when
 /// every one of them still holds and still passes as a wall; the search otherwise. Returns
@@ -219,13 +219,18 @@ pub fn find_walls(
     let band = config.wall_band;
     let (above, in_support) = (&support.above, &support.above_in_support);
     let len = above.len().min(in_support.len());
+    // Each piece's list sized for all of its points at once (most of them are near an
+    // edge: the walls'), as the other passes' are.
     let near_edge: Vec<u32> = in_pieces(len, PER_TASK, |r| {
-        r.filter(|&k| {
-            let p = in_support[k];
-            p.x < lo.x + band || p.x > hi.x - band || p.y > hi.y - band
-        })
-        .map(|k| above[k])
-        .collect()
+        let mut kept = Vec::with_capacity(r.len());
+        kept.extend(
+            r.filter(|&k| {
+                let p = in_support[k];
+                p.x < lo.x + band || p.x > hi.x - band || p.y > hi.y - band
+            })
+            .map(|k| above[k]),
+        );
+        kept
     });
     let tracked =
         tracks.and_then(|tracks| walls_among(points, near_edge.clone(), support, config, Some(tracks)));
@@ -236,75 +241,18 @@ pub fn find_walls(
     if walls.is_empty() {
         return (walls, from_tracks);
     }
-    // Every wall's points, and the points on none, in one pass over `above`.
+    // The points on no wall, with their support-frame coordinates, in one pass over
+    // `above` (a point within reach of one wall needs no test against the others).
     let reach = 2.0 * config.plane.threshold;
     let planes: Vec<Plane> = walls.iter().map(|w| w.plane).collect();
-    let split = WallSplit::join(pieces(len, PER_TASK, |r| {
-        let mut split = WallSplit::new(planes.len(), r.len());
-        for k in r {
-            let i = above[k];
-            let p = &points[i as usize];
-            let mut on_wall = false;
-            for (list, plane) in split.walls.iter_mut().zip(&planes) {
-                if plane.distance(p).abs() < reach {
-                    list.push(i);
-                    on_wall = true;
-                }
-            }
-            if !on_wall {
-                split.standing.push(i);
-                split.standing_in_support.push(in_support[k]);
-            }
-        }
-        split
-    }));
-    support.above = split.standing;
-    support.above_in_support = split.standing_in_support;
-    let walls = walls
-        .into_iter()
-        .zip(split.walls)
-        .map(|(wall, inliers)| FoundPlane { inliers, ..wall })
-        .collect();
+    let (standing, standing_in_support) = filter_pairs(len, |k| {
+        let i = above[k];
+        let p = &points[i as usize];
+        (!planes.iter().any(|plane| plane.distance(p).abs() < reach)).then(|| (i, in_support[k]))
+    });
+    support.above = standing;
+    support.above_in_support = standing_in_support;
     (walls, from_tracks)
-}
-
-/// One piece of [`find_walls`]' last pass: each wall's points, and the points on none with
-/// their support-frame coordinates, in the order of `above`.
-struct WallSplit {
-    walls: Vec<Vec<u32>>,
-    standing: Vec<u32>,
-    standing_in_support: Vec<Point3>,
-}
-
-impl WallSplit {
-    /// Room for every point of a piece of `len` points in every list (growing them copied
-    /// what they held over and again).
-    fn new(walls: usize, len: usize) -> Self {
-        Self {
-            walls: (0..walls).map(|_| Vec::with_capacity(len)).collect(),
-            standing: Vec::with_capacity(len),
-            standing_in_support: Vec::with_capacity(len),
-        }
-    }
-
-    /// The pieces one after the other, in order, each list sized once.
-    fn join(parts: Vec<Self>) -> Self {
-        let walls = parts.first().map_or(0, |p| p.walls.len());
-        let mut each_wall: Vec<Vec<Vec<u32>>> = vec![Vec::with_capacity(parts.len()); walls];
-        let (mut standing, mut standing_in_support) = (Vec::new(), Vec::new());
-        for part in parts {
-            for (lists, list) in each_wall.iter_mut().zip(part.walls) {
-                lists.push(list);
-            }
-            standing.push(part.standing);
-            standing_in_support.push(part.standing_in_support);
-        }
-        Self {
-            walls: each_wall.into_iter().map(concat).collect(),
-            standing: concat(standing),
-            standing_in_support: concat(standing_in_support),
-        }
-    }
 }
 
 /// The walls among `remaining` (see [`find_walls`]): searched, or with `tracks` those

@@ -310,20 +310,18 @@ fn the_walls_take_their_points_out_of_those_above_the_support() {
     let (walls, tracked) = find_walls(&points, &mut support, &config, None);
     assert!(!tracked);
     assert!(walls.len() >= 2, "the back wall and a side: {}", walls.len());
-    // Each wall holds every point above the support within twice the inlier threshold.
+    // What stays above: the points within twice the inlier threshold of no wall, in
+    // order, each beside its coordinates.
     let reach = 2.0 * config.plane.threshold;
-    for wall in &walls {
-        let near: Vec<u32> = before
-            .iter()
-            .map(|b| b.0)
-            .filter(|&i| wall.plane.distance(&points[i as usize]).abs() < reach)
-            .collect();
-        assert_eq!(wall.inliers, near);
-    }
-    // What stays above: the points on no wall, in order, each beside its coordinates.
-    let taken: std::collections::HashSet<u32> =
-        walls.iter().flat_map(|w| w.inliers.iter().copied()).collect();
-    let standing: Vec<(u32, Point3)> = before.iter().copied().filter(|b| !taken.contains(&b.0)).collect();
+    let standing: Vec<(u32, Point3)> = before
+        .iter()
+        .copied()
+        .filter(|b| {
+            walls
+                .iter()
+                .all(|w| w.plane.distance(&points[b.0 as usize]).abs() >= reach)
+        })
+        .collect();
     assert!(!standing.is_empty() && standing.len() < before.len());
     assert_eq!(support.above, standing.iter().map(|s| s.0).collect::<Vec<_>>());
     assert_eq!(

@@ -252,8 +252,7 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         // Attempt `i`, kept or not: what it keeps depends on `i` alone.
         let attempt = |i: u64| -> Option<(Rectangle, Obb2)> {
             let u = |k: usize| positive_fract(r4(i, k) + f64::from(shift[k % 3]) * (k as f64 + 1.0)) as f32;
-            let cell =
-                hidden_cells[index_at_most(u(0) * hidden_cells.len() as f32, hidden_cells.len() - 1)];
+            let cell = hidden_cells[index_at_most(u(0) * hidden_cells.len() as f32, hidden_cells.len() - 1)];
             let footprint = Rectangle {
                 center: cell + Vector2::new(u(1) - 0.5, u(2) - 0.5) * res,
                 size: t.xy(),
