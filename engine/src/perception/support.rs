@@ -273,7 +273,8 @@ fn walls_among(
     let slots: Vec<Option<&PlaneTrack>> =
         tracks.map_or_else(|| vec![None; WALL_SEARCHES], |t| t.iter().map(Some).collect());
     let mut walls = Vec::new();
-    for track in slots {
+    let count = slots.len();
+    for (n, track) in slots.into_iter().enumerate() {
         let wall = (remaining.len() >= config.wall_min_points && walls.len() < MAX_WALLS)
             .then(|| ransac(points, &remaining, &accept, &config.plane, &mut rng, None, track))
             .flatten()
@@ -281,7 +282,11 @@ fn walls_among(
         let Some(wall) = wall else {
             return searching.then_some(walls);
         };
-        remove_indices(&mut remaining, &wall.inliers, points.len());
+        // The next plane is searched among the points on none found before (after the
+        // last, nothing is).
+        if n + 1 < count {
+            remove_indices(&mut remaining, &wall.inliers, points.len());
+        }
         // The support behind it is counted only for a plane large enough to be a wall, and
         // not again for a tracked wall (it passed when it was found, and has barely moved).
         let is_wall = wall.inliers.len() >= config.wall_min_points
