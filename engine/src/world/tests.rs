@@ -255,6 +255,68 @@ fn visibility_follows_the_occupied_voxels() {
     assert!(!view.visible(&Point3::new(3.0, 0.5, 0.05)), "outside the image");
 }
 
+/// Issue 19: a sample's points tested at once, with their bounds, are visible exactly when
+/// each one is: inside the image, across its edges, behind the camera and behind the block.
+#[test]
+fn issue_19_all_visible_normalised_agrees_with_each_points_test() {
+    use rand::{Rng, SeedableRng};
+    let mut m = model(0.01);
+    let scene = [board(1.0, 1.0), block(0.0, 0.5, 0.2, 0.1, 0.15, [200, 0, 0])];
+    let cloud = decode(&render(&scene, &eye(), 320, 240, false, 1), 1_000_000).unwrap();
+    let k: Intrinsics = estimate_intrinsics(&cloud).unwrap();
+    integrate(&mut m, &cloud, &eye(), Some(&k), &SensorModel::default());
+    let view = VisibilityMap::new(&m, &eye(), &k);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
+    let (mut seen, mut hidden, mut outside) = (0, 0, 0);
+    for _ in 0..20_000 {
+        // Eight points around a centre, as a sample's are.
+        let centre = [
+            rng.random_range(-0.9f32..0.9),
+            rng.random_range(-0.7f32..0.7),
+            rng.random_range(-0.05f32..1.2),
+        ];
+        let spread = rng.random_range(0.001f32..0.08);
+        let points: Vec<[f32; 3]> = (0..8)
+            .map(|_| {
+                [
+                    centre[0] + rng.random_range(-spread..spread),
+                    centre[1] + rng.random_range(-spread..spread),
+                    centre[2] + rng.random_range(-spread..spread),
+                ]
+            })
+            .collect();
+        let fold = |k: usize, f: fn(f32, f32) -> f32, start: f32| points.iter().map(|p| p[k]).fold(start, f);
+        let bounds = [
+            fold(0, f32::min, f32::INFINITY),
+            fold(0, f32::max, f32::NEG_INFINITY),
+            fold(1, f32::min, f32::INFINITY),
+            fold(1, f32::max, f32::NEG_INFINITY),
+            fold(2, f32::min, f32::INFINITY),
+        ];
+        let each = points.iter().all(|p| view.visible_normalised(p[0], p[1], p[2]));
+        assert_eq!(view.all_visible_normalised(&points, &bounds), each, "{points:?}");
+        let in_image = |x: f32, y: f32| {
+            let (u, v) = (k.fx * x + k.cx + 0.5, k.fy * y + k.cy + 0.5);
+            u >= 0.0 && v >= 0.0 && u < k.width as f32 && v < k.height as f32
+        };
+        // The groups the bounds put inside the image, in front of the camera, take the
+        // shortcut: both answers must be among them.
+        if bounds[4] > 1e-4 && in_image(bounds[0], bounds[2]) && in_image(bounds[1], bounds[3]) {
+            if each {
+                seen += 1;
+            } else {
+                hidden += 1;
+            }
+        } else {
+            outside += 1;
+        }
+    }
+    assert!(
+        seen > 1_000 && hidden > 1_000 && outside > 1_000,
+        "inside: {seen} seen, {hidden} not; {outside} not inside"
+    );
+}
+
 /// A snapshot restores whatever its origin: the grid is taken as stored, not recomputed
 /// from bounds, which float rounding moved by a voxel for some origins (issue 15: an engine
 /// panic's recovery found a scene whose stored record would not load).

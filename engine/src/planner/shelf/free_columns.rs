@@ -211,3 +211,60 @@ impl FreeColumns {
         (cells, free, occupied)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::math::{Point3, Vector2};
+    use crate::world::VoxelState;
+
+    /// Issue 19: skipping the rows with no free column under a footprint's bounds answers as
+    /// testing every column under it does.
+    #[test]
+    fn issue_19_any_free_under_a_footprint_is_what_its_columns_say() {
+        let mut world =
+            WorldModel::new(Point3::new(-0.3, 0.0, -0.02), Point3::new(0.3, 0.5, 0.2), 0.01).unwrap();
+        let dims = world.dims();
+        let mut rng = ChaCha8Rng::seed_from_u64(19);
+        // Free columns alone and in clusters, as a cloud leaves them.
+        for _ in 0..150 {
+            let (x, y) = (rng.random_range(0..dims[0]), rng.random_range(0..dims[1]));
+            for dx in 0..rng.random_range(1..4) {
+                if x + dx < dims[0] {
+                    world.set([x + dx, y, 5], VoxelState::Free);
+                }
+            }
+        }
+        let columns = FreeColumns::new(&world, 0.02, 0.12);
+        let (mut free, mut clear) = (0, 0);
+        for _ in 0..20_000 {
+            let footprint = Rectangle {
+                center: Point2::new(rng.random_range(-0.32..0.32), rng.random_range(-0.02..0.52)),
+                size: Vector2::new(rng.random_range(0.01..0.09), rng.random_range(0.01..0.09)),
+                yaw: rng.random_range(-3.2..3.2),
+            };
+            let mut any = false;
+            columns.all_under(&footprint, |_, f, _| {
+                any |= f;
+                true
+            });
+            assert_eq!(
+                columns.any_free_under_obb(&Obb2::from(&footprint)),
+                any,
+                "{footprint:?}"
+            );
+            if any {
+                free += 1;
+            } else {
+                clear += 1;
+            }
+        }
+        assert!(
+            free > 2_000 && clear > 2_000,
+            "{free} with a free column, {clear} without"
+        );
+    }
+}

@@ -358,9 +358,9 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
             let inverse = 1.0 / c.z.max(1e-3);
             let (x, y) = (c.x * inverse, c.y * inverse);
             image[k] = [x, y, c.z];
-            // Comparisons, not `f32::min`: its NaN handling costs three more instructions
-            // a bound, and no coordinate here is NaN (the depth is clamped before the
-            // division), so the bounds are the same.
+            // Comparisons, not `f32::min`: its NaN handling costs instructions, and no
+            // coordinate here is NaN (the depth is clamped before the division), so the
+            // bounds are the same.
             b[0] = if x < b[0] { x } else { b[0] };
             b[1] = if x > b[1] { x } else { b[1] };
             b[2] = if y < b[2] { y } else { b[2] };
