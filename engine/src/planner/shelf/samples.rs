@@ -320,18 +320,10 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
     // A voxel is a box's own when the segment from it [`BACK_REACH`] towards the camera
     // (on the floor plane) meets the box: it lies in what the box sweeps moving away.
     let camera_xy = scene.model_from_camera.translation.vector.xy();
-    let owners: Vec<(Slab, Vector3)> = grown
-        .iter()
-        .map(|b| {
-            let away = (b.center.xy().coords - camera_xy)
-                .try_normalize(1e-6)
-                .unwrap_or_else(Vector2::y);
-            (Slab::from(b), Vector3::new(away.x, away.y, 0.0) * BACK_REACH)
-        })
-        .collect();
+    let owners: Vec<Owner> = grown.iter().map(|b| Owner::new(b, &camera_xy)).collect();
     let ((footprints, obbs), view) = rayon::join(draw, || {
         VisibilityMap::with_filter(world, &scene.model_from_camera, &scene.intrinsics, |c| {
-            c.z > res && !owners.iter().any(|(slab, back)| slab.hit(c, &(c - back)))
+            c.z > res && !owners.iter().any(|o| o.owns(c))
         })
     });
     let camera_from_model = scene.model_from_camera.inverse();
@@ -405,6 +397,40 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         index,
         bounds,
         projected,
+    }
+}
+
+/// An object's box (grown by a voxel) as the owner of the occupied voxels in what it sweeps
+/// moving [`BACK_REACH`] away from the camera.
+struct Owner {
+    slab: Slab,
+    /// `BACK_REACH` away from the camera, on the floor plane.
+    back: Vector3,
+    centre: Point2,
+    /// The squared distance on the floor plane from `centre` beyond which no voxel is the
+    /// box's: its footprint's circumradius, the back reach and a millimetre, far more than
+    /// the segment test's rounding.
+    reach_squared: f32,
+}
+
+impl Owner {
+    fn new(b: &UprightBox, camera_xy: &Vector2) -> Self {
+        let away = (b.center.xy().coords - camera_xy)
+            .try_normalize(1e-6)
+            .unwrap_or_else(Vector2::y);
+        let reach = b.size.xy().norm() / 2.0 + BACK_REACH + 1e-3;
+        Self {
+            slab: Slab::from(b),
+            back: Vector3::new(away.x, away.y, 0.0) * BACK_REACH,
+            centre: b.center.xy(),
+            reach_squared: reach * reach,
+        }
+    }
+
+    /// Whether voxel centre `c` is the box's: the segment from it `BACK_REACH` towards the
+    /// camera meets the box. Far from the box's footprint, no segment test is needed.
+    fn owns(&self, c: &Point3) -> bool {
+        (c.xy() - self.centre).norm_squared() <= self.reach_squared && self.slab.hit(c, &(c - self.back))
     }
 }
 
