@@ -393,10 +393,10 @@ impl Supported<'_> {
         // Strided, each pixel perceived stands for stride squared of the camera's: the
         // objects' counts are the camera's, as every later threshold expects.
         if stride > 1 {
-            let area = (stride * stride) as u32;
+            let area = stride * stride;
             for o in &mut objects {
-                o.points = o.points.saturating_mul(area as usize);
-                o.colours = o.colours.scaled(area);
+                o.points = o.points.saturating_mul(area);
+                o.colours = o.colours.scaled(area as u32);
             }
         }
         let t_boxes = t4.elapsed();

@@ -127,12 +127,8 @@ impl VisibilityMap {
         if z <= 1e-4 {
             return false;
         }
-        let u = self.intrinsics.fx * x + self.intrinsics.cx + 0.5;
-        let v = self.intrinsics.fy * y + self.intrinsics.cy + 0.5;
-        if !(u >= 0.0 && v >= 0.0 && u < self.intrinsics.width as f32 && v < self.intrinsics.height as f32) {
-            return false;
-        }
-        z < self.nearest[pixel_index(u, v, self.intrinsics.width)]
+        let (u, v) = self.pixel_of(x, y);
+        self.in_image(u, v) && self.nearer(u, v, z)
     }
 
     /// Whether every one of `points` (normalised image coordinates and camera depth) is
@@ -143,16 +139,17 @@ impl VisibilityMap {
     pub fn all_visible_normalised(&self, points: &[[f32; 3]], bounds: &[f32; 5]) -> bool {
         let k = &self.intrinsics;
         let inside = k.fx > 0.0 && k.fy > 0.0 && bounds[4] > 1e-4 && {
-            let (u0, u1) = (k.fx * bounds[0] + k.cx + 0.5, k.fx * bounds[1] + k.cx + 0.5);
-            let (v0, v1) = (k.fy * bounds[2] + k.cy + 0.5, k.fy * bounds[3] + k.cy + 0.5);
+            let (u0, v0) = self.pixel_of(bounds[0], bounds[2]);
+            let (u1, v1) = self.pixel_of(bounds[1], bounds[3]);
+            // The lower bounds can only fall below the image, the upper only past it.
             u0 >= 0.0 && v0 >= 0.0 && u1 < k.width as f32 && v1 < k.height as f32
         };
         if !inside {
             return points.iter().all(|q| self.visible_normalised(q[0], q[1], q[2]));
         }
         points.iter().all(|&[x, y, z]| {
-            let (u, v) = (k.fx * x + k.cx + 0.5, k.fy * y + k.cy + 0.5);
-            z < self.nearest[pixel_index(u, v, k.width)]
+            let (u, v) = self.pixel_of(x, y);
+            self.nearer(u, v, z)
         })
     }
 
@@ -165,10 +162,25 @@ impl VisibilityMap {
         };
         // Nearest pixel (the bounds test keeps the sums non-negative for the cast).
         let (u, v) = (u + 0.5, v + 0.5);
-        if !(u >= 0.0 && v >= 0.0 && u < self.intrinsics.width as f32 && v < self.intrinsics.height as f32) {
-            return false;
-        }
-        p.z < self.nearest[pixel_index(u, v, self.intrinsics.width)]
+        self.in_image(u, v) && self.nearer(u, v, p.z)
+    }
+
+    /// Normalised image coordinates to pixel coordinates, rounded by the half pixel that
+    /// [`pixel_index`]'s truncation makes the nearest pixel.
+    fn pixel_of(&self, x: f32, y: f32) -> (f32, f32) {
+        let k = &self.intrinsics;
+        (k.fx * x + k.cx + 0.5, k.fy * y + k.cy + 0.5)
+    }
+
+    /// Whether pixel coordinates `u`, `v` (rounded) lie inside the image.
+    fn in_image(&self, u: f32, v: f32) -> bool {
+        u >= 0.0 && v >= 0.0 && u < self.intrinsics.width as f32 && v < self.intrinsics.height as f32
+    }
+
+    /// Whether depth `z` is nearer than every occupied voxel on the pixel at `u`, `v`
+    /// (inside the image).
+    fn nearer(&self, u: f32, v: f32, z: f32) -> bool {
+        z < self.nearest[pixel_index(u, v, self.intrinsics.width)]
     }
 }
 
