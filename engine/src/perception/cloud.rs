@@ -219,16 +219,24 @@ impl Layout {
         // The row's colours in a second pass over its bytes (still in cache): a list
         // extended from an iterator of known length is written without a check an item,
         // where pushing checked each.
+        // The packed colour is 0x00RRGGBB: its red, green and blue bytes picked, in the
+        // byte order's places, without making the word.
         if let (Some(o), Some(colours)) = (self.colour, colours) {
-            colours.extend(points.map(|point| {
-                let b: [u8; 4] = point[o..o + 4].try_into().unwrap_or([0; 4]);
-                let packed = if big {
-                    u32::from_be_bytes(b)
-                } else {
-                    u32::from_le_bytes(b)
-                };
-                [(packed >> 16) as u8, (packed >> 8) as u8, packed as u8]
-            }));
+            let field = |point: &[u8]| match point.get(o..o + 4) {
+                Some(&[b0, b1, b2, b3]) => [b0, b1, b2, b3],
+                _ => [0; 4],
+            };
+            if big {
+                colours.extend(points.map(|point| {
+                    let [_, r, g, b] = field(point);
+                    [r, g, b]
+                }));
+            } else {
+                colours.extend(points.map(|point| {
+                    let [b, g, r, _] = field(point);
+                    [r, g, b]
+                }));
+            }
         }
         valid
     }

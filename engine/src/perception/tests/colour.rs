@@ -52,3 +52,37 @@ fn issue_14_rgb_and_rgba_are_read_as_float32_uint32_or_int32() {
     let cloud = decode(layout("rgb", datatype::UINT16, &data), 10).expect("decodes");
     assert!(cloud.colours.is_none());
 }
+
+#[test]
+fn issue_19_a_big_endian_clouds_colour_is_read_in_its_byte_order() {
+    // The same point and colour with every field big-endian: the colour's bytes are picked
+    // from the other end of the word.
+    let packed = 0x00C8_1E0Au32;
+    let mut data = Vec::new();
+    for v in [0.0f32, 0.0, 1.0] {
+        data.extend(v.to_be_bytes());
+    }
+    data.extend(packed.to_be_bytes());
+    let cloud = decode(
+        RawCloud {
+            is_bigendian: true,
+            ..layout("rgb", datatype::UINT32, &data)
+        },
+        10,
+    )
+    .expect("decodes");
+    assert_eq!(cloud.points[0].z, 1.0);
+    assert_eq!(cloud.colours.expect("a colour per point")[0], [200, 30, 10]);
+    // Little-endian bytes read as big-endian give another colour: the order is honoured.
+    let data = one_point(packed);
+    let swapped = decode(
+        RawCloud {
+            is_bigendian: true,
+            ..layout("rgb", datatype::UINT32, &data)
+        },
+        10,
+    );
+    if let Ok(cloud) = swapped {
+        assert_ne!(cloud.colours.expect("a colour per point")[0], [200, 30, 10]);
+    }
+}

@@ -287,10 +287,11 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         while footprints.len() < params.target_samples && next <= attempts {
             let wanted = params.target_samples - footprints.len();
             let block = (wanted as u64 * 3 / 2 + DRAW_BLOCK_MIN).min(attempts - next + 1);
+            // Each piece's list sized for all of its attempts at once, as the passes' are.
             let drawn = in_pieces(block as usize, PARALLEL_MIN_LEN, |r| {
-                (next + r.start as u64..next + r.end as u64)
-                    .filter_map(attempt)
-                    .collect()
+                let mut kept = Vec::with_capacity(r.len());
+                kept.extend((next + r.start as u64..next + r.end as u64).filter_map(attempt));
+                kept
             });
             for (footprint, obb) in drawn.into_iter().take(wanted) {
                 footprints.push(footprint);
