@@ -218,9 +218,8 @@ impl Layout {
         }
         // The row's colours in a second pass over its bytes (still in cache): a list
         // extended from an iterator of known length is written without a check an item,
-        // where pushing checked each.
-        // The packed colour is 0x00RRGGBB: its red, green and blue bytes picked, in the
-        // byte order's places, without making the word.
+        // where pushing checked each. The packed colour is 0x00RRGGBB: its red, green and
+        // blue bytes are picked where the byte order puts them, without making the word.
         if let (Some(o), Some(colours)) = (self.colour, colours) {
             let field = |point: &[u8]| match point.get(o..o + 4) {
                 Some(&[b0, b1, b2, b3]) => [b0, b1, b2, b3],

@@ -81,8 +81,7 @@ fn issue_19_a_big_endian_clouds_colour_is_read_in_its_byte_order() {
             ..layout("rgb", datatype::UINT32, &data)
         },
         10,
-    );
-    if let Ok(cloud) = swapped {
-        assert_ne!(cloud.colours.expect("a colour per point")[0], [200, 30, 10]);
-    }
+    )
+    .expect("decodes: 1.0's bytes read the other way round are a finite float");
+    assert_eq!(swapped.colours.expect("a colour per point")[0], [30, 200, 0]);
 }
