@@ -8,9 +8,13 @@ use serde::{Deserialize, Serialize};
 pub struct PointCounts {
     /// Points in the cloud.
     pub total: usize,
-    /// Finite points.
+    /// The pixels counted below, and by the support's inliers: every `pixel_stride`-th
+    /// pixel of every `pixel_stride`-th row; 1 for every pixel (always, for an unorganized
+    /// cloud). The objects' points are counted at the camera's resolution either way.
+    pub pixel_stride: u32,
+    /// Finite points, of the pixels perceived.
     pub valid: usize,
-    /// Finite points inside the workspace.
+    /// Finite points inside the workspace, of the pixels perceived.
     pub in_workspace: usize,
 }
 

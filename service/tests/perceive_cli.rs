@@ -139,3 +139,55 @@ fn bad_clouds_are_one_line_and_exit_code_2() {
         "xmin < xmax",
     );
 }
+
+#[test]
+fn issue_19_perceive_says_which_pixels_it_counted() {
+    // Strided, the report says so, and counts a quarter of the pixels.
+    let every = perceive_json(&[&fixture("floor_laptop_box.pcd"), "--max-range", "1.1"]);
+    let strided = perceive_json(&[
+        &fixture("floor_laptop_box.pcd"),
+        "--max-range",
+        "1.1",
+        "--pixel-stride",
+        "2",
+    ]);
+    assert_eq!(every["points"]["pixel_stride"], 1);
+    assert_eq!(strided["points"]["pixel_stride"], 2);
+    let valid = |r: &Value| r["points"]["valid"].as_f64().unwrap();
+    let share = valid(&strided) / valid(&every);
+    assert!((0.2..0.3).contains(&share), "a quarter of the pixels: {share}");
+    // The same cloud unorganized (one row) is perceived whole whatever the stride asked,
+    // and neither the report nor the table says otherwise.
+    let dir = tempfile::tempdir().unwrap();
+    let real = std::fs::read(fixture("floor_laptop_box.pcd")).unwrap();
+    let at = real
+        .windows(20)
+        .position(|w| w == b"WIDTH 640\nHEIGHT 480")
+        .expect("the fixture's header");
+    let mut one_row = real[..at].to_vec();
+    one_row.extend_from_slice(b"WIDTH 307200\nHEIGHT 1");
+    one_row.extend_from_slice(&real[at + 20..]);
+    let path = dir.path().join("one_row.pcd");
+    std::fs::write(&path, one_row).unwrap();
+    let path = path.to_str().unwrap();
+    let args = [path, "--max-range", "1.1", "--pixel-stride", "2"];
+    let unorganized = perceive_json(&args);
+    assert_eq!(unorganized["points"]["pixel_stride"], 1);
+    assert_eq!(unorganized["points"]["valid"], every["points"]["valid"]);
+    let mut table = vec!["perceive"];
+    table.extend_from_slice(&args);
+    let out = rummage(&table);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("in workspace\n"), "no stride claimed: {text}");
+    let out = rummage(&[
+        "perceive",
+        &fixture("floor_laptop_box.pcd"),
+        "--max-range",
+        "1.1",
+        "--pixel-stride",
+        "2",
+    ]);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("(perceived: 1 pixel in 2 x 2)"), "{text}");
+}

@@ -49,6 +49,10 @@ pub struct StageTimings {
 pub struct Perception {
     /// Points in the cloud.
     pub total_points: usize,
+    /// The pixels perceived: every `pixel_stride`-th of every `pixel_stride`-th row of an
+    /// organized cloud ([`PerceptionConfig::pixel_stride`]); 1 for every pixel, as for
+    /// every unorganized cloud.
+    pub pixel_stride: usize,
     /// Finite points, of the pixels perceived ([`PerceptionConfig::pixel_stride`]).
     pub valid_points: usize,
     /// Finite points inside the workspace, of the pixels perceived.
@@ -403,6 +407,7 @@ impl Supported<'_> {
 
         Perception {
             total_points,
+            pixel_stride: stride,
             valid_points: cloud.valid,
             workspace_points: cropped.len(),
             support: support.found.plane,

@@ -64,7 +64,7 @@ pub fn run(args: &PerceiveArgs, out: &mut dyn Write) -> Result<(), CliError> {
     if args.json {
         json_line(out, &report)?;
     } else {
-        write_table(out, &report, args.stride.pixel_stride)?;
+        write_table(out, &report)?;
         if let Some(path) = &args.picture {
             writeln!(out, "wrote {}", path.display())?;
         }
@@ -72,10 +72,11 @@ pub fn run(args: &PerceiveArgs, out: &mut dyn Write) -> Result<(), CliError> {
     Ok(())
 }
 
-fn write_table(out: &mut dyn Write, r: &PerceptionReport, stride: u32) -> Result<(), CliError> {
+fn write_table(out: &mut dyn Write, r: &PerceptionReport) -> Result<(), CliError> {
     // Strided, the valid and workspace counts (and the support's inliers) are of the
-    // pixels perceived; the objects' points are at the camera's resolution.
-    let perceived = match stride {
+    // pixels perceived; the objects' points are at the camera's resolution. The stride is
+    // the one perceived: an unorganized cloud is perceived whole whatever was asked.
+    let perceived = match r.points.pixel_stride {
         1 => String::new(),
         n => format!(" (perceived: 1 pixel in {n} x {n})"),
     };

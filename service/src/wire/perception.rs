@@ -35,6 +35,8 @@ pub fn perception_report(p: &Perception, timings_ms: PerceptionTimings) -> Perce
     PerceptionReport {
         points: PointCounts {
             total: p.total_points,
+            // At most `PerceptionConfig::MAX_PIXEL_STRIDE` (8).
+            pixel_stride: u32::try_from(p.pixel_stride).unwrap_or(u32::MAX),
             valid: p.valid_points,
             in_workspace: p.workspace_points,
         },
