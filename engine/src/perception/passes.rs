@@ -18,6 +18,27 @@ pub fn filter_items<T: Copy + Send + Sync>(items: &[T], keep: impl Fn(T) -> bool
     })
 }
 
+/// The items of `items` that `keep` passes, in order, and those it does not, in order.
+pub fn partition_items<T: Copy + Send + Sync>(
+    items: &[T],
+    keep: impl Fn(T) -> bool + Sync,
+) -> (Vec<T>, Vec<T>) {
+    let (kept, left): (Vec<Vec<T>>, Vec<Vec<T>>) = pieces(items.len(), PER_TASK, |r| {
+        let (mut kept, mut left) = (Vec::with_capacity(r.len()), Vec::with_capacity(r.len()));
+        for &t in &items[r] {
+            if keep(t) {
+                kept.push(t);
+            } else {
+                left.push(t);
+            }
+        }
+        (kept, left)
+    })
+    .into_iter()
+    .unzip();
+    (concat(kept), concat(left))
+}
+
 /// The items of `items` that `keep` passes, in order, and beside them what `keep` made of
 /// each.
 pub fn filter_with<T: Copy + Send + Sync, U: Send>(
@@ -81,6 +102,10 @@ mod tests {
         let at: Vec<u32> = (0..n).filter(|&k| keep(n - 1 - k)).collect();
         assert_eq!(positions_of(&items, |&i| keep(i)), at);
         assert!(filter_items::<u32>(&[], keep).is_empty());
+        let (kept, left) = partition_items(&items, keep);
+        assert_eq!(kept, want);
+        let others: Vec<u32> = items.iter().copied().filter(|&i| !keep(i)).collect();
+        assert_eq!(left, others);
         let (kept, made) = filter_with(&items, |i| keep(i).then_some(2 * i));
         assert_eq!(kept, want);
         assert_eq!(made, want.iter().map(|i| 2 * i).collect::<Vec<_>>());

@@ -7,7 +7,7 @@ use rand::seq::index::sample;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 
-use super::passes::filter_items;
+use super::passes::{filter_items, partition_items};
 use crate::math::{Point3, Vector3};
 
 /// The plane `normal · p + offset = 0`, its normal pointing to the camera's side.
@@ -181,17 +181,33 @@ fn share_on(plane: &Plane, scored: &[Point3], threshold: f32) -> f32 {
     on as f32 / scored.len().max(1) as f32
 }
 
-/// The candidates within `threshold` of `plane`, in order (tested in parallel).
-fn inliers_of(plane: &Plane, points: &[Point3], candidates: &[u32], threshold: f32) -> Vec<u32> {
-    filter_items(candidates, |i| {
-        plane.distance(&points[i as usize]).abs() < threshold
-    })
+/// The candidates within `threshold` of `plane`, in order (tested in parallel); with
+/// `rest`, the others too, in order, written there (in the same pass).
+fn inliers_of(
+    plane: &Plane,
+    points: &[Point3],
+    candidates: &[u32],
+    threshold: f32,
+    rest: Option<&mut Vec<u32>>,
+) -> Vec<u32> {
+    let on = |i: u32| plane.distance(&points[i as usize]).abs() < threshold;
+    match rest {
+        Some(rest) => {
+            let (inliers, off) = partition_items(candidates, on);
+            *rest = off;
+            inliers
+        }
+        None => filter_items(candidates, on),
+    }
 }
 
 /// Best plane by RANSAC over `candidates` (indices into `points`) whose normal passes
 /// `accept`, refined twice by least squares over all of `candidates`. With `track`, the
 /// earlier plane is checked on the sample first and, when it holds ([`TRACK_HOLDS`]),
-/// refined the same way in place of the hypotheses.
+/// refined the same way in place of the hypotheses. With `rest`, the candidates that are
+/// not inliers are written there, in order (what removing the inliers from `candidates`
+/// leaves), when a plane is found.
+#[allow(clippy::too_many_arguments)] // the points, the choice of plane, its search and its rest
 pub(super) fn ransac(
     points: &[Point3],
     candidates: &[u32],
@@ -200,6 +216,7 @@ pub(super) fn ransac(
     rng: &mut ChaCha8Rng,
     level: Option<&Vector3>,
     track: Option<&PlaneTrack>,
+    rest: Option<&mut Vec<u32>>,
 ) -> Option<FoundPlane> {
     if candidates.len() < 3 {
         return None;
@@ -214,8 +231,8 @@ pub(super) fn ransac(
         })
         .map(|t| t.plane);
     let found = match level {
-        Some(up) => level_plane(points, candidates, &scored, up, config, rng, held),
-        None => general_plane(points, candidates, &scored, accept, config, rng, held),
+        Some(up) => level_plane(points, candidates, &scored, up, config, rng, held, rest),
+        None => general_plane(points, candidates, &scored, accept, config, rng, held, rest),
     };
     found.map(|(plane, inliers)| FoundPlane {
         plane,
@@ -237,6 +254,7 @@ impl FoundPlane {
 
 /// A plane of any orientation `accept` takes: `held`, or the best of the hypotheses, then
 /// refined; with its inliers among `candidates`.
+#[allow(clippy::too_many_arguments)] // ransac's own, less its level
 fn general_plane(
     points: &[Point3],
     candidates: &[u32],
@@ -245,6 +263,7 @@ fn general_plane(
     config: &super::config::PlaneConfig,
     rng: &mut ChaCha8Rng,
     held: Option<Plane>,
+    rest: Option<&mut Vec<u32>>,
 ) -> Option<(Plane, Vec<u32>)> {
     let mut plane = match held {
         Some(plane) => plane,
@@ -266,7 +285,7 @@ fn general_plane(
             _ => break,
         }
     }
-    let inliers = inliers_of(&plane, points, candidates, config.threshold);
+    let inliers = inliers_of(&plane, points, candidates, config.threshold, rest);
     // Then regress heights, tightening the band to the residuals each round (on the
     // sample), and once more over a strided third of all inliers: points just inside the
     // threshold but off the plane (a shelf's front edge, an object's foot) would otherwise
@@ -331,6 +350,7 @@ fn most_supported(
 /// [`ransac`] for a plane whose normal is known (`up`, from the camera pose): `held` (at
 /// its height, with that normal) or one point per hypothesis, and only the height refined
 /// (the mean of the inliers', twice).
+#[allow(clippy::too_many_arguments)] // ransac's own, less its acceptance
 fn level_plane(
     points: &[Point3],
     candidates: &[u32],
@@ -339,6 +359,7 @@ fn level_plane(
     config: &super::config::PlaneConfig,
     rng: &mut ChaCha8Rng,
     held: Option<Plane>,
+    rest: Option<&mut Vec<u32>>,
 ) -> Option<(Plane, Vec<u32>)> {
     let mut plane = match held {
         Some(plane) => Plane::oriented(*up, &plane.point()),
@@ -361,6 +382,6 @@ fn level_plane(
         let rms = (near.iter().map(|d| (d - mean).powi(2)).sum::<f32>() / near.len() as f32).sqrt();
         band = (2.5 * rms).clamp(0.002, config.threshold);
     }
-    let inliers = inliers_of(&plane, points, candidates, config.threshold);
+    let inliers = inliers_of(&plane, points, candidates, config.threshold, rest);
     Some((plane, inliers))
 }

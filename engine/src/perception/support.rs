@@ -173,6 +173,7 @@ pub fn find_support(
             &mut rng,
             level,
             track.take(),
+            None,
         ) else {
             break;
         };
@@ -275,17 +276,30 @@ fn walls_among(
     let mut walls = Vec::new();
     let count = slots.len();
     for (n, track) in slots.into_iter().enumerate() {
+        // The next plane is searched among the points on none found before, which the
+        // inliers' pass leaves (after the last, nothing is).
+        let mut rest = Vec::new();
         let wall = (remaining.len() >= config.wall_min_points && walls.len() < MAX_WALLS)
-            .then(|| ransac(points, &remaining, &accept, &config.plane, &mut rng, None, track))
+            .then(|| {
+                let rest = (n + 1 < count).then_some(&mut rest);
+                ransac(
+                    points,
+                    &remaining,
+                    &accept,
+                    &config.plane,
+                    &mut rng,
+                    None,
+                    track,
+                    rest,
+                )
+            })
             .flatten()
             .filter(|w| w.tracked == track.is_some());
         let Some(wall) = wall else {
             return searching.then_some(walls);
         };
-        // The next plane is searched among the points on none found before (after the
-        // last, nothing is).
         if n + 1 < count {
-            remove_indices(&mut remaining, &wall.inliers, points.len());
+            remaining = rest;
         }
         // The support behind it is counted only for a plane large enough to be a wall, and
         // not again for a tracked wall (it passed when it was found, and has barely moved).
@@ -310,7 +324,52 @@ fn walls_among(
 
 #[cfg(test)]
 mod tests {
+    use rand::Rng;
+
     use super::*;
+
+    #[test]
+    fn issue_19_a_planes_rest_is_its_candidates_less_its_inliers() {
+        // A wall (x = 1) and points scattered off it, some candidates left out: what the
+        // inliers' pass leaves is what removing the inliers leaves.
+        let mut rng = ChaCha8Rng::seed_from_u64(19);
+        let points: Vec<Point3> = (0..60_000)
+            .map(|k| {
+                let (y, z) = (rng.random_range(-1.0..1.0), rng.random_range(0.0..1.0));
+                let x = if k % 3 == 0 {
+                    rng.random_range(0.0..2.0)
+                } else {
+                    1.0 + rng.random_range(-0.003..0.003)
+                };
+                Point3::new(x, y, z)
+            })
+            .collect();
+        let candidates: Vec<u32> = (0..points.len() as u32).filter(|i| i % 7 != 2).collect();
+        let config = PerceptionConfig::default();
+        let accept = |n: &Vector3| n.x.abs() > 0.9;
+        let search = |rest| {
+            let mut rng = ChaCha8Rng::seed_from_u64(5);
+            ransac(
+                &points,
+                &candidates,
+                &accept,
+                &config.plane,
+                &mut rng,
+                None,
+                None,
+                rest,
+            )
+        };
+        let mut rest = vec![7];
+        let with_rest = search(Some(&mut rest)).expect("the wall");
+        let without = search(None).expect("the wall");
+        assert_eq!(with_rest, without, "the same plane and inliers");
+        assert!(with_rest.inliers.len() > 30_000, "{}", with_rest.inliers.len());
+        let mut removed = candidates.clone();
+        remove_indices(&mut removed, &with_rest.inliers, points.len());
+        assert_eq!(rest, removed);
+        assert_eq!(rest.len() + with_rest.inliers.len(), candidates.len());
+    }
 
     #[test]
     fn removing_sorted_indices_by_walking_them_removes_what_flags_do() {
