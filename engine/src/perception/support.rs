@@ -161,7 +161,9 @@ pub fn find_support(
     let level = config.world_from_camera.is_some().then_some(up);
     let accept = |n: &Vector3| n.dot(up) >= cos_tilt;
     let mut rng = ChaCha8Rng::seed_from_u64(plane_config.seed);
-    let mut remaining = candidates.to_vec();
+    // Copied only when a plane's inliers are removed from it (the first plane is most
+    // often the support).
+    let mut remaining = std::borrow::Cow::Borrowed(candidates);
     let mut largest: Option<Support> = None;
     // Planes come largest first, so the first one with objects on it is the support.
     for _ in 0..plane_config.candidates.max(1) {
@@ -185,7 +187,7 @@ pub fn find_support(
         if support.above.len() >= config.min_cluster_points {
             return Ok(support);
         }
-        remove_indices(&mut remaining, &support.found.inliers, points.len());
+        remove_indices(remaining.to_mut(), &support.found.inliers, points.len());
         if largest
             .as_ref()
             .is_none_or(|l| support.found.inliers.len() > l.found.inliers.len())
