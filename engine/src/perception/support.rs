@@ -235,11 +235,10 @@ pub fn find_walls(
         );
         kept
     });
-    let tracked =
-        tracks.and_then(|tracks| walls_among(points, near_edge.clone(), support, config, Some(tracks)));
+    let tracked = tracks.and_then(|tracks| walls_among(points, &near_edge, support, config, Some(tracks)));
     let from_tracks = tracked.is_some();
     let walls = tracked
-        .or_else(|| walls_among(points, near_edge, support, config, None))
+        .or_else(|| walls_among(points, &near_edge, support, config, None))
         .unwrap_or_default();
     if walls.is_empty() {
         return (walls, from_tracks);
@@ -258,11 +257,11 @@ pub fn find_walls(
     (walls, from_tracks)
 }
 
-/// The walls among `remaining` (see [`find_walls`]): searched, or with `tracks` those
+/// The walls among the points `near_edge` (see [`find_walls`]): searched, or with `tracks` those
 /// walls refined, `None` when one of them no longer holds or passes.
 fn walls_among(
     points: &[Point3],
-    mut remaining: Vec<u32>,
+    near_edge: &[u32],
     support: &Support,
     config: &PerceptionConfig,
     tracks: Option<&[PlaneTrack]>,
@@ -277,6 +276,7 @@ fn walls_among(
         tracks.map_or_else(|| vec![None; WALL_SEARCHES], |t| t.iter().map(Some).collect());
     let mut walls = Vec::new();
     let count = slots.len();
+    let mut remaining = std::borrow::Cow::Borrowed(near_edge);
     for (n, track) in slots.into_iter().enumerate() {
         // The next plane is searched among the points on none found before, which the
         // inliers' pass leaves (after the last, nothing is).
@@ -301,7 +301,7 @@ fn walls_among(
             return searching.then_some(walls);
         };
         if n + 1 < count {
-            remaining = rest;
+            remaining = std::borrow::Cow::Owned(rest);
         }
         // The support behind it is counted only for a plane large enough to be a wall, and
         // not again for a tracked wall (it passed when it was found, and has barely moved).
