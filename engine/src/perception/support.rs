@@ -257,8 +257,8 @@ pub fn find_walls(
     (walls, from_tracks)
 }
 
-/// The walls among the points `near_edge` (see [`find_walls`]): searched, or with `tracks` those
-/// walls refined, `None` when one of them no longer holds or passes.
+/// The walls among the points `near_edge` (see [`find_walls`]): searched, or with `tracks`
+/// those walls refined, `None` when one of them no longer holds or passes.
 fn walls_among(
     points: &[Point3],
     near_edge: &[u32],
