@@ -3,6 +3,7 @@
 //! (a shelf's back and side walls), found the same way so that they are not taken for
 //! objects.
 
+use std::borrow::Cow;
 use std::iter::Peekable;
 
 use rand::SeedableRng;
@@ -163,7 +164,7 @@ pub fn find_support(
     let mut rng = ChaCha8Rng::seed_from_u64(plane_config.seed);
     // Copied only when a plane's inliers are removed from it (the first plane is most
     // often the support).
-    let mut remaining = std::borrow::Cow::Borrowed(candidates);
+    let mut remaining = Cow::Borrowed(candidates);
     let mut largest: Option<Support> = None;
     // Planes come largest first, so the first one with objects on it is the support.
     for _ in 0..plane_config.candidates.max(1) {
@@ -276,7 +277,7 @@ fn walls_among(
         tracks.map_or_else(|| vec![None; WALL_SEARCHES], |t| t.iter().map(Some).collect());
     let mut walls = Vec::new();
     let count = slots.len();
-    let mut remaining = std::borrow::Cow::Borrowed(near_edge);
+    let mut remaining = Cow::Borrowed(near_edge);
     for (n, track) in slots.into_iter().enumerate() {
         // The next plane is searched among the points on none found before, which the
         // inliers' pass leaves (after the last, nothing is).
@@ -301,7 +302,7 @@ fn walls_among(
             return searching.then_some(walls);
         };
         if n + 1 < count {
-            remaining = std::borrow::Cow::Owned(rest);
+            remaining = Cow::Owned(rest);
         }
         // The support behind it is counted only for a plane large enough to be a wall, and
         // not again for a tracked wall (it passed when it was found, and has barely moved).
