@@ -55,6 +55,13 @@ fn issue_14_rgb_and_rgba_are_read_as_float32_uint32_or_int32() {
 
 #[test]
 fn issue_19_a_big_endian_clouds_colour_is_read_in_its_byte_order() {
+    let big_endian = |data: &[u8]| {
+        let cloud = RawCloud {
+            is_bigendian: true,
+            ..layout("rgb", datatype::UINT32, data)
+        };
+        decode(cloud, 10).expect("decodes")
+    };
     // The same point and colour with every field big-endian: the colour's bytes are picked
     // from the other end of the word.
     let packed = 0x00C8_1E0Au32;
@@ -63,25 +70,11 @@ fn issue_19_a_big_endian_clouds_colour_is_read_in_its_byte_order() {
         data.extend(v.to_be_bytes());
     }
     data.extend(packed.to_be_bytes());
-    let cloud = decode(
-        RawCloud {
-            is_bigendian: true,
-            ..layout("rgb", datatype::UINT32, &data)
-        },
-        10,
-    )
-    .expect("decodes");
+    let cloud = big_endian(&data);
     assert_eq!(cloud.points[0].z, 1.0);
     assert_eq!(cloud.colours.expect("a colour per point")[0], [200, 30, 10]);
-    // Little-endian bytes read as big-endian give another colour: the order is honoured.
-    let data = one_point(packed);
-    let swapped = decode(
-        RawCloud {
-            is_bigendian: true,
-            ..layout("rgb", datatype::UINT32, &data)
-        },
-        10,
-    )
-    .expect("decodes: 1.0's bytes read the other way round are a finite float");
+    // Little-endian bytes read as big-endian give another colour: the order is honoured
+    // (1.0's bytes read the other way round are still a finite float).
+    let swapped = big_endian(&one_point(packed));
     assert_eq!(swapped.colours.expect("a colour per point")[0], [30, 200, 0]);
 }
