@@ -228,7 +228,10 @@ fn threads(c: &mut Criterion) {
 }
 
 /// Perception alone of the moved frame: searched, and given the planes of the frame before
-/// it (what a steady-state cloud does), with each stage's median.
+/// it (what a steady-state cloud does), with each stage's median. It runs in a pool of a
+/// thread a core, as the daemon's engine work on idle cores does: called from outside a
+/// pool, each parallel pass would hand its work to a sleeping pool and wait for it (about
+/// 115 context switches a call on two threads, against 15 a whole iteration in a pool).
 fn perception(c: &mut Criterion) {
     use rummage_service::perception::{
         PerceptionConfig, Workspace, decode, perceive_decoded, perceive_tracked,
@@ -251,13 +254,17 @@ fn perception(c: &mut Criterion) {
     let decoded = |put: &ObservationPut| decode(raw_cloud(&put.cloud), 5_000_000).expect("decodes");
     let last = perceive_decoded(&decoded(&first), &config).expect("perceives");
     let cloud = decoded(&next);
+    // Rayon's default size: a thread a core, or `RAYON_NUM_THREADS`.
+    let pool = pool(0);
     let mut group = c.benchmark_group("steady_state_perception_5_objects");
     group.sample_size(30);
     for (name, tracks) in [("searched", None), ("tracked", Some(&last.tracks))] {
         let mut stages: Vec<[Duration; 6]> = Vec::new();
         group.bench_function(name, |b| {
             b.iter(|| {
-                let p = perceive_tracked(&cloud, &config, tracks).expect("perceives");
+                let p = pool
+                    .install(|| perceive_tracked(&cloud, &config, tracks))
+                    .expect("perceives");
                 let t = p.timings;
                 stages.push([t.crop, t.plane, t.downsample, t.cluster, t.boxes, t.total]);
             })
