@@ -35,39 +35,44 @@ pub fn index_at_most(x: f32, last: usize) -> usize {
 mod tests {
     use super::*;
 
+    /// `check` on every `step`-th bit pattern (both signs, subnormals, NaNs, infinities,
+    /// huge values), then on each of `special`.
+    fn every_kind_of_float(step: usize, special: &[f32], check: impl Fn(f32)) {
+        for bits in (0..=u32::MAX).step_by(step) {
+            check(f32::from_bits(bits));
+        }
+        for &x in special {
+            check(x);
+        }
+    }
+
     #[test]
     fn issue_19_index_at_most_is_the_usize_conversion_clamped_for_every_kind_of_float() {
+        let magnitudes = [
+            0.0,
+            0.999,
+            639.5,
+            4294967040.0,
+            4294967296.0,
+            1e19,
+            f32::MAX,
+            f32::INFINITY,
+        ];
+        let special: Vec<f32> = magnitudes
+            .iter()
+            .flat_map(|&x| [x, -x])
+            .chain([f32::NAN])
+            .collect();
         for last in [0, 1, 639, 4095, u32::MAX as usize - 1] {
-            let check = |x: f32| assert_eq!(index_at_most(x, last), (x as usize).min(last), "{x:e} {last}");
-            for bits in (0..=u32::MAX).step_by(4093) {
-                check(f32::from_bits(bits));
-            }
-            for x in [
-                0.0,
-                -0.0,
-                0.999,
-                639.5,
-                4294967040.0,
-                4294967296.0,
-                1e19,
-                f32::MAX,
-                f32::INFINITY,
-            ] {
-                check(x);
-                check(-x);
-            }
-            check(f32::NAN);
+            every_kind_of_float(4093, &special, |x| {
+                assert_eq!(index_at_most(x, last), (x as usize).min(last), "{x:e} {last}");
+            });
         }
     }
 
     #[test]
     fn issue_19_floor_i32_is_floor_as_i32_for_every_kind_of_float() {
-        let check = |x: f32| assert_eq!(floor_i32(x), x.floor() as i32, "{x:e} ({:#x})", x.to_bits());
-        // Every 251st bit pattern: both signs, subnormals, NaNs, infinities, huge values.
-        for bits in (0..=u32::MAX).step_by(251) {
-            check(f32::from_bits(bits));
-        }
-        for x in [
+        let special = [
             0.0,
             -0.0,
             0.5,
@@ -86,8 +91,10 @@ mod tests {
             f32::INFINITY,
             f32::NEG_INFINITY,
             f32::NAN,
-        ] {
-            check(x);
-        }
+        ];
+        // Every 251st bit pattern, then the values where a floor or a cast turns.
+        every_kind_of_float(251, &special, |x| {
+            assert_eq!(floor_i32(x), x.floor() as i32, "{x:e} ({:#x})", x.to_bits());
+        });
     }
 }

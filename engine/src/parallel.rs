@@ -48,6 +48,21 @@ pub fn in_pieces<T: Send>(
     concat(pieces(len, piece_len, piece))
 }
 
+/// What the iterator `piece` makes of each run of `piece_len` indices below `len` yields,
+/// joined in order ([`in_pieces`]), each piece's list sized for the whole run at once (a
+/// filter's list grown as it goes copied what it held over and again).
+pub fn in_pieces_kept<T: Send, I: Iterator<Item = T>>(
+    len: usize,
+    piece_len: usize,
+    piece: impl Fn(Range<usize>) -> I + Sync,
+) -> Vec<T> {
+    in_pieces(len, piece_len, |r| {
+        let mut kept = Vec::with_capacity(r.len());
+        kept.extend(piece(r));
+        kept
+    })
+}
+
 /// The lists one after the other, in order: the first list, grown once to hold them all
 /// (growing it list by list copied it over and again).
 pub fn concat<T>(parts: Vec<Vec<T>>) -> Vec<T> {

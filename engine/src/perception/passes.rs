@@ -3,7 +3,7 @@
 //! threads (and a chunk's loop is as tight as the sequential one). A chunk's list is sized
 //! for all of its items at once: growing it copied what it held over and again.
 
-use crate::parallel::{concat, in_pieces, pieces};
+use crate::parallel::{concat, in_pieces, in_pieces_kept, pieces};
 
 /// The points one parallel task of a pass takes (a point's test is a few nanoseconds;
 /// handing out a task costs about a microsecond).
@@ -11,10 +11,8 @@ pub const PER_TASK: usize = 8192;
 
 /// The items of `items` that `keep` passes, in order.
 pub fn filter_items<T: Copy + Send + Sync>(items: &[T], keep: impl Fn(T) -> bool + Sync) -> Vec<T> {
-    in_pieces(items.len(), PER_TASK, |r| {
-        let mut kept = Vec::with_capacity(r.len());
-        kept.extend(items[r].iter().copied().filter(|&t| keep(t)));
-        kept
+    in_pieces_kept(items.len(), PER_TASK, |r| {
+        items[r].iter().copied().filter(|&t| keep(t))
     })
 }
 

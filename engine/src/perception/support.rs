@@ -15,7 +15,7 @@ use super::frame::SupportFrame;
 use super::passes::{PER_TASK, filter_pairs, filter_with};
 use super::plane::{FoundPlane, Plane, PlaneTrack, ransac};
 use crate::math::{Point2, Point3, Vector3};
-use crate::parallel::{in_pieces, in_pieces_joined};
+use crate::parallel::{in_pieces_joined, in_pieces_kept};
 
 /// The support plane, its frame, and the points standing on it.
 #[derive(Debug, Clone, PartialEq)]
@@ -223,18 +223,13 @@ pub fn find_walls(
     let band = config.wall_band;
     let (above, in_support) = (&support.above, &support.above_in_support);
     let len = above.len().min(in_support.len());
-    // Each piece's list sized for all of its points at once (most of them are near an
-    // edge: the walls'), as the other passes' are.
-    let near_edge: Vec<u32> = in_pieces(len, PER_TASK, |r| {
-        let mut kept = Vec::with_capacity(r.len());
-        kept.extend(
-            r.filter(|&k| {
-                let p = in_support[k];
-                p.x < lo.x + band || p.x > hi.x - band || p.y > hi.y - band
-            })
-            .map(|k| above[k]),
-        );
-        kept
+    // Most of the points are near an edge (the walls').
+    let near_edge: Vec<u32> = in_pieces_kept(len, PER_TASK, |r| {
+        r.filter(|&k| {
+            let p = in_support[k];
+            p.x < lo.x + band || p.x > hi.x - band || p.y > hi.y - band
+        })
+        .map(|k| above[k])
     });
     let tracked = tracks.and_then(|tracks| walls_among(points, &near_edge, support, config, Some(tracks)));
     let from_tracks = tracked.is_some();
@@ -281,10 +276,11 @@ fn walls_among(
     for (n, track) in slots.into_iter().enumerate() {
         // The next plane is searched among the points on none found before, which the
         // inliers' pass leaves (after the last, nothing is).
+        let searched_after = n + 1 < count;
         let mut rest = Vec::new();
         let wall = (remaining.len() >= config.wall_min_points && walls.len() < MAX_WALLS)
             .then(|| {
-                let rest = (n + 1 < count).then_some(&mut rest);
+                let rest = searched_after.then_some(&mut rest);
                 ransac(
                     points,
                     &remaining,
@@ -301,7 +297,7 @@ fn walls_among(
         let Some(wall) = wall else {
             return searching.then_some(walls);
         };
-        if n + 1 < count {
+        if searched_after {
             remaining = Cow::Owned(rest);
         }
         // The support behind it is counted only for a plane large enough to be a wall, and

@@ -15,7 +15,7 @@ use super::sample_set::SampleSet;
 use super::scene::{ShelfParams, ShelfScene};
 use super::shadow::Shadow;
 use crate::math::{Point2, Point3, Vector2, Vector3, index_at_most};
-use crate::parallel::in_pieces;
+use crate::parallel::in_pieces_kept;
 use crate::perception::Rectangle;
 use crate::world::{UprightBox, VisibilityMap};
 
@@ -287,11 +287,8 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         while footprints.len() < params.target_samples && next <= attempts {
             let wanted = params.target_samples - footprints.len();
             let block = (wanted as u64 * 3 / 2 + DRAW_BLOCK_MIN).min(attempts - next + 1);
-            // Each piece's list sized for all of its attempts at once, as the passes' are.
-            let drawn = in_pieces(block as usize, PARALLEL_MIN_LEN, |r| {
-                let mut kept = Vec::with_capacity(r.len());
-                kept.extend((next + r.start as u64..next + r.end as u64).filter_map(attempt));
-                kept
+            let drawn = in_pieces_kept(block as usize, PARALLEL_MIN_LEN, |r| {
+                (next + r.start as u64..next + r.end as u64).filter_map(attempt)
             });
             for (footprint, obb) in drawn.into_iter().take(wanted) {
                 footprints.push(footprint);
