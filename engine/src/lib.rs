@@ -15,3 +15,5 @@ pub mod seed;
 #[cfg(any(test, feature = "testing"))]
 pub mod testing;
 pub mod world;
+
+pub use parallel::with_threads_awake;

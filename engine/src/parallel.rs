@@ -3,6 +3,7 @@
 //! sequential loop gives, on any number of threads.
 
 use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use rayon::prelude::*;
 
@@ -93,6 +94,55 @@ pub fn in_pieces_joined<T: Send>(
     joined
 }
 
+/// Runs `work` on this thread of a pool with the pool's other threads kept awake until it
+/// returns: each waits in a loop that runs any of the pool's work the moment some is
+/// queued, in place of going to sleep between `work`'s parallel loops and being woken for
+/// the next one (on a virtual machine a sleeping thread takes tens of microseconds to wake,
+/// at times milliseconds, and a steady iteration has about fifteen such waits). For work
+/// that has the pool to itself (the daemon's light work on idle cores): the threads spin
+/// while `work`'s sequential stretches run. Outside a pool, or in a one-thread pool, it is
+/// `work()`. What `work` computes is the same either way; a panic in it comes back here.
+pub fn with_threads_awake<R>(work: impl FnOnce() -> R) -> R {
+    let Some(owner) = rayon::current_thread_index() else {
+        return work();
+    };
+    let helpers = rayon::current_num_threads().saturating_sub(1);
+    if helpers == 0 {
+        return work();
+    }
+    let done = AtomicBool::new(false);
+    let awake = || {
+        // This thread's own wait for one of `work`'s loops may take a helper that no other
+        // thread took: it returns at once (it would wait for `work`, which waits for it).
+        if rayon::current_thread_index() == Some(owner) {
+            return;
+        }
+        while !done.load(Ordering::Acquire) {
+            if rayon::yield_now() != Some(rayon::Yield::Executed) {
+                std::hint::spin_loop();
+            }
+        }
+    };
+    rayon::in_place_scope(|scope| {
+        for _ in 0..helpers {
+            scope.spawn(|_| awake());
+        }
+        // Set when `work` returns or unwinds: the scope waits for the helpers, and a panic
+        // must not leave them waiting.
+        let _done = SetOnDrop(&done);
+        work()
+    })
+}
+
+/// Sets its flag when dropped.
+struct SetOnDrop<'a>(&'a AtomicBool);
+
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Release);
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -177,5 +227,63 @@ mod tests {
             concat(vec![vec![1], Vec::new(), vec![2, 3], vec![4]]),
             vec![1, 2, 3, 4]
         );
+    }
+
+    #[test]
+    fn issue_19_work_with_the_threads_kept_awake_gives_what_it_gives_alone() {
+        let want: Vec<usize> = (0..100_000).filter(|i| i % 7 == 3).collect();
+        let filter = || in_pieces(100_000, 1000, |r| r.filter(|i| i % 7 == 3).collect::<Vec<_>>());
+        // Outside a pool, and in pools of one and three threads, nested too.
+        assert_eq!(with_threads_awake(filter), want);
+        on_one_and_three_threads(|_| {
+            assert_eq!(with_threads_awake(filter), want);
+            assert_eq!(with_threads_awake(|| with_threads_awake(filter)), want);
+        });
+    }
+
+    #[test]
+    fn issue_19_the_threads_kept_awake_run_the_works_loops_and_then_stop() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(3)
+            .build()
+            .expect("a pool");
+        // A loop whose pieces each wait for the others to start can finish only when every
+        // thread takes one: the helpers do, though they were spinning, not asleep.
+        let started = std::sync::atomic::AtomicUsize::new(0);
+        let threads = pool.install(|| {
+            with_threads_awake(|| {
+                pieces(3, 1, |_| {
+                    started.fetch_add(1, Ordering::SeqCst);
+                    let t0 = std::time::Instant::now();
+                    while started.load(Ordering::SeqCst) < 3
+                        && t0.elapsed() < std::time::Duration::from_secs(10)
+                    {
+                        std::hint::spin_loop();
+                    }
+                    rayon::current_thread_index()
+                })
+            })
+        });
+        assert_eq!(started.load(Ordering::SeqCst), 3);
+        let mut distinct = threads.clone();
+        distinct.sort();
+        distinct.dedup();
+        assert_eq!(distinct.len(), 3, "each piece on its own thread: {threads:?}");
+        // The helpers stopped with the work: the pool takes the next job.
+        assert_eq!(pool.install(|| with_threads_awake(|| 7)), 7);
+    }
+
+    #[test]
+    fn issue_19_a_panic_in_work_with_the_threads_kept_awake_comes_back() {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(2)
+            .build()
+            .expect("a pool");
+        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            pool.install(|| with_threads_awake(|| panic!("engine")))
+        }));
+        assert!(caught.is_err(), "the panic came back");
+        // And no helper was left spinning: the pool runs the next job.
+        assert_eq!(pool.install(|| with_threads_awake(rayon::current_num_threads)), 2);
     }
 }

@@ -12,6 +12,7 @@ use std::time::{Duration, Instant};
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use rummage_engine::scene::ObservationLimits;
+use rummage_engine::with_threads_awake;
 use rummage_schemas::bus::{ObservationPut, PlanRequest};
 use rummage_schemas::plan::PlanStrategy;
 use rummage_service::daemon::Scene;
@@ -115,6 +116,7 @@ impl<'f> Iterations<'f> {
         strategy: PlanStrategy,
         incremental: bool,
         pixel_stride: usize,
+        pool: &rayon::ThreadPool,
     ) -> Self {
         let mut request = PlanRequest::for_target(spec.target_size.into());
         request.target.colour = Some(spec.target_colour);
@@ -132,21 +134,22 @@ impl<'f> Iterations<'f> {
             scene: Scene::new("steady"),
             sequence: 0,
         };
-        iterations.next(&mut Stages::default());
+        iterations.next(pool, &mut Stages::default());
         iterations
     }
 
-    /// One iteration: the next frame observed and planned, its plan committed.
-    fn next(&mut self, stages: &mut Stages) {
+    /// One iteration: the next frame observed and planned, its plan committed. The
+    /// observation and the plan each run in `pool` as the daemon's `CorePermit::run` runs
+    /// them (the pool's threads kept awake until each returns).
+    fn next(&mut self, pool: &rayon::ThreadPool, stages: &mut Stages) {
         self.sequence += 1;
         let mut put = self.frames[(self.sequence % 4) as usize].clone();
         put.sequence = self.sequence;
         let started = Instant::now();
-        let observed = self
-            .scene
-            .observe(&put, &self.limits, Duration::MAX)
-            .expect("observes");
-        let plan = self.scene.plan_job(&self.request).expect("plans").run();
+        let observed =
+            in_pool(pool, || self.scene.observe(&put, &self.limits, Duration::MAX)).expect("observes");
+        let job = self.scene.plan_job(&self.request).expect("plans");
+        let plan = in_pool(pool, || job.run());
         let total = started.elapsed();
         self.scene
             .commit_plan(&plan, total.as_secs_f64() * 1e3, Some(&observed));
@@ -156,6 +159,11 @@ impl<'f> Iterations<'f> {
         stages.search.push(plan.plan_time);
         stages.total.push(total);
     }
+}
+
+/// Engine work in `pool`, as the daemon's `CorePermit::run` runs it.
+fn in_pool<R: Send>(pool: &rayon::ThreadPool, work: impl FnOnce() -> R + Send) -> R {
+    pool.install(|| with_threads_awake(work))
 }
 
 /// The engine's threads, as the daemon's pool has them.
@@ -180,8 +188,8 @@ fn steady(c: &mut Criterion) {
         ("H = 1, by tiles, pixel stride 2", PlanStrategy::Adaptive, true, 2),
     ] {
         let mut stages = Stages::default();
-        let mut iterations = pool.install(|| Iterations::new(&spec, &frames, strategy, incremental, stride));
-        group.bench_function(name, |b| b.iter(|| pool.install(|| iterations.next(&mut stages))));
+        let mut iterations = Iterations::new(&spec, &frames, strategy, incremental, stride, &pool);
+        group.bench_function(name, |b| b.iter(|| iterations.next(&pool, &mut stages)));
         stages.report(name);
     }
     group.finish();
@@ -217,11 +225,8 @@ fn threads(c: &mut Criterion) {
         let pool = pool(n);
         let name = format!("H = 1, by tiles, {n} thread{}", if n == 1 { "" } else { "s" });
         let mut stages = Stages::default();
-        let mut iterations =
-            pool.install(|| Iterations::new(&spec, &frames, PlanStrategy::Adaptive, true, 1));
-        group.bench_function(&name, |b| {
-            b.iter(|| pool.install(|| iterations.next(&mut stages)))
-        });
+        let mut iterations = Iterations::new(&spec, &frames, PlanStrategy::Adaptive, true, 1, &pool);
+        group.bench_function(&name, |b| b.iter(|| iterations.next(&pool, &mut stages)));
         stages.report(&name);
     }
     group.finish();
@@ -229,9 +234,9 @@ fn threads(c: &mut Criterion) {
 
 /// Perception alone of the moved frame: searched, and given the planes of the frame before
 /// it (what a steady-state cloud does), with each stage's median. It runs in a pool of a
-/// thread a core, as the daemon's engine work on idle cores does: called from outside a
-/// pool, each parallel pass would hand its work to a sleeping pool and wait for it (about
-/// 115 context switches a call on two threads, against 15 a whole iteration in a pool).
+/// thread a core, its threads kept awake, as the daemon's engine work on idle cores does:
+/// called from outside a pool, each parallel pass would hand its work to a sleeping pool
+/// and wait for it (about 115 context switches a call on two threads).
 fn perception(c: &mut Criterion) {
     use rummage_service::perception::{
         PerceptionConfig, Workspace, decode, perceive_decoded, perceive_tracked,
@@ -262,9 +267,7 @@ fn perception(c: &mut Criterion) {
         let mut stages: Vec<[Duration; 6]> = Vec::new();
         group.bench_function(name, |b| {
             b.iter(|| {
-                let p = pool
-                    .install(|| perceive_tracked(&cloud, &config, tracks))
-                    .expect("perceives");
+                let p = in_pool(&pool, || perceive_tracked(&cloud, &config, tracks)).expect("perceives");
                 let t = p.timings;
                 stages.push([t.crop, t.plane, t.downsample, t.cluster, t.boxes, t.total]);
             })

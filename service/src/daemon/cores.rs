@@ -5,9 +5,12 @@
 //! parallel loops (perception's point passes, the target samples) use them; work that
 //! shares the cores runs in a one-thread pool of its own, so parallel loops never fight
 //! over busy cores (on a busy fleet that cost 12-25% of throughput: docs/benchmarks.md).
+//! Work with every core keeps their threads awake between its parallel loops: a sleeping
+//! thread is slow to wake on a virtual machine.
 
 use std::sync::{Arc, Mutex};
 
+use rummage_engine::with_threads_awake;
 use rummage_schemas::bus::PlanRequest;
 use rummage_schemas::plan::PlanStrategy;
 use tokio::sync::{OwnedSemaphorePermit, Semaphore};
@@ -71,10 +74,11 @@ impl Drop for CorePermit {
 
 impl CorePermit {
     /// Runs `work` (engine work, on a blocking thread) in the permit's pool: the calling
-    /// thread waits, and the work's parallel loops share the pool's threads. A panic in the
-    /// work comes back to the caller.
+    /// thread waits, and the work's parallel loops share the pool's threads, which stay
+    /// awake between the loops until the work returns (`with_threads_awake`: the pool is
+    /// the work's alone). A panic in the work comes back to the caller.
     pub fn run<R: Send>(&self, work: impl FnOnce() -> R + Send) -> R {
-        self.pool.install(work)
+        self.pool.install(|| with_threads_awake(work))
     }
 
     /// How many threads the work gets.
