@@ -5,6 +5,7 @@ mod args;
 mod config;
 mod demo;
 mod demo_pictures;
+mod engine;
 mod error;
 mod grid_study;
 mod map;
