@@ -8,7 +8,6 @@ use rummage_schemas::world::MapReport;
 use rummage_schemas::{Encoding, encode};
 
 use super::args::MapArgs;
-use super::engine::on_engine_threads;
 use super::error::CliError;
 use super::perceive::read_cloud;
 use super::report::json_line;
@@ -60,7 +59,7 @@ pub fn run(args: &MapArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let mut last = None;
     for _ in 0..args.repeat.max(1) {
         let started = Instant::now();
-        let result = on_engine_threads(|| map_clouds(&frame, &clouds, args.resolution, &sensor))?;
+        let result = map_clouds(&frame, &clouds, args.resolution, &sensor)?;
         times.push(millis(started.elapsed()));
         last = Some(result);
     }

@@ -5,7 +5,6 @@ mod args;
 mod config;
 mod demo;
 mod demo_pictures;
-mod engine;
 mod error;
 mod grid_study;
 mod map;

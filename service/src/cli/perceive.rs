@@ -7,7 +7,6 @@ use rummage_client::cloud::read_cloud_file;
 use rummage_schemas::perception::{PerceptionReport, PerceptionTimings};
 
 use super::args::PerceiveArgs;
-use super::engine::on_engine_threads;
 use super::error::CliError;
 use super::report::json_line;
 use crate::perception::{Perception, PerceptionConfig, StageTimings, decode, perceive};
@@ -50,7 +49,7 @@ pub fn run(args: &PerceiveArgs, out: &mut dyn Write) -> Result<(), CliError> {
     let mut runs = Vec::with_capacity(args.repeat as usize);
     let mut last: Option<Perception> = None;
     for _ in 0..args.repeat.max(1) as usize {
-        let p = on_engine_threads(|| perceive(raw_cloud(&file.cloud), &config))?;
+        let p = perceive(raw_cloud(&file.cloud), &config)?;
         runs.push(p.timings);
         last = Some(p);
     }

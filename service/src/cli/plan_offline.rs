@@ -7,7 +7,6 @@ use std::time::Instant;
 use rummage_schemas::plan::PlanTimings;
 
 use super::args::PlanOfflineArgs;
-use super::engine::on_engine_threads;
 use super::error::CliError;
 use super::perceive::read_cloud;
 use super::report::{action_line, json_line, median};
@@ -128,9 +127,9 @@ pub fn run(args: &PlanOfflineArgs, out: &mut dyn Write) -> Result<(), CliError> 
         // A fresh scene each time: every repeat perceives, maps and plans from scratch.
         let t0 = Instant::now();
         let mut scene = Scene::default();
-        let integrated = on_engine_threads(|| scene.observe(&observation, &limits))?;
+        let integrated = scene.observe(&observation, &limits)?;
         let job = scene.plan_job(settings.clone())?;
-        let plan = on_engine_threads(|| job.run());
+        let plan = job.run();
         let t_total = t0.elapsed();
         if let Some(path) = args.picture.as_ref().filter(|_| last.is_none()) {
             let shelf = job.scene();
