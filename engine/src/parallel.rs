@@ -242,7 +242,7 @@ mod tests {
     }
 
     #[test]
-    fn issue_19_the_threads_kept_awake_run_the_works_loops_and_then_stop() {
+    fn issue_19_the_threads_kept_awake_take_pieces_of_the_work_then_stop() {
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(3)
             .build()
