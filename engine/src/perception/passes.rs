@@ -21,7 +21,7 @@ pub fn partition_items<T: Copy + Send + Sync>(
     items: &[T],
     keep: impl Fn(T) -> bool + Sync,
 ) -> (Vec<T>, Vec<T>) {
-    let (kept, left): (Vec<Vec<T>>, Vec<Vec<T>>) = pieces(items.len(), PER_TASK, |r| {
+    in_two_lists(items.len(), |r| {
         let (mut kept, mut left) = (Vec::with_capacity(r.len()), Vec::with_capacity(r.len()));
         for &t in &items[r] {
             if keep(t) {
@@ -32,9 +32,6 @@ pub fn partition_items<T: Copy + Send + Sync>(
         }
         (kept, left)
     })
-    .into_iter()
-    .unzip();
-    (concat(kept), concat(left))
 }
 
 /// The items of `items` that `keep` passes, in order, and beside them what `keep` made of
@@ -51,7 +48,7 @@ pub fn filter_pairs<T: Send, U: Send>(
     len: usize,
     keep: impl Fn(usize) -> Option<(T, U)> + Sync,
 ) -> (Vec<T>, Vec<U>) {
-    let (kept, made): (Vec<Vec<T>>, Vec<Vec<U>>) = pieces(len, PER_TASK, |r| {
+    in_two_lists(len, |r| {
         let mut kept = (Vec::with_capacity(r.len()), Vec::with_capacity(r.len()));
         for k in r {
             if let Some((t, u)) = keep(k) {
@@ -61,9 +58,16 @@ pub fn filter_pairs<T: Send, U: Send>(
         }
         kept
     })
-    .into_iter()
-    .unzip();
-    (concat(kept), concat(made))
+}
+
+/// The two lists `piece` makes of each run of [`PER_TASK`] positions below `len`, each
+/// joined in order.
+fn in_two_lists<T: Send, U: Send>(
+    len: usize,
+    piece: impl Fn(std::ops::Range<usize>) -> (Vec<T>, Vec<U>) + Sync,
+) -> (Vec<T>, Vec<U>) {
+    let (first, second): (Vec<Vec<T>>, Vec<Vec<U>>) = pieces(len, PER_TASK, piece).into_iter().unzip();
+    (concat(first), concat(second))
 }
 
 /// The positions (below `u32::MAX`, as a cloud's are) of the items of `items` that `keep`
