@@ -51,7 +51,9 @@ pub struct TargetSamples {
 }
 
 /// A grid over the normalised image holding sample indices by the centre of their image
-/// bounds; a query widens the box's bounds by the largest sample half-extent.
+/// bounds; a query widens the box's bounds by the largest sample half-extent. The cells'
+/// indices lie in one list, cell after cell, each cell's in ascending order (a list per
+/// cell cost an allocation or more for each of the thousands of cells).
 #[derive(Debug, Clone, PartialEq)]
 struct ImageIndex {
     origin: [f32; 2],
@@ -59,7 +61,10 @@ struct ImageIndex {
     cols: usize,
     rows: usize,
     pad: [f32; 2],
-    cells: Vec<Vec<u32>>,
+    /// Where each cell's indices start in `samples`, and after the last cell, their end.
+    starts: Vec<u32>,
+    /// The indexed samples, cell after cell.
+    samples: Vec<u32>,
 }
 
 impl ImageIndex {
@@ -80,15 +85,33 @@ impl ImageIndex {
         }
         let cols = (((hi[0] - lo[0]) / cell) as usize + 1).min(4096);
         let rows = (((hi[1] - lo[1]) / cell) as usize + 1).min(4096);
-        let mut cells = vec![Vec::new(); cols * rows];
-        for (i, b) in bounds.iter().enumerate() {
-            if skip[i] {
-                continue;
-            }
+        // Each indexed sample's cell, then the cells' counts, their starts, and the samples
+        // placed in order (a counting sort, stable: a cell's samples stay ascending).
+        let cell_of = |b: &[f32; 5]| {
             let c = centre(b);
             let x = index_at_most((c[0] - lo[0]) / cell, cols - 1);
             let y = index_at_most((c[1] - lo[1]) / cell, rows - 1);
-            cells[y * cols + x].push(i as u32);
+            y * cols + x
+        };
+        let cells: Vec<Option<u32>> = bounds
+            .iter()
+            .zip(skip)
+            .map(|(b, &skipped)| (!skipped).then(|| cell_of(b) as u32))
+            .collect();
+        let mut starts = vec![0u32; cols * rows + 1];
+        for &c in cells.iter().flatten() {
+            starts[c as usize + 1] += 1;
+        }
+        for k in 1..starts.len() {
+            starts[k] += starts[k - 1];
+        }
+        let mut next = starts.clone();
+        let mut samples = vec![0u32; starts[cols * rows] as usize];
+        for (i, &c) in cells.iter().enumerate() {
+            if let Some(c) = c {
+                samples[next[c as usize] as usize] = i as u32;
+                next[c as usize] += 1;
+            }
         }
         Self {
             origin: lo,
@@ -96,7 +119,8 @@ impl ImageIndex {
             cols,
             rows,
             pad,
-            cells,
+            starts,
+            samples,
         }
     }
 
@@ -110,10 +134,10 @@ impl ImageIndex {
         let (x0, x1) = span(u0, u1, 0, self.cols);
         let (y0, y1) = span(v0, v1, 1, self.rows);
         for y in y0..y1 {
-            for cell in &self.cells[y * self.cols + x0..y * self.cols + x1] {
-                for &s in cell {
-                    f(s as usize);
-                }
+            // The row's cells x0..x1 are adjacent: their samples are one run of the list.
+            let (first, end) = (self.starts[y * self.cols + x0], self.starts[y * self.cols + x1]);
+            for &s in &self.samples[first as usize..end as usize] {
+                f(s as usize);
             }
         }
     }
@@ -478,6 +502,76 @@ pub fn hidden_by(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn issue_19_the_image_index_visits_each_cells_samples_in_order() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(19);
+        let bounds: Vec<[f32; 5]> = (0..3000)
+            .map(|_| {
+                let (u, v) = (rng.random_range(-0.6f32..0.6), rng.random_range(-0.4f32..0.4));
+                let (w, h) = (rng.random_range(0.0f32..0.05), rng.random_range(0.0f32..0.05));
+                [u - w, u + w, v - h, v + h, rng.random_range(0.5f32..2.0)]
+            })
+            .collect();
+        let skip: Vec<bool> = (0..bounds.len()).map(|_| rng.random_bool(0.2)).collect();
+        let index = ImageIndex::new(&bounds, &skip);
+        // What a list per cell holds: the samples centred in it, ascending.
+        let centre_cell = |b: &[f32; 5]| {
+            let x = index_at_most(
+                ((b[0] + b[1]) / 2.0 - index.origin[0]) / index.cell,
+                index.cols - 1,
+            );
+            let y = index_at_most(
+                ((b[2] + b[3]) / 2.0 - index.origin[1]) / index.cell,
+                index.rows - 1,
+            );
+            (x, y)
+        };
+        let mut cells = vec![Vec::new(); index.cols * index.rows];
+        for (i, b) in bounds.iter().enumerate().filter(|(i, _)| !skip[*i]) {
+            let (x, y) = centre_cell(b);
+            cells[y * index.cols + x].push(i);
+        }
+        let windows = [
+            (-0.1, 0.05, -0.2, 0.1),
+            (-1.0, 1.0, -1.0, 1.0),
+            (0.3, 0.31, 0.0, 0.01),
+            (2.0, 3.0, 2.0, 3.0),
+        ];
+        for (u0, u1, v0, v1) in windows {
+            let mut got = Vec::new();
+            index.for_each_near(u0, u1, v0, v1, |s| got.push(s));
+            let span = |a: f32, b: f32, k: usize, n: usize| {
+                let lo = ((a - index.pad[k] - index.origin[k]) / index.cell)
+                    .floor()
+                    .max(0.0) as usize;
+                let hi = (((b + index.pad[k] - index.origin[k]) / index.cell)
+                    .floor()
+                    .max(-1.0)
+                    + 1.0) as usize;
+                (lo.min(n), hi.min(n))
+            };
+            let (x0, x1) = span(u0, u1, 0, index.cols);
+            let (y0, y1) = span(v0, v1, 1, index.rows);
+            let want: Vec<usize> = (y0..y1)
+                .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+                .flat_map(|(x, y)| cells[y * index.cols + x].iter().copied())
+                .collect();
+            assert_eq!(got, want, "{u0} {u1} {v0} {v1}");
+            // Every sample near the window is visited: its centre within the padded window.
+            for (i, b) in bounds.iter().enumerate().filter(|(i, _)| !skip[*i]) {
+                let (cu, cv) = ((b[0] + b[1]) / 2.0, (b[2] + b[3]) / 2.0);
+                if b[1] >= u0 && b[0] <= u1 && b[3] >= v0 && b[2] <= v1 {
+                    assert!(
+                        got.contains(&i),
+                        "sample {i} ({cu}, {cv}) meets the window but is not visited"
+                    );
+                }
+            }
+        }
+        assert!(!index.samples.is_empty() && index.samples.len() < bounds.len());
+    }
 
     #[test]
     fn issue_19_the_draws_fract_is_f64_fract_bit_for_bit() {
