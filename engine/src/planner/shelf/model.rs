@@ -75,6 +75,49 @@ pub(super) fn unmoved(b: &ShelfBelief) -> ObjectMask {
         .collect()
 }
 
+/// The samples each of `objects` objects hides where it was seen, and those nothing static
+/// hides (the revealable ones).
+fn hides_where_seen(samples: &TargetSamples, objects: usize) -> (Vec<SampleSet>, SampleSet) {
+    let mut start_hides = vec![SampleSet::empty(samples.len()); objects];
+    let mut revealable = SampleSet::empty(samples.len());
+    for s in 0..samples.len() {
+        for (j, hides) in start_hides.iter_mut().enumerate().take(MAX_OBJECTS) {
+            if samples.occluders[s].contains(j) {
+                hides.insert(s);
+            }
+        }
+        if !samples.static_hidden[s] {
+            revealable.insert(s);
+        }
+    }
+    (start_hides, revealable)
+}
+
+/// The revealable samples some object hides, grouped by the objects that hide them, in
+/// the order of their masks.
+fn occluder_groups(samples: &TargetSamples) -> Vec<(ObjectMask, Vec<u32>)> {
+    let mut groups: rustc_hash::FxHashMap<ObjectMask, Vec<u32>> = rustc_hash::FxHashMap::default();
+    for s in 0..samples.len() {
+        if !samples.static_hidden[s] && !samples.occluders[s].is_empty() {
+            groups.entry(samples.occluders[s]).or_default().push(s as u32);
+        }
+    }
+    let mut groups: Vec<(ObjectMask, Vec<u32>)> = groups.into_iter().collect();
+    groups.sort_unstable_by_key(|g| g.0);
+    groups
+}
+
+/// Each sample's prior weight ([`ShelfModel::weights`]) for unseen objects at
+/// `hidden_density_per_m`.
+fn prior_weights(samples: &TargetSamples, hidden_density_per_m: f64) -> Vec<f64> {
+    let per_metre = hidden_density_per_m.max(0.0);
+    samples
+        .depth
+        .iter()
+        .map(|&d| (-per_metre * f64::from(d.max(0.0))).exp())
+        .collect()
+}
+
 impl ShelfModel {
     /// Samples the target poses and the moves of `scene`, and precomputes what hides what.
     pub fn new(scene: &ShelfScene, params: &ShelfParams) -> Self {
@@ -89,32 +132,17 @@ impl ShelfModel {
                     .collect()
             },
         );
-        let mut start_hides = vec![SampleSet::empty(samples.len()); scene.objects.len()];
-        let mut revealable = SampleSet::empty(samples.len());
-        for s in 0..samples.len() {
-            for (j, hides) in start_hides.iter_mut().enumerate().take(MAX_OBJECTS) {
-                if samples.occluders[s].contains(j) {
-                    hides.insert(s);
-                }
-            }
-            if !samples.static_hidden[s] {
-                revealable.insert(s);
-            }
-        }
-        let mut groups: rustc_hash::FxHashMap<ObjectMask, Vec<u32>> = rustc_hash::FxHashMap::default();
-        for s in 0..samples.len() {
-            if !samples.static_hidden[s] && !samples.occluders[s].is_empty() {
-                groups.entry(samples.occluders[s]).or_default().push(s as u32);
-            }
-        }
-        let mut groups: Vec<(ObjectMask, Vec<u32>)> = groups.into_iter().collect();
-        groups.sort_unstable_by_key(|g| g.0);
-        let per_metre = params.hidden_density_per_m.max(0.0);
-        let weights = samples
-            .depth
-            .iter()
-            .map(|&d| (-per_metre * f64::from(d.max(0.0))).exp())
-            .collect();
+        // What each object hides where it was seen, the groups, and the weights: none
+        // needs another, so they are made side by side.
+        let ((start_hides, revealable), (groups, weights)) = rayon::join(
+            || hides_where_seen(&samples, scene.objects.len()),
+            || {
+                rayon::join(
+                    || occluder_groups(&samples),
+                    || prior_weights(&samples, params.hidden_density_per_m),
+                )
+            },
+        );
         let nothing = SampleSet::empty(samples.len());
         let mut model = Self {
             weights,

@@ -405,11 +405,16 @@ pub fn sample_targets(scene: &ShelfScene, params: &ShelfParams, columns: &FreeCo
         .with_min_len(PARALLEL_MIN_LEN)
         .map(classify)
         .unzip();
-    let index = ImageIndex::new(&bounds, &static_hidden);
-    let depth = footprints
-        .iter()
-        .map(|f| columns.at(&distance, &f.center))
-        .collect();
+    // The index beside the samples' depths (neither needs the other).
+    let (index, depth) = rayon::join(
+        || ImageIndex::new(&bounds, &static_hidden),
+        || {
+            footprints
+                .iter()
+                .map(|f| columns.at(&distance, &f.center))
+                .collect()
+        },
+    );
     TargetSamples {
         depth,
         footprints,
