@@ -6,6 +6,8 @@
 //! bottom corners raised by one and a half voxels (so the support it stands on does not
 //! hide it), each pulled half a voxel inwards.
 
+use std::ops::Range;
+
 use rayon::prelude::*;
 
 use super::free_columns::FreeColumns;
@@ -67,10 +69,14 @@ struct ImageIndex {
     samples: Vec<u32>,
 }
 
+/// The centre of a sample's image bounds (`[u0, u1, v0, v1, depth]`).
+fn centre(b: &[f32; 5]) -> [f32; 2] {
+    [(b[0] + b[1]) / 2.0, (b[2] + b[3]) / 2.0]
+}
+
 impl ImageIndex {
     fn new(bounds: &[[f32; 5]], skip: &[bool]) -> Self {
         let cell = 0.02;
-        let centre = |b: &[f32; 5]| [(b[0] + b[1]) / 2.0, (b[2] + b[3]) / 2.0];
         let (mut lo, mut hi, mut pad) = ([f32::INFINITY; 2], [f32::NEG_INFINITY; 2], [0.0f32; 2]);
         for b in bounds {
             let c = centre(b);
@@ -85,20 +91,23 @@ impl ImageIndex {
         }
         let cols = (((hi[0] - lo[0]) / cell) as usize + 1).min(4096);
         let rows = (((hi[1] - lo[1]) / cell) as usize + 1).min(4096);
+        let mut index = Self {
+            origin: lo,
+            cell,
+            cols,
+            rows,
+            pad,
+            starts: vec![0u32; cols * rows + 1],
+            samples: Vec::new(),
+        };
         // Each indexed sample's cell, then the cells' counts, their starts, and the samples
         // placed in order (a counting sort, stable: a cell's samples stay ascending).
-        let cell_of = |b: &[f32; 5]| {
-            let c = centre(b);
-            let x = index_at_most((c[0] - lo[0]) / cell, cols - 1);
-            let y = index_at_most((c[1] - lo[1]) / cell, rows - 1);
-            y * cols + x
-        };
         let cells: Vec<Option<u32>> = bounds
             .iter()
             .zip(skip)
-            .map(|(b, &skipped)| (!skipped).then(|| cell_of(b) as u32))
+            .map(|(b, &skipped)| (!skipped).then(|| index.cell_of(b) as u32))
             .collect();
-        let mut starts = vec![0u32; cols * rows + 1];
+        let starts = &mut index.starts;
         for &c in cells.iter().flatten() {
             starts[c as usize + 1] += 1;
         }
@@ -106,36 +115,43 @@ impl ImageIndex {
             starts[k] += starts[k - 1];
         }
         let mut next = starts.clone();
-        let mut samples = vec![0u32; starts[cols * rows] as usize];
+        index.samples = vec![0u32; starts[cols * rows] as usize];
         for (i, &c) in cells.iter().enumerate() {
             if let Some(c) = c {
-                samples[next[c as usize] as usize] = i as u32;
+                index.samples[next[c as usize] as usize] = i as u32;
                 next[c as usize] += 1;
             }
         }
-        Self {
-            origin: lo,
-            cell,
-            cols,
-            rows,
-            pad,
-            starts,
-            samples,
-        }
+        index
+    }
+
+    /// The cell (row after row) holding the centre of bounds `b`.
+    fn cell_of(&self, b: &[f32; 5]) -> usize {
+        let c = centre(b);
+        let x = index_at_most((c[0] - self.origin[0]) / self.cell, self.cols - 1);
+        let y = index_at_most((c[1] - self.origin[1]) / self.cell, self.rows - 1);
+        y * self.cols + x
+    }
+
+    /// The columns and rows of the cells whose samples' bounds may meet `u0..u1` x `v0..v1`.
+    fn cells_near(&self, u0: f32, u1: f32, v0: f32, v1: f32) -> (Range<usize>, Range<usize>) {
+        let span = |a: f32, b: f32, k: usize, n: usize| {
+            let lo = ((a - self.pad[k] - self.origin[k]) / self.cell).floor().max(0.0) as usize;
+            let hi = (((b + self.pad[k] - self.origin[k]) / self.cell).floor().max(-1.0) + 1.0) as usize;
+            lo.min(n)..hi.min(n)
+        };
+        (span(u0, u1, 0, self.cols), span(v0, v1, 1, self.rows))
     }
 
     /// Calls `f` with every indexed sample whose bounds may meet `u0..u1` x `v0..v1`.
     fn for_each_near(&self, u0: f32, u1: f32, v0: f32, v1: f32, mut f: impl FnMut(usize)) {
-        let span = |a: f32, b: f32, k: usize, n: usize| {
-            let lo = ((a - self.pad[k] - self.origin[k]) / self.cell).floor().max(0.0) as usize;
-            let hi = (((b + self.pad[k] - self.origin[k]) / self.cell).floor().max(-1.0) + 1.0) as usize;
-            (lo.min(n), hi.min(n))
-        };
-        let (x0, x1) = span(u0, u1, 0, self.cols);
-        let (y0, y1) = span(v0, v1, 1, self.rows);
-        for y in y0..y1 {
-            // The row's cells x0..x1 are adjacent: their samples are one run of the list.
-            let (first, end) = (self.starts[y * self.cols + x0], self.starts[y * self.cols + x1]);
+        let (xs, ys) = self.cells_near(u0, u1, v0, v1);
+        for y in ys {
+            // The row's cells are adjacent: their samples are one run of the list.
+            let (first, end) = (
+                self.starts[y * self.cols + xs.start],
+                self.starts[y * self.cols + xs.end],
+            );
             for &s in &self.samples[first as usize..end as usize] {
                 f(s as usize);
             }
@@ -522,21 +538,9 @@ mod tests {
         let skip: Vec<bool> = (0..bounds.len()).map(|_| rng.random_bool(0.2)).collect();
         let index = ImageIndex::new(&bounds, &skip);
         // What a list per cell holds: the samples centred in it, ascending.
-        let centre_cell = |b: &[f32; 5]| {
-            let x = index_at_most(
-                ((b[0] + b[1]) / 2.0 - index.origin[0]) / index.cell,
-                index.cols - 1,
-            );
-            let y = index_at_most(
-                ((b[2] + b[3]) / 2.0 - index.origin[1]) / index.cell,
-                index.rows - 1,
-            );
-            (x, y)
-        };
         let mut cells = vec![Vec::new(); index.cols * index.rows];
         for (i, b) in bounds.iter().enumerate().filter(|(i, _)| !skip[*i]) {
-            let (x, y) = centre_cell(b);
-            cells[y * index.cols + x].push(i);
+            cells[index.cell_of(b)].push(i);
         }
         let windows = [
             (-0.1, 0.05, -0.2, 0.1),
@@ -547,20 +551,9 @@ mod tests {
         for (u0, u1, v0, v1) in windows {
             let mut got = Vec::new();
             index.for_each_near(u0, u1, v0, v1, |s| got.push(s));
-            let span = |a: f32, b: f32, k: usize, n: usize| {
-                let lo = ((a - index.pad[k] - index.origin[k]) / index.cell)
-                    .floor()
-                    .max(0.0) as usize;
-                let hi = (((b + index.pad[k] - index.origin[k]) / index.cell)
-                    .floor()
-                    .max(-1.0)
-                    + 1.0) as usize;
-                (lo.min(n), hi.min(n))
-            };
-            let (x0, x1) = span(u0, u1, 0, index.cols);
-            let (y0, y1) = span(v0, v1, 1, index.rows);
-            let want: Vec<usize> = (y0..y1)
-                .flat_map(|y| (x0..x1).map(move |x| (x, y)))
+            let (xs, ys) = index.cells_near(u0, u1, v0, v1);
+            let want: Vec<usize> = ys
+                .flat_map(|y| xs.clone().map(move |x| (x, y)))
                 .flat_map(|(x, y)| cells[y * index.cols + x].iter().copied())
                 .collect();
             assert_eq!(got, want, "{u0} {u1} {v0} {v1}");
